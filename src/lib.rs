@@ -1,0 +1,13 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod control;
+pub mod error;
+pub mod geom;
+pub mod render;
+pub mod scene;
+pub mod sensors;
+pub mod vision;
+pub mod world;
+
+pub use error::{Error, Result};

@@ -1,0 +1,238 @@
+//! Loading a scene: RON text to a validated [`SceneDef`], with errors located in the file.
+
+use std::path::{Path, PathBuf};
+
+use ron::extensions::Extensions;
+
+use super::SceneDef;
+use crate::error::{Error, Location, Result};
+
+/// The scene `followbot run` uses when no scene file is given.
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/default.ron");
+
+/// The name `followbot` reports for the embedded default scene.
+pub const DEFAULT_SCENE_NAME: &str = "<default scene>";
+
+/// Largest scene file read, bytes: anything larger is surely not a hand-written scene.
+pub const MAX_SCENE_BYTES: u64 = 4 * 1024 * 1024;
+
+fn options() -> ron::Options {
+    // Implicit Some lets users write `human: (...)` rather than `human: Some((...))`;
+    // unwrapped variant newtypes let them write `Box(center: ...)` for `Box(BoxDef)`.
+    ron::Options::default()
+        .with_default_extension(Extensions::IMPLICIT_SOME | Extensions::UNWRAP_VARIANT_NEWTYPES)
+        .with_recursion_limit(64)
+}
+
+/// Parses and validates a scene from text; `path` names it in errors.
+pub fn load_str(text: &str, path: &Path) -> Result<SceneDef> {
+    let scene: SceneDef = options().from_str(text).map_err(|e| Error::Parse {
+        path: path.to_path_buf(),
+        loc: Location {
+            line: e.span.start.line,
+            col: e.span.start.col,
+        },
+        message: e.code.to_string(),
+    })?;
+    super::validate::validate(&scene).map_err(|v| v.locate(text, path))?;
+    Ok(scene)
+}
+
+/// Reads, parses and validates a scene file.
+pub fn load_file(path: &Path) -> Result<SceneDef> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io("reading", path, e))?;
+    if meta.len() > MAX_SCENE_BYTES {
+        return Err(Error::Limit {
+            path: path.to_path_buf(),
+            loc: None,
+            field: "file size".into(),
+            message: format!("{} bytes, at most {MAX_SCENE_BYTES}", meta.len()),
+        });
+    }
+    let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
+    let text = String::from_utf8(bytes).map_err(|e| Error::Parse {
+        path: path.to_path_buf(),
+        loc: byte_location(e.as_bytes(), e.utf8_error().valid_up_to()),
+        message: "the file is not UTF-8 text".into(),
+    })?;
+    load_str(&text, path)
+}
+
+/// Loads `path`, or the embedded default scene when `path` is `None`.
+pub fn load_or_default(path: Option<&Path>) -> Result<(SceneDef, PathBuf)> {
+    match path {
+        Some(p) => Ok((load_file(p)?, p.to_path_buf())),
+        None => {
+            let p = PathBuf::from(DEFAULT_SCENE_NAME);
+            Ok((load_str(DEFAULT_SCENE, &p)?, p))
+        }
+    }
+}
+
+fn byte_location(bytes: &[u8], offset: usize) -> Location {
+    let before = &bytes[..offset.min(bytes.len())];
+    let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
+    let col = 1 + before.iter().rev().take_while(|&&b| b != b'\n').count();
+    Location { line, col }
+}
+
+/// Finds where a dotted field path (`robot.start.x`, `obstacles[2].size`) is written in the
+/// text, by looking for each key in turn after the previous one. Best effort: `None` when a
+/// key is not written (the value is a default) or the path cannot be followed.
+pub fn find_field(text: &str, field: &str) -> Option<Location> {
+    let mut pos = 0usize;
+    let mut found = None;
+    for part in field.split('.') {
+        let (key, index) = match part.find('[') {
+            Some(i) => (&part[..i], part[i + 1..].trim_end_matches(']').parse::<usize>().ok()),
+            None => (part, None),
+        };
+        let at = find_key(&text[pos..], key)? + pos;
+        pos = at + key.len();
+        found = Some(at);
+        if let Some(n) = index {
+            // Skip to the n-th element of the list: count top-level entries after `[`.
+            let open = text[pos..].find('[')? + pos;
+            let start = nth_element(text, open + 1, n)?;
+            pos = start;
+            found = Some(start);
+        }
+    }
+    found.map(|off| byte_location(text.as_bytes(), off))
+}
+
+fn find_key(text: &str, key: &str) -> Option<usize> {
+    let bytes = text.as_bytes();
+    let mut from = 0;
+    while let Some(i) = text[from..].find(key) {
+        let at = from + i;
+        let before_ok = at == 0 || !(bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_');
+        let rest = text[at + key.len()..].trim_start();
+        if before_ok && rest.starts_with(':') {
+            return Some(at);
+        }
+        from = at + key.len();
+    }
+    None
+}
+
+fn nth_element(text: &str, start: usize, n: usize) -> Option<usize> {
+    let bytes = text.as_bytes();
+    let mut depth = 0i32;
+    let mut count = 0usize;
+    let mut i = start;
+    let mut elem_start = None;
+    while i < bytes.len() {
+        let c = bytes[i];
+        match c {
+            b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'(' | b'[' | b'{' => {
+                if depth == 0 && elem_start.is_none() {
+                    elem_start = Some(i);
+                }
+                depth += 1;
+            }
+            b')' | b']' | b'}' => {
+                if depth == 0 {
+                    return None;
+                }
+                depth -= 1;
+            }
+            b',' if depth == 0 => {
+                if count == n {
+                    return elem_start;
+                }
+                count += 1;
+                elem_start = None;
+            }
+            c if !c.is_ascii_whitespace() && depth == 0 && elem_start.is_none() => {
+                elem_start = Some(i)
+            }
+            _ => {}
+        }
+        if count == n && elem_start.is_some() && depth > 0 {
+            return elem_start;
+        }
+        i += 1;
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_nested_and_indexed_fields() {
+        let text = "(\n  name: \"a\",\n  robot: (\n    wheel_radius: -0.1,\n  ),\n  obstacles: [\n    Box(center: (1.0, 2.0)),\n    Box(center: (3.0, 4.0), size: (1.0, -1.0, 1.0)),\n  ],\n)";
+        assert_eq!(
+            find_field(text, "robot.wheel_radius"),
+            Some(Location { line: 4, col: 5 })
+        );
+        assert_eq!(
+            find_field(text, "obstacles[1].size"),
+            Some(Location { line: 8, col: 29 })
+        );
+        assert_eq!(find_field(text, "robot.track"), None);
+    }
+
+    #[test]
+    fn design_example_loads() {
+        let text = r#"(
+    name: "two_boxes",
+    sim: (dt: 0.016666667, duration: 40.0, seed: 7),
+    world: (floor: (size: (20.0, 20.0), color: (0.6, 0.6, 0.6))),
+    obstacles: [
+        Box(center: (3.0, 1.0), size: (0.6, 0.6, 1.0), yaw_deg: 0.0, color: (0.0, 0.8, 0.0)),
+        Cylinder(center: (5.0, -1.0), radius: 0.3, height: 1.0, color: (0.0, 0.8, 0.0)),
+        Wall(from: (0.0, 4.0), to: (8.0, 4.0), height: 2.0, thickness: 0.1, color: (0.0, 0.8, 0.0)),
+    ],
+    robot: (start: (x: 0.0, y: 0.0, yaw_deg: 0.0)),
+    human: (
+        start: (x: 2.0, y: 0.0, yaw_deg: 0.0),
+        speed: 1.0,
+        motion: Path([(x: 6.0, y: 0.0), (x: 6.0, y: 3.0, pause: 2.0)]),
+    ),
+    laser: (),      // URG-04LX defaults
+    camera: (),     // 320x240, 130 deg horizontal field of view, 15 Hz
+    follower: (),   // the paper's values
+)"#;
+        let s = load_str(text, Path::new("two_boxes.ron")).expect("design example loads");
+        assert_eq!(s.name, "two_boxes");
+        assert_eq!(s.obstacles.len(), 3);
+        assert_eq!(s.sim.seed, 7);
+        let h = s.human.expect("human present");
+        assert!(matches!(h.motion, super::super::MotionDef::Path(ref p) if p.len() == 2 && p[1].pause == 2.0));
+        assert_eq!(s.laser, super::super::LaserDef::default());
+    }
+
+    #[test]
+    fn unknown_field_is_named_with_expected() {
+        let err = load_str("(name: \"x\", robot: (wheel_radiuss: 0.1))", Path::new("s.ron"))
+            .expect_err("unknown field");
+        let msg = err.to_string();
+        assert!(msg.starts_with("s.ron:1:"), "{msg}");
+        assert!(msg.contains("wheel_radiuss") && msg.contains("wheel_radius"), "{msg}");
+    }
+
+    #[test]
+    fn out_of_range_names_field_value_bound_and_place() {
+        let err = load_str("(\n name: \"x\",\n robot: (\n  wheel_radius: -0.1,\n ),\n)", Path::new("s.ron"))
+            .expect_err("bad radius");
+        assert_eq!(err.to_string(), "s.ron:4:3: robot.wheel_radius must be > 0, got -0.1");
+    }
+
+    #[test]
+    fn empty_and_truncated_files_are_errors() {
+        for text in ["", "(", "(name: \"x\", robot: (start: (x: 1.0", "\u{0}\u{1}", "[]", "42"] {
+            let err = load_str(text, Path::new("b.ron")).expect_err(text);
+            assert!(err.is_input_error(), "{text:?}: {err}");
+            assert!(err.to_string().starts_with("b.ron:"), "{err}");
+        }
+    }
+}

@@ -1,0 +1,517 @@
+//! Range checks on a parsed scene. Each failure names the full field path, the value and the
+//! bound; [`ValidationError::locate`] adds the file and the place in it.
+
+use std::path::Path;
+
+use super::*;
+use crate::error::Error;
+
+/// Largest image side of any camera, px.
+pub const MAX_IMAGE_SIDE: u32 = 4096;
+/// Most obstacles in a scene.
+pub const MAX_OBSTACLES: usize = 10_000;
+/// Most waypoints in a path, or steps in a script.
+pub const MAX_LIST: usize = 100_000;
+/// Longest run, simulated seconds (one week).
+pub const MAX_DURATION: f64 = 7.0 * 24.0 * 3600.0;
+/// Most physics steps in a run.
+pub const MAX_STEPS: u64 = 100_000_000;
+/// Most laser rays per scan.
+pub const MAX_LASER_STEPS: u32 = 100_000;
+/// Largest floor side, m.
+pub const MAX_FLOOR_SIDE: f64 = 10_000.0;
+/// Names of the follower's states, as `expect.must_enter` takes them.
+pub const STATE_NAMES: [&str; 4] = ["Search", "Follow", "Avoid", "Reacquire"];
+
+/// A failed range check, before it is placed in a file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidationError {
+    /// Full field path, e.g. `robot.wheel_radius`.
+    pub field: String,
+    /// What is wrong, e.g. `must be > 0, got -0.1`.
+    pub message: String,
+    /// A resource limit rather than a plain range error.
+    pub limit: bool,
+}
+
+impl ValidationError {
+    /// Turns this into an [`Error`] placed in `path`, finding the field in `text`.
+    pub fn locate(self, text: &str, path: &Path) -> Error {
+        let loc = super::load::find_field(text, &self.field);
+        if self.limit {
+            Error::Limit {
+                path: path.to_path_buf(),
+                loc,
+                field: self.field,
+                message: self.message,
+            }
+        } else {
+            Error::Invalid {
+                path: path.to_path_buf(),
+                loc,
+                field: self.field,
+                message: self.message,
+            }
+        }
+    }
+}
+
+type VResult = std::result::Result<(), ValidationError>;
+
+fn fail(field: impl Into<String>, message: String) -> VResult {
+    Err(ValidationError {
+        field: field.into(),
+        message,
+        limit: false,
+    })
+}
+
+fn limit(field: impl Into<String>, message: String) -> VResult {
+    Err(ValidationError {
+        field: field.into(),
+        message,
+        limit: true,
+    })
+}
+
+fn finite(field: &str, v: f64) -> VResult {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        fail(field, format!("must be a finite number, got {v}"))
+    }
+}
+
+fn positive(field: &str, v: f64) -> VResult {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        fail(field, format!("must be > 0, got {v}"))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> VResult {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        fail(field, format!("must be >= 0, got {v}"))
+    }
+}
+
+fn at_most(field: &str, v: f64, max: f64) -> VResult {
+    if v <= max {
+        Ok(())
+    } else {
+        fail(field, format!("must be <= {max}, got {v}"))
+    }
+}
+
+fn color(field: &str, c: &Rgb) -> VResult {
+    for (i, &v) in c.iter().enumerate() {
+        let f = format!("{field}[{i}]");
+        finite(&f, v as f64)?;
+        if !(0.0..=1.0).contains(&v) {
+            return fail(f, format!("must be in 0..1, got {v}"));
+        }
+    }
+    Ok(())
+}
+
+fn point(field: &str, p: &[f64]) -> VResult {
+    for (i, &v) in p.iter().enumerate() {
+        finite(&format!("{field}[{i}]"), v)?;
+    }
+    Ok(())
+}
+
+fn pose(field: &str, p: &PoseDef) -> VResult {
+    finite(&format!("{field}.x"), p.x)?;
+    finite(&format!("{field}.y"), p.y)?;
+    finite(&format!("{field}.yaw_deg"), p.yaw_deg)
+}
+
+fn mount(field: &str, m: &MountDef) -> VResult {
+    finite(&format!("{field}.x"), m.x)?;
+    finite(&format!("{field}.y"), m.y)?;
+    non_negative(&format!("{field}.z"), m.z)?;
+    finite(&format!("{field}.yaw_deg"), m.yaw_deg)?;
+    let p = format!("{field}.pitch_deg");
+    finite(&p, m.pitch_deg)?;
+    if m.pitch_deg.abs() >= 90.0 {
+        return fail(p, format!("must be within -90..90, got {}", m.pitch_deg));
+    }
+    Ok(())
+}
+
+/// Checks that a sensor rate is a whole number of physics steps, and not above the physics rate.
+fn rate(field: &str, hz: f64, dt: f64) -> VResult {
+    positive(field, hz)?;
+    let steps = 1.0 / (hz * dt);
+    if steps < 1.0 - 1e-6 {
+        return limit(
+            field,
+            format!("{hz} Hz is above the physics rate of {:.6} Hz (1 / sim.dt)", 1.0 / dt),
+        );
+    }
+    if (steps - steps.round()).abs() > 1e-3 * steps.max(1.0) {
+        return fail(
+            field,
+            format!(
+                "must be a whole number of physics steps: {hz} Hz is {steps:.4} steps of {dt} s"
+            ),
+        );
+    }
+    Ok(())
+}
+
+fn image(field: &str, w: u32, h: u32) -> VResult {
+    for (name, v) in [("width", w), ("height", h)] {
+        let f = format!("{field}.{name}");
+        if v == 0 {
+            return fail(f, "must be > 0, got 0".into());
+        }
+        if v > MAX_IMAGE_SIDE {
+            return limit(f, format!("{v} px, at most {MAX_IMAGE_SIDE}"));
+        }
+    }
+    Ok(())
+}
+
+fn fov(field: &str, deg: f64, max: f64) -> VResult {
+    positive(field, deg)?;
+    if deg >= max {
+        return fail(field, format!("must be < {max}, got {deg}"));
+    }
+    Ok(())
+}
+
+/// Checks every field of a scene.
+pub fn validate(s: &SceneDef) -> VResult {
+    if s.name.trim().is_empty() {
+        return fail("name", "must not be empty".into());
+    }
+    if s.name.contains(['/', '\\']) || s.name == "." || s.name == ".." {
+        return fail(
+            "name",
+            format!("names the output folder and must not be a path, got {:?}", s.name),
+        );
+    }
+    let dt = s.sim.dt;
+    positive("sim.dt", dt)?;
+    at_most("sim.dt", dt, 0.1)?;
+    positive("sim.duration", s.sim.duration)?;
+    if s.sim.duration > MAX_DURATION {
+        return limit(
+            "sim.duration",
+            format!("{} s, at most {MAX_DURATION} s", s.sim.duration),
+        );
+    }
+    let steps = s.sim.duration / dt;
+    if steps > MAX_STEPS as f64 {
+        return limit(
+            "sim.duration",
+            format!("{steps:.0} physics steps of {dt} s, at most {MAX_STEPS}"),
+        );
+    }
+
+    for (i, v) in s.world.floor.size.iter().enumerate() {
+        let f = format!("world.floor.size[{i}]");
+        positive(&f, *v)?;
+        if *v > MAX_FLOOR_SIDE {
+            return limit(f, format!("{v} m, at most {MAX_FLOOR_SIDE} m"));
+        }
+    }
+    color("world.floor.color", &s.world.floor.color)?;
+
+    if s.obstacles.len() > MAX_OBSTACLES {
+        return limit(
+            "obstacles",
+            format!("{} obstacles, at most {MAX_OBSTACLES}", s.obstacles.len()),
+        );
+    }
+    for (i, o) in s.obstacles.iter().enumerate() {
+        let f = format!("obstacles[{i}]");
+        match o {
+            ObstacleDef::Box(b) => {
+                point(&format!("{f}.center"), &b.center)?;
+                for (k, v) in b.size.iter().enumerate() {
+                    positive(&format!("{f}.size[{k}]"), *v)?;
+                }
+                finite(&format!("{f}.yaw_deg"), b.yaw_deg)?;
+                color(&format!("{f}.color"), &b.color)?;
+            }
+            ObstacleDef::Cylinder(c) => {
+                point(&format!("{f}.center"), &c.center)?;
+                positive(&format!("{f}.radius"), c.radius)?;
+                positive(&format!("{f}.height"), c.height)?;
+                color(&format!("{f}.color"), &c.color)?;
+            }
+            ObstacleDef::Wall(w) => {
+                point(&format!("{f}.from"), &w.from)?;
+                point(&format!("{f}.to"), &w.to)?;
+                let len = (w.to[0] - w.from[0]).hypot(w.to[1] - w.from[1]);
+                if len <= 1e-6 {
+                    return fail(format!("{f}.to"), "must differ from `from`: the wall has no length".into());
+                }
+                positive(&format!("{f}.height"), w.height)?;
+                positive(&format!("{f}.thickness"), w.thickness)?;
+                color(&format!("{f}.color"), &w.color)?;
+            }
+        }
+    }
+
+    let r = &s.robot;
+    pose("robot.start", &r.start)?;
+    positive("robot.wheel_radius", r.wheel_radius)?;
+    positive("robot.track", r.track)?;
+    for (k, v) in r.body_size.iter().enumerate() {
+        positive(&format!("robot.body_size[{k}]"), *v)?;
+    }
+    if r.track > r.body_size[1] + 0.2 {
+        return fail(
+            "robot.track",
+            format!("must be at most robot.body_size[1] + 0.2 = {}, got {}", r.body_size[1] + 0.2, r.track),
+        );
+    }
+    positive("robot.mass", r.mass)?;
+    positive("robot.max_wheel_speed", r.max_wheel_speed)?;
+    positive("robot.motor_gain", r.motor_gain)?;
+    color("robot.color", &r.color)?;
+
+    if let Some(h) = &s.human {
+        pose("human.start", &h.start)?;
+        positive("human.radius", h.radius)?;
+        positive("human.height", h.height)?;
+        if h.height <= 2.0 * h.radius {
+            return fail(
+                "human.height",
+                format!("must be > 2 * human.radius = {}, got {}", 2.0 * h.radius, h.height),
+            );
+        }
+        color("human.shirt_color", &h.shirt_color)?;
+        color("human.legs_color", &h.legs_color)?;
+        color("human.head_color", &h.head_color)?;
+        non_negative("human.speed", h.speed)?;
+        at_most("human.speed", h.speed, 10.0)?;
+        match &h.motion {
+            MotionDef::Stand => {}
+            MotionDef::Path(wps) => {
+                if wps.is_empty() {
+                    return fail("human.motion", "a Path needs at least one waypoint".into());
+                }
+                if wps.len() > MAX_LIST {
+                    return limit("human.motion", format!("{} waypoints, at most {MAX_LIST}", wps.len()));
+                }
+                let mut length = 0.0;
+                let (mut px, mut py) = (h.start.x, h.start.y);
+                for (i, w) in wps.iter().enumerate() {
+                    finite(&format!("human.motion[{i}].x"), w.x)?;
+                    finite(&format!("human.motion[{i}].y"), w.y)?;
+                    non_negative(&format!("human.motion[{i}].pause"), w.pause)?;
+                    length += (w.x - px).hypot(w.y - py);
+                    (px, py) = (w.x, w.y);
+                }
+                let pauses: f64 = wps.iter().map(|w| w.pause).sum();
+                if length < 1e-6 && pauses == 0.0 {
+                    return fail("human.motion", "the path has no length and no pause: nothing would move".into());
+                }
+                if length > 0.0 && h.speed == 0.0 {
+                    return fail("human.speed", "must be > 0 for a Path of non-zero length, got 0".into());
+                }
+            }
+            MotionDef::RandomWalk(rw) => {
+                positive("human.motion.turn_every", rw.turn_every)?;
+                non_negative("human.motion.max_turn_deg", rw.max_turn_deg)?;
+                at_most("human.motion.max_turn_deg", rw.max_turn_deg, 180.0)?;
+                positive("human.motion.avoid_distance", rw.avoid_distance)?;
+            }
+        }
+    }
+
+    if let ControllerDef::Script(steps) = &s.controller {
+        if steps.len() > MAX_LIST {
+            return limit("controller", format!("{} steps, at most {MAX_LIST}", steps.len()));
+        }
+        for (i, st) in steps.iter().enumerate() {
+            positive(&format!("controller[{i}].duration"), st.duration)?;
+            finite(&format!("controller[{i}].v"), st.v)?;
+            finite(&format!("controller[{i}].w"), st.w)?;
+        }
+    }
+
+    let l = &s.laser;
+    mount("laser.mount", &l.mount)?;
+    positive("laser.fov_deg", l.fov_deg)?;
+    at_most("laser.fov_deg", l.fov_deg, 360.0)?;
+    if l.steps < 2 {
+        return fail("laser.steps", format!("must be >= 2, got {}", l.steps));
+    }
+    if l.steps > MAX_LASER_STEPS {
+        return limit("laser.steps", format!("{} rays, at most {MAX_LASER_STEPS}", l.steps));
+    }
+    non_negative("laser.range_min", l.range_min)?;
+    positive("laser.range_max", l.range_max)?;
+    at_most("laser.range_max", l.range_max, 1000.0)?;
+    if l.range_min >= l.range_max {
+        return fail(
+            "laser.range_min",
+            format!("must be < laser.range_max = {}, got {}", l.range_max, l.range_min),
+        );
+    }
+    rate("laser.rate_hz", l.rate_hz, dt)?;
+    non_negative("laser.noise_std", l.noise_std)?;
+    finite("laser.dropout", l.dropout)?;
+    if !(0.0..=1.0).contains(&l.dropout) {
+        return fail("laser.dropout", format!("must be in 0..1, got {}", l.dropout));
+    }
+
+    let c = &s.camera;
+    mount("camera.mount", &c.mount)?;
+    image("camera", c.width, c.height)?;
+    fov("camera.hfov_deg", c.hfov_deg, 180.0)?;
+    positive("camera.near", c.near)?;
+    positive("camera.far", c.far)?;
+    if c.far <= c.near {
+        return fail("camera.far", format!("must be > camera.near = {}, got {}", c.near, c.far));
+    }
+    rate("camera.rate_hz", c.rate_hz, dt)?;
+
+    let o = &s.overview;
+    image("overview", o.width, o.height)?;
+    fov("overview.hfov_deg", o.hfov_deg, 180.0)?;
+    match &o.mode {
+        OverviewMode::Top => {}
+        OverviewMode::Fixed(f) => {
+            point("overview.mode.eye", &f.eye)?;
+            point("overview.mode.target", &f.target)?;
+            let d: f64 = (0..3).map(|i| (f.eye[i] - f.target[i]).powi(2)).sum();
+            if d < 1e-12 {
+                return fail("overview.mode.target", "must differ from `eye`".into());
+            }
+        }
+        OverviewMode::Chase(c) => {
+            positive("overview.mode.distance", c.distance)?;
+            positive("overview.mode.height", c.height)?;
+        }
+    }
+
+    if s.vision.min_blob_pixels == 0 {
+        return fail("vision.min_blob_pixels", "must be >= 1, got 0".into());
+    }
+
+    let f = &s.follower;
+    positive("follower.follow_distance", f.follow_distance)?;
+    positive("follower.obstacle_range", f.obstacle_range)?;
+    if f.obstacle_range >= f.follow_distance {
+        return fail(
+            "follower.obstacle_range",
+            format!(
+                "must be < follower.follow_distance = {} (or the person is taken for an obstacle), got {}",
+                f.follow_distance, f.obstacle_range
+            ),
+        );
+    }
+    positive("follower.obstacle_sector_deg", f.obstacle_sector_deg)?;
+    at_most("follower.obstacle_sector_deg", f.obstacle_sector_deg, 180.0)?;
+    positive("follower.heading_tolerance_deg", f.heading_tolerance_deg)?;
+    at_most("follower.heading_tolerance_deg", f.heading_tolerance_deg, 90.0)?;
+    positive("follower.speed_gain", f.speed_gain)?;
+    positive("follower.turn_gain", f.turn_gain)?;
+    positive("follower.max_speed", f.max_speed)?;
+    positive("follower.max_turn_rate", f.max_turn_rate)?;
+    positive("follower.fast_speed", f.fast_speed)?;
+    non_negative("follower.dummy_margin", f.dummy_margin)?;
+    positive("follower.arrive_radius", f.arrive_radius)?;
+    non_negative("follower.lost_after", f.lost_after)?;
+    positive("follower.search_turn_rate", f.search_turn_rate)?;
+
+    if let Some(e) = &s.expect {
+        if let Some(v) = e.min_clearance {
+            finite("expect.min_clearance", v)?;
+        }
+        if let Some([lo, hi]) = e.final_distance {
+            non_negative("expect.final_distance[0]", lo)?;
+            finite("expect.final_distance[1]", hi)?;
+            if hi < lo {
+                return fail(
+                    "expect.final_distance[1]",
+                    format!("must be >= expect.final_distance[0] = {lo}, got {hi}"),
+                );
+            }
+        }
+        for (i, st) in e.must_enter.iter().enumerate() {
+            if !STATE_NAMES.contains(&st.as_str()) {
+                return fail(
+                    format!("expect.must_enter[{i}]"),
+                    format!("must be one of {}, got {st:?}", STATE_NAMES.join(", ")),
+                );
+            }
+        }
+        if let Some(v) = e.max_lost_seconds {
+            non_negative("expect.max_lost_seconds", v)?;
+        }
+        if let Some(v) = e.reacquire_within {
+            non_negative("expect.reacquire_within", v)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn err(text: &str) -> String {
+        crate::scene::load_str(text, Path::new("t.ron"))
+            .expect_err(text)
+            .to_string()
+    }
+
+    #[test]
+    fn defaults_are_valid() {
+        let s = crate::scene::load_str("(name: \"d\")", Path::new("t.ron")).expect("minimal scene");
+        assert_eq!(s.robot.wheel_radius, 0.0975);
+        assert_eq!(s.follower.follow_distance, 1.0);
+        assert_eq!(s.laser.steps, 683);
+        assert!(s.human.is_none());
+    }
+
+    #[test]
+    fn nan_and_infinity_are_rejected() {
+        assert!(err("(name: \"d\", sim: (dt: NaN))").contains("sim.dt must be a finite number, got NaN"));
+        assert!(err("(name: \"d\", robot: (track: inf))").contains("robot.track must be a finite number, got inf"));
+    }
+
+    #[test]
+    fn obstacle_range_must_stay_under_follow_distance() {
+        let e = err("(name: \"d\", follower: (follow_distance: 0.2, obstacle_range: 0.5))");
+        assert!(e.contains("follower.obstacle_range must be < follower.follow_distance = 0.2"), "{e}");
+    }
+
+    #[test]
+    fn rates_must_be_whole_steps_and_under_physics_rate() {
+        let e = err("(name: \"d\", sim: (dt: 0.01), camera: (rate_hz: 15.0))");
+        assert!(e.contains("camera.rate_hz must be a whole number of physics steps"), "{e}");
+        let e = err("(name: \"d\", laser: (rate_hz: 120.0))");
+        assert!(e.contains("laser.rate_hz exceeds the limit"), "{e}");
+    }
+
+    #[test]
+    fn limits_are_named() {
+        let e = err("(name: \"d\", camera: (width: 100000))");
+        assert!(e.contains("camera.width exceeds the limit: 100000 px, at most 4096"), "{e}");
+        let e = err("(name: \"d\", sim: (duration: 1e12))");
+        assert!(e.contains("sim.duration exceeds the limit"), "{e}");
+    }
+
+    #[test]
+    fn indexed_fields_are_named() {
+        let e = err("(name: \"d\", obstacles: [Box(center: (1.0, 1.0)), Cylinder(center: (2.0, 2.0), radius: -1.0)])");
+        assert!(e.contains("obstacles[1].radius must be > 0, got -1"), "{e}");
+        let e = err("(name: \"d\", expect: (must_enter: [\"Follow\", \"Dance\"]))");
+        assert!(e.contains("expect.must_enter[1] must be one of"), "{e}");
+    }
+}

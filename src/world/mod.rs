@@ -1,0 +1,174 @@
+//! The physics world: rapier's sets and pipeline, the robot, the person and the obstacles.
+//!
+//! [`World::build`] turns a [`SceneDef`] into bodies and colliders; [`World::step`] advances
+//! it by one physics step. Ground truth (poses, contacts, clearances) is read from here by the
+//! recorder and the metrics; the controller never sees it.
+
+pub mod build;
+pub mod human;
+pub mod robot;
+
+use rapier3d::prelude::*;
+
+use crate::geom::Pose2;
+use crate::scene::SceneDef;
+
+pub use human::Human;
+pub use robot::Robot;
+
+/// Collision group of static obstacles (walls, boxes, cylinders).
+pub const GROUP_OBSTACLE: Group = Group::GROUP_1;
+/// Collision group of the floor.
+pub const GROUP_FLOOR: Group = Group::GROUP_2;
+/// Collision group of the robot's parts (they never collide with each other).
+pub const GROUP_ROBOT: Group = Group::GROUP_3;
+/// Collision group of the person.
+pub const GROUP_HUMAN: Group = Group::GROUP_4;
+
+/// What a collider is, for sensors, logs and contact counting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColliderKind {
+    /// The floor.
+    Floor,
+    /// Obstacle number `i` of the scene's `obstacles` list.
+    Obstacle(usize),
+    /// A part of the robot.
+    Robot,
+    /// The person.
+    Human,
+}
+
+/// Contacts of the robot counted so far: each new touch (a contact that was not there the step
+/// before) counts once.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct ContactCounts {
+    /// Touches between the robot and an obstacle.
+    pub obstacles: u32,
+    /// Touches between the robot and the person.
+    pub human: u32,
+}
+
+/// The simulated world.
+pub struct World {
+    /// Rapier's state (bodies, colliders, joints, broad and narrow phases).
+    pub physics: PhysicsWorld,
+    /// The robot's bodies and joints.
+    pub robot: Robot,
+    /// The person, if the scene has one.
+    pub human: Option<Human>,
+    /// The floor's collider.
+    pub floor: ColliderHandle,
+    /// Obstacle colliders, in the scene's order.
+    pub obstacles: Vec<ColliderHandle>,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Physics steps taken.
+    pub steps: u64,
+    /// Contacts counted so far.
+    pub contacts: ContactCounts,
+    touching: Vec<ColliderHandle>,
+    scratch: Vec<ColliderHandle>,
+}
+
+impl World {
+    /// Builds the world of a scene, with rapier's query structures already up to date so that
+    /// sensors read correctly before the first step.
+    pub fn build(scene: &SceneDef) -> crate::Result<World> {
+        build::build(scene)
+    }
+
+    /// What a collider is.
+    pub fn kind_of(&self, h: ColliderHandle) -> Option<ColliderKind> {
+        let c = self.physics.colliders.get(h)?;
+        Some(match c.user_data {
+            u if u == build::UD_FLOOR => ColliderKind::Floor,
+            u if u == build::UD_ROBOT => ColliderKind::Robot,
+            u if u == build::UD_HUMAN => ColliderKind::Human,
+            u => ColliderKind::Obstacle((u - build::UD_OBSTACLE0) as usize),
+        })
+    }
+
+    /// Advances the world by one physics step of `dt` seconds: the person walks, the wheels'
+    /// motors take their targets, rapier steps, and new robot contacts are counted.
+    pub fn step(&mut self, dt: f64) {
+        // human.walk(dt): the kinematic capsule moves for the next step
+        if let Some(h) = &mut self.human {
+            h.walk(&mut self.physics, dt);
+        }
+        // world.step(dt): rapier
+        self.physics.integration_parameters.dt = dt as Real;
+        self.physics.step();
+        self.time += dt;
+        self.steps += 1;
+        self.count_contacts();
+    }
+
+    /// Refreshes rapier's broad phase and contacts without advancing time: needed after bodies
+    /// are placed by hand, before ray casts can see them.
+    pub fn refresh_queries(&mut self) {
+        self.physics.detect_collisions(&(), &());
+    }
+
+    /// A query pipeline over the whole world with `filter`.
+    pub fn query_pipeline<'a>(&'a self, filter: QueryFilter<'a>) -> QueryPipeline<'a> {
+        self.physics.broad_phase.as_query_pipeline(
+            self.physics.narrow_phase.query_dispatcher(),
+            &self.physics.bodies,
+            &self.physics.colliders,
+            filter,
+        )
+    }
+
+    /// Ground-truth planar pose of the robot's base (the point between the wheels, on the floor).
+    pub fn robot_pose(&self) -> Pose2 {
+        self.robot.pose(&self.physics)
+    }
+
+    /// Ground-truth 3-D pose of the robot's base frame (origin on the floor between the wheels).
+    pub fn robot_base_pose(&self) -> Pose {
+        self.robot.base_pose(&self.physics)
+    }
+
+    /// Ground-truth position of the person's axis on the floor, m.
+    pub fn human_position(&self) -> Option<(f64, f64)> {
+        self.human.as_ref().map(|h| h.position(&self.physics))
+    }
+
+    /// Places the robot at `pose` (at rest) and refreshes the query structures.
+    pub fn place_robot(&mut self, pose: Pose2) {
+        self.robot.place(&mut self.physics, pose);
+        self.refresh_queries();
+    }
+
+    fn count_contacts(&mut self) {
+        // Colliders touching any robot part this step, each once.
+        self.scratch.clear();
+        for &part in &self.robot.colliders {
+            for pair in self.physics.narrow_phase.contact_pairs_with(part) {
+                if pair.has_any_active_contact() {
+                    let other = if pair.collider1 == part {
+                        pair.collider2
+                    } else {
+                        pair.collider1
+                    };
+                    self.scratch.push(other);
+                }
+            }
+        }
+        self.scratch.sort_unstable_by_key(|h| h.into_raw_parts());
+        self.scratch.dedup();
+        // A touch counts when it begins: the collider was not touching the step before.
+        for i in 0..self.scratch.len() {
+            let other = self.scratch[i];
+            if self.touching.binary_search_by_key(&other.into_raw_parts(), |h| h.into_raw_parts()).is_ok() {
+                continue;
+            }
+            match self.kind_of(other) {
+                Some(ColliderKind::Obstacle(_)) => self.contacts.obstacles += 1,
+                Some(ColliderKind::Human) => self.contacts.human += 1,
+                _ => {}
+            }
+        }
+        std::mem::swap(&mut self.touching, &mut self.scratch);
+    }
+}
