@@ -15,6 +15,45 @@ use crate::scene::{HumanDef, MotionDef, RandomWalkDef, WaypointDef};
 /// character controller's sweeps.
 pub const FOOT_CLEARANCE: f64 = 0.02;
 
+/// How the person is drawn: legs, shirt and head, as heights above the floor (m). The shirt
+/// is the only red part, so the red the camera sees is the shirt alone. The physics capsule
+/// spans the whole height with the shirt's radius.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyParts {
+    /// Legs: an upright cylinder from `legs.0` to `legs.1`, radius `legs_radius`.
+    pub legs: (f64, f64),
+    /// Radius of the legs' cylinder, m.
+    pub legs_radius: f64,
+    /// Shirt (torso): an upright cylinder from `shirt.0` to `shirt.1`, radius `shirt_radius`.
+    pub shirt: (f64, f64),
+    /// Radius of the shirt's cylinder, m (the capsule's radius).
+    pub shirt_radius: f64,
+    /// Centre height of the head sphere, m.
+    pub head_z: f64,
+    /// Radius of the head, m.
+    pub head_radius: f64,
+}
+
+impl BodyParts {
+    /// The parts of a person of the given size.
+    pub fn of(def: &HumanDef) -> BodyParts {
+        let h = def.height;
+        let r = def.radius;
+        let head_radius = (0.6 * r).min(0.12).min(h / 8.0);
+        let head_z = h - head_radius;
+        let shirt_top = h - 2.0 * head_radius - 0.03 * h / 1.75;
+        let waist = 0.5 * h;
+        BodyParts {
+            legs: (0.0, waist),
+            legs_radius: 0.8 * r,
+            shirt: (waist, shirt_top),
+            shirt_radius: r,
+            head_z,
+            head_radius,
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 enum Motion {
     Stand,

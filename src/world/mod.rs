@@ -13,7 +13,7 @@ use rapier3d::prelude::*;
 use crate::geom::Pose2;
 use crate::scene::SceneDef;
 
-pub use human::Human;
+pub use human::{BodyParts, Human};
 pub use robot::Robot;
 
 /// Collision group of static obstacles (walls, boxes, cylinders).
@@ -46,6 +46,17 @@ pub struct ContactCounts {
     pub obstacles: u32,
     /// Touches between the robot and the person.
     pub human: u32,
+}
+
+/// The world pose of a sensor mounted at `m` on a robot whose base frame is at `base`.
+/// Yaw turns about the base's z, then pitch tilts about the sensor's y (positive looks up).
+pub fn mount_pose(base: &Pose, m: &crate::scene::MountDef) -> Pose {
+    let local = Pose::from_parts(
+        Vector::new(m.x as Real, m.y as Real, m.z as Real),
+        Rotation::from_rotation_z(m.yaw_deg.to_radians() as Real)
+            * Rotation::from_rotation_y(-(m.pitch_deg.to_radians()) as Real),
+    );
+    *base * local
 }
 
 /// The simulated world.
@@ -132,6 +143,12 @@ impl World {
     /// Ground-truth position of the person's axis on the floor, m.
     pub fn human_position(&self) -> Option<(f64, f64)> {
         self.human.as_ref().map(|h| h.position(&self.physics))
+    }
+
+    /// Ground-truth world pose of a sensor mounted on the robot (x forward, y left, z up in the
+    /// sensor's own frame: a camera looks along its +x).
+    pub fn mount_pose(&self, m: &crate::scene::MountDef) -> Pose {
+        mount_pose(&self.robot_base_pose(), m)
     }
 
     /// Places the robot at `pose` (at rest) and refreshes the query structures.
