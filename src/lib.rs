@@ -4,9 +4,11 @@
 pub mod control;
 pub mod error;
 pub mod geom;
+pub mod output;
 pub mod render;
 pub mod scene;
 pub mod sensors;
+pub mod sim;
 pub mod vision;
 pub mod world;
 

@@ -71,6 +71,9 @@ pub struct SimDef {
     pub duration: f64,
     /// Seed for every random draw in the run (sensor noise, random walks). Default 0.
     pub seed: u64,
+    /// Controller rate, Hz: the follower runs and `trajectory.csv` gets a row this often.
+    /// Default 30.
+    pub control_hz: f64,
 }
 
 impl Default for SimDef {
@@ -79,6 +82,7 @@ impl Default for SimDef {
             dt: 1.0 / 60.0,
             duration: 30.0,
             seed: 0,
+            control_hz: 30.0,
         }
     }
 }

@@ -216,6 +216,8 @@ pub fn validate(s: &SceneDef) -> VResult {
         );
     }
 
+    rate("sim.control_hz", s.sim.control_hz, dt)?;
+
     for (i, v) in s.world.floor.size.iter().enumerate() {
         let f = format!("world.floor.size[{i}]");
         positive(&f, *v)?;

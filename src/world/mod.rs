@@ -118,6 +118,13 @@ impl World {
     /// are placed by hand, before ray casts can see them.
     pub fn refresh_queries(&mut self) {
         self.physics.detect_collisions(&(), &());
+        // The collision-only pass leaves the robot's bodies out of the active set: without a
+        // wake-up they stay frozen where they stand on the first physics steps.
+        for h in [self.robot.chassis, self.robot.left_wheel, self.robot.right_wheel] {
+            if let Some(b) = self.physics.bodies.get_mut(h) {
+                b.wake_up(true);
+            }
+        }
     }
 
     /// A query pipeline over the whole world with `filter`.
@@ -149,6 +156,30 @@ impl World {
     /// sensor's own frame: a camera looks along its +x).
     pub fn mount_pose(&self, m: &crate::scene::MountDef) -> Pose {
         mount_pose(&self.robot_base_pose(), m)
+    }
+
+    /// Ground-truth gap between the robot's chassis and the nearest obstacle, m, or `None` when
+    /// the scene has no obstacles. Zero when touching.
+    pub fn robot_clearance(&self) -> Option<f64> {
+        let chassis = self.physics.colliders.get(self.robot.chassis_collider)?;
+        let (p1, s1) = (chassis.position(), chassis.shape());
+        let a1 = chassis.compute_aabb();
+        let mut best = f64::INFINITY;
+        for &h in &self.obstacles {
+            let Some(o) = self.physics.colliders.get(h) else {
+                continue;
+            };
+            // The gap between bounding boxes is a lower bound: skip obstacles that cannot win.
+            let a2 = o.compute_aabb();
+            let gap = (a2.mins - a1.maxs).max(a1.mins - a2.maxs).max(Vector::ZERO);
+            if (gap.length() as f64) >= best {
+                continue;
+            }
+            if let Ok(d) = rapier3d::parry::query::distance(p1, s1, o.position(), o.shape()) {
+                best = best.min(d.distance as f64);
+            }
+        }
+        best.is_finite().then_some(best)
     }
 
     /// Places the robot at `pose` (at rest) and refreshes the query structures.

@@ -13,6 +13,8 @@ pub const WHEEL_WIDTH: f64 = 0.05;
 pub const WHEEL_MASS: f64 = 0.5;
 /// Radius of the rear caster ball, m.
 pub const CASTER_RADIUS: f64 = 0.04;
+/// Forward offset of the chassis box's centre from the axle, m (negative: behind).
+pub const CHASSIS_OFFSET_X: f64 = -0.04;
 /// Height of the chassis' underside above the floor, m.
 pub const CHASSIS_CLEARANCE: f64 = 0.06;
 
@@ -87,9 +89,11 @@ impl Robot {
         let mut colliders = Vec::new();
         // Chassis box: its underside clears the floor by CHASSIS_CLEARANCE.
         let box_z = CHASSIS_CLEARANCE + height / 2.0 - r;
+        // The body sits a little behind the axle, as the P3-DX's does, so that its weight
+        // rests on the rear caster instead of rocking on the axle.
         let chassis_collider = physics.insert_collider(
             ColliderBuilder::cuboid((len / 2.0) as Real, (width / 2.0) as Real, (height / 2.0) as Real)
-                .translation(Vector::new(0.0, 0.0, box_z as Real))
+                .translation(Vector::new(CHASSIS_OFFSET_X as Real, 0.0, box_z as Real))
                 .mass(chassis_mass as Real)
                 .friction(0.5)
                 .collision_groups(groups())
@@ -101,7 +105,7 @@ impl Robot {
         let caster = physics.insert_collider(
             ColliderBuilder::ball(CASTER_RADIUS as Real)
                 .translation(Vector::new(
-                    (-(len / 2.0) + CASTER_RADIUS + 0.02) as Real,
+                    (CHASSIS_OFFSET_X - len / 2.0 + CASTER_RADIUS + 0.02) as Real,
                     0.0,
                     (CASTER_RADIUS - r) as Real,
                 ))
@@ -118,12 +122,27 @@ impl Robot {
             let offset = Vector::new(0.0, (side * def.track / 2.0) as Real, 0.0);
             let pose = Self::chassis_pose(start, r) * Pose::from_translation(offset);
             let body = physics.insert_body(RigidBodyBuilder::dynamic().pose(pose).can_sleep(false));
-            // parry's cylinders lie along their local y: the wheel's axle, no rotation needed.
+            // Two colliders per wheel. The floor sees a ball of the wheel's radius: one contact
+            // point, as a real tyre's patch, so turning in place does not scrub across the
+            // tread. Obstacles and the person see the true cylinder (parry's cylinders lie
+            // along their local y, the axle: no rotation needed).
             let col = physics.insert_collider(
-                ColliderBuilder::cylinder((WHEEL_WIDTH / 2.0) as Real, r as Real)
+                ColliderBuilder::ball(r as Real)
                     .mass(WHEEL_MASS as Real)
                     .friction(1.0)
-                    .collision_groups(groups())
+                    .collision_groups(InteractionGroups::new(GROUP_ROBOT, GROUP_FLOOR, InteractionTestMode::And))
+                    .user_data(UD_ROBOT),
+                Some(body),
+            );
+            let rim = physics.insert_collider(
+                ColliderBuilder::cylinder((WHEEL_WIDTH / 2.0) as Real, r as Real)
+                    .mass(0.0)
+                    .friction(0.5)
+                    .collision_groups(InteractionGroups::new(
+                        GROUP_ROBOT,
+                        GROUP_OBSTACLE | GROUP_HUMAN,
+                        InteractionTestMode::And,
+                    ))
                     .user_data(UD_ROBOT),
                 Some(body),
             );
@@ -133,12 +152,12 @@ impl Robot {
                 .motor_velocity(0.0, def.motor_gain as Real)
                 .contacts_enabled(false);
             let jh = physics.impulse_joints.insert(chassis, body, joint, true);
-            (body, col, jh)
+            (body, [col, rim], jh)
         };
         let (left_wheel, lc, left_joint) = wheel(1.0);
         let (right_wheel, rc, right_joint) = wheel(-1.0);
-        colliders.push(lc);
-        colliders.push(rc);
+        colliders.extend(lc);
+        colliders.extend(rc);
 
         Robot {
             chassis,
