@@ -14,6 +14,11 @@ pub const UD_HUMAN: u128 = 3;
 /// Collider user data of obstacle 0; obstacle i has `UD_OBSTACLE0 + i`.
 pub const UD_OBSTACLE0: u128 = 16;
 
+/// Rapier solver iterations per step.
+pub const SOLVER_ITERATIONS: usize = 1;
+/// Rapier's inner projected Gauss-Seidel iterations per solver iteration.
+pub const PGS_ITERATIONS: usize = 8;
+
 /// Thickness of the floor slab, m (its top is at z = 0).
 pub const FLOOR_THICKNESS: f64 = 0.1;
 
@@ -62,6 +67,12 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
     let mut physics = PhysicsWorld::default();
     physics.gravity = Vector::new(0.0, 0.0, -9.81);
     physics.integration_parameters.dt = scene.sim.dt as Real;
+    // With rapier's defaults (4 solver iterations, 1 inner PGS iteration) a stopped P3-DX
+    // creeps, about 5 mm/s and 0.01 rad/s (measured), as its wheel motors and contacts fight.
+    // One solver iteration of 8 inner PGS iterations holds it still (under 1e-4 rad/s) and is
+    // also the cheapest setting measured (benches/physics.rs).
+    physics.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
+    physics.integration_parameters.num_internal_pgs_iterations = PGS_ITERATIONS;
 
     let [sx, sy] = scene.world.floor.size;
     let floor = physics.insert_collider(
