@@ -4,6 +4,7 @@
 pub mod control;
 pub mod error;
 pub mod geom;
+pub mod output;
 pub mod render;
 pub mod scene;
 pub mod sensors;

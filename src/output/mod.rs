@@ -1,0 +1,4 @@
+//! Run outputs: plots.
+
+mod font;
+pub mod plot;
