@@ -1,7 +1,9 @@
 //! What a run writes: logs, metrics, frames and plots. Every file is written atomically
 //! (a temporary file in the same folder, renamed into place when complete).
 
+mod font;
 pub mod log;
 pub mod metrics;
+pub mod plot;
 
 pub use log::{AtomicFile, write_atomic};
