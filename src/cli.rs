@@ -47,7 +47,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Simulated duration, s (replaces sim.duration).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Random seed (replaces sim.seed).
     #[arg(long)]

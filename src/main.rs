@@ -35,7 +35,11 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(if e.is_input_error() { EXIT_INPUT } else { EXIT_FAILURE })
+            ExitCode::from(if e.is_input_error() {
+                EXIT_INPUT
+            } else {
+                EXIT_FAILURE
+            })
         }
     }
 }
@@ -75,8 +79,10 @@ fn progress_bar(quiet: bool, total: u64) -> Option<ProgressBar> {
     }
     let pb = ProgressBar::new(total);
     pb.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps ({eta} left)",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     Some(pb)
 }
@@ -126,7 +132,10 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
             out.display()
         );
         if metrics.interrupted {
-            println!("interrupted: the files hold the run up to {:.2} s", metrics.sim_seconds);
+            println!(
+                "interrupted: the files hold the run up to {:.2} s",
+                metrics.sim_seconds
+            );
         }
     }
     Ok(if metrics.interrupted {

@@ -156,10 +156,11 @@ impl Sim {
         // human.walk(dt), world.step(dt): rapier, contacts counted
         self.world.step(dt);
         // odometry.update(): from the wheel joints, not the body pose
-        self.odometry.update(self.world.robot.wheel_angles(&self.world.physics));
+        self.odometry
+            .update(self.world.robot.wheel_angles(&self.world.physics));
         let step = self.world.steps;
         // follower.update(&obs) at the control rate
-        if step % self.control_every == 0 {
+        if step.is_multiple_of(self.control_every) {
             self.control()?;
         }
         Ok(())
@@ -208,7 +209,7 @@ impl Sim {
                 result = Err(e);
                 break;
             }
-            if self.world.steps % 256 == 0 {
+            if self.world.steps.is_multiple_of(256) {
                 progress(self.world.steps, total);
             }
         }
@@ -226,7 +227,11 @@ impl Sim {
         let m = &mut self.metrics.m;
         m.sim_seconds = self.world.time;
         m.wall_seconds = wall;
-        m.real_time_factor = if wall > 0.0 { self.world.time / wall } else { 0.0 };
+        m.real_time_factor = if wall > 0.0 {
+            self.world.time / wall
+        } else {
+            0.0
+        };
         m.steps = self.world.steps;
         m.collisions = self.world.contacts;
         m.path_lengths.robot_odometry = self.odometry.distance;

@@ -27,7 +27,10 @@ fn straight_line_calibration() {
     run_to_end(&mut sim);
     let truth = sim.world.robot_pose();
     let dist = truth.x.hypot(truth.y);
-    assert!((dist - 2.0).abs() <= 0.1, "ground truth moved {dist} m, want 2.0 ± 5 %");
+    assert!(
+        (dist - 2.0).abs() <= 0.1,
+        "ground truth moved {dist} m, want 2.0 ± 5 %"
+    );
     let odom = sim.odometry.pose();
     let odist = odom.x.hypot(odom.y);
     assert!(
@@ -54,10 +57,20 @@ fn turn_in_place_calibration() {
         total_odom += followbot::geom::wrap_angle(yo - last_odom);
         last_odom = yo;
     }
-    assert!((total - 4.0).abs() <= 0.2, "turned {total} rad, want 4 ± 5 %");
-    assert!((total_odom - total).abs() <= 0.08 * total, "odometry turned {total_odom} rad vs {total}");
+    assert!(
+        (total - 4.0).abs() <= 0.2,
+        "turned {total} rad, want 4 ± 5 %"
+    );
+    assert!(
+        (total_odom - total).abs() <= 0.08 * total,
+        "odometry turned {total_odom} rad vs {total}"
+    );
     let p = sim.world.robot_pose();
-    assert!(p.x.hypot(p.y) < 0.05, "turning in place moved the base {} m", p.x.hypot(p.y));
+    assert!(
+        p.x.hypot(p.y) < 0.05,
+        "turning in place moved the base {} m",
+        p.x.hypot(p.y)
+    );
 }
 
 #[test]
@@ -86,12 +99,24 @@ fn person_slides_along_wall_and_reaches_last_waypoint() {
         let (x, y) = sim.world.human_position().expect("person");
         // Distance from the axis to the wall slab (x in [2.95, 3.05], y in [-2.05, 0.65]).
         let dx = ((x - wall_x).abs() - half_t).max(0.0);
-        let dy = if y > 0.65 { y - 0.65 } else if y < -2.05 { -2.05 - y } else { 0.0 };
+        let dy = if y > 0.65 {
+            y - 0.65
+        } else if y < -2.05 {
+            -2.05 - y
+        } else {
+            0.0
+        };
         min_gap = min_gap.min(dx.hypot(dy));
     }
-    assert!(min_gap >= r - 0.01, "person came within {min_gap} m of the wall (radius {r})");
+    assert!(
+        min_gap >= r - 0.01,
+        "person came within {min_gap} m of the wall (radius {r})"
+    );
     let (x, y) = sim.world.human_position().expect("person");
-    assert!((x - 6.0).hypot(y) < 0.05, "person ended at ({x}, {y}), not at the last waypoint");
+    assert!(
+        (x - 6.0).hypot(y) < 0.05,
+        "person ended at ({x}, {y}), not at the last waypoint"
+    );
     assert!(sim.world.human.as_ref().is_some_and(|h| h.finished()));
 }
 
@@ -111,7 +136,10 @@ fn person_is_blocked_by_wall_across_path() {
     while !sim.done() {
         sim.tick().expect("tick");
         let (x, _) = sim.world.human_position().expect("person");
-        assert!(x <= 2.0 - 0.05 - 0.25 + 0.01, "person passed into the wall: x = {x}");
+        assert!(
+            x <= 2.0 - 0.05 - 0.25 + 0.01,
+            "person passed into the wall: x = {x}"
+        );
     }
 }
 
@@ -121,7 +149,8 @@ fn same_scene_and_seed_give_identical_trajectory() {
     let mut outputs = Vec::new();
     for run in 0..2 {
         let out = dir.path().join(format!("run{run}"));
-        let scene = load_str(followbot::scene::DEFAULT_SCENE, Path::new("default.ron")).expect("default");
+        let scene =
+            load_str(followbot::scene::DEFAULT_SCENE, Path::new("default.ron")).expect("default");
         let opts = RunOptions {
             out: Some(out.clone()),
             duration: Some(6.0),
@@ -132,5 +161,8 @@ fn same_scene_and_seed_give_identical_trajectory() {
         outputs.push(std::fs::read(out.join("trajectory.csv")).expect("trajectory.csv"));
     }
     assert!(outputs[0].len() > 1000, "trajectory too short");
-    assert_eq!(outputs[0], outputs[1], "two runs of one scene and seed differ");
+    assert_eq!(
+        outputs[0], outputs[1],
+        "two runs of one scene and seed differ"
+    );
 }

@@ -26,7 +26,9 @@ impl Script {
 
     /// The command in force at the observation's time; `STOP` after the last step.
     pub fn update(&mut self, obs: &Observation) -> WheelCommand {
-        let i = self.steps.partition_point(|(end, _)| *end <= obs.time + 1e-9);
+        let i = self
+            .steps
+            .partition_point(|(end, _)| *end <= obs.time + 1e-9);
         self.steps.get(i).map(|s| s.1).unwrap_or(WheelCommand::STOP)
     }
 }
@@ -49,8 +51,16 @@ mod tests {
     #[test]
     fn plays_in_order_then_stops() {
         let mut s = Script::new(&[
-            ScriptStepDef { duration: 1.0, v: 0.5, w: 0.0 },
-            ScriptStepDef { duration: 2.0, v: 0.0, w: 1.0 },
+            ScriptStepDef {
+                duration: 1.0,
+                v: 0.5,
+                w: 0.0,
+            },
+            ScriptStepDef {
+                duration: 2.0,
+                v: 0.0,
+                w: 1.0,
+            },
         ]);
         assert_eq!(s.update(&obs(0.0)).v, 0.5);
         assert_eq!(s.update(&obs(0.99)).v, 0.5);

@@ -36,7 +36,9 @@ impl AtomicFile {
     /// Appends bytes.
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<()> {
         match self.out.as_mut() {
-            Some(w) => w.write_all(bytes).map_err(|e| Error::io("writing", &self.tmp, e)),
+            Some(w) => w
+                .write_all(bytes)
+                .map_err(|e| Error::io("writing", &self.tmp, e)),
             None => Ok(()),
         }
     }
@@ -47,9 +49,11 @@ impl AtomicFile {
             let f = w
                 .into_inner()
                 .map_err(|e| Error::io("writing", &self.tmp, e.into_error()))?;
-            f.sync_all().map_err(|e| Error::io("writing", &self.tmp, e))?;
+            f.sync_all()
+                .map_err(|e| Error::io("writing", &self.tmp, e))?;
         }
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io("renaming into", &self.path, e))
+        std::fs::rename(&self.tmp, &self.path)
+            .map_err(|e| Error::io("renaming into", &self.path, e))
     }
 }
 
@@ -98,7 +102,13 @@ impl TrajectoryRow {
     /// Appends the row as CSV, with fixed precision so that equal runs give equal bytes.
     pub fn write_csv(&self, out: &mut String) {
         use std::fmt::Write as _;
-        let f = |v: f64| if v.is_finite() { format!("{v:.5}") } else { String::new() };
+        let f = |v: f64| {
+            if v.is_finite() {
+                format!("{v:.5}")
+            } else {
+                String::new()
+            }
+        };
         let _ = writeln!(
             out,
             "{:.4},{},{},{},{},{},{},{},{},{},{},{}",

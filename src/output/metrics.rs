@@ -100,7 +100,14 @@ impl MetricsAccumulator {
     }
 
     /// Records one control tick of ground truth.
-    pub fn tick(&mut self, t: f64, robot: (f64, f64), human: Option<(f64, f64)>, state: &str, clearance: Option<f64>) {
+    pub fn tick(
+        &mut self,
+        t: f64,
+        robot: (f64, f64),
+        human: Option<(f64, f64)>,
+        state: &str,
+        clearance: Option<f64>,
+    ) {
         let dt = self.last_t.map(|l| t - l).unwrap_or(0.0);
         self.last_t = Some(t);
         if let Some(l) = self.last_robot.replace(robot) {

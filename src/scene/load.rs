@@ -84,7 +84,10 @@ pub fn find_field(text: &str, field: &str) -> Option<Location> {
     let mut found = None;
     for part in field.split('.') {
         let (key, index) = match part.find('[') {
-            Some(i) => (&part[..i], part[i + 1..].trim_end_matches(']').parse::<usize>().ok()),
+            Some(i) => (
+                &part[..i],
+                part[i + 1..].trim_end_matches(']').parse::<usize>().ok(),
+            ),
             None => (part, None),
         };
         let at = find_key(&text[pos..], key)? + pos;
@@ -106,7 +109,8 @@ fn find_key(text: &str, key: &str) -> Option<usize> {
     let mut from = 0;
     while let Some(i) = text[from..].find(key) {
         let at = from + i;
-        let before_ok = at == 0 || !(bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_');
+        let before_ok =
+            at == 0 || !(bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_');
         let rest = text[at + key.len()..].trim_start();
         if before_ok && rest.starts_with(':') {
             return Some(at);
@@ -207,29 +211,50 @@ mod tests {
         assert_eq!(s.obstacles.len(), 3);
         assert_eq!(s.sim.seed, 7);
         let h = s.human.expect("human present");
-        assert!(matches!(h.motion, super::super::MotionDef::Path(ref p) if p.len() == 2 && p[1].pause == 2.0));
+        assert!(
+            matches!(h.motion, super::super::MotionDef::Path(ref p) if p.len() == 2 && p[1].pause == 2.0)
+        );
         assert_eq!(s.laser, super::super::LaserDef::default());
     }
 
     #[test]
     fn unknown_field_is_named_with_expected() {
-        let err = load_str("(name: \"x\", robot: (wheel_radiuss: 0.1))", Path::new("s.ron"))
-            .expect_err("unknown field");
+        let err = load_str(
+            "(name: \"x\", robot: (wheel_radiuss: 0.1))",
+            Path::new("s.ron"),
+        )
+        .expect_err("unknown field");
         let msg = err.to_string();
         assert!(msg.starts_with("s.ron:1:"), "{msg}");
-        assert!(msg.contains("wheel_radiuss") && msg.contains("wheel_radius"), "{msg}");
+        assert!(
+            msg.contains("wheel_radiuss") && msg.contains("wheel_radius"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn out_of_range_names_field_value_bound_and_place() {
-        let err = load_str("(\n name: \"x\",\n robot: (\n  wheel_radius: -0.1,\n ),\n)", Path::new("s.ron"))
-            .expect_err("bad radius");
-        assert_eq!(err.to_string(), "s.ron:4:3: robot.wheel_radius must be > 0, got -0.1");
+        let err = load_str(
+            "(\n name: \"x\",\n robot: (\n  wheel_radius: -0.1,\n ),\n)",
+            Path::new("s.ron"),
+        )
+        .expect_err("bad radius");
+        assert_eq!(
+            err.to_string(),
+            "s.ron:4:3: robot.wheel_radius must be > 0, got -0.1"
+        );
     }
 
     #[test]
     fn empty_and_truncated_files_are_errors() {
-        for text in ["", "(", "(name: \"x\", robot: (start: (x: 1.0", "\u{0}\u{1}", "[]", "42"] {
+        for text in [
+            "",
+            "(",
+            "(name: \"x\", robot: (start: (x: 1.0",
+            "\u{0}\u{1}",
+            "[]",
+            "42",
+        ] {
             let err = load_str(text, Path::new("b.ron")).expect_err(text);
             assert!(err.is_input_error(), "{text:?}: {err}");
             assert!(err.to_string().starts_with("b.ron:"), "{err}");

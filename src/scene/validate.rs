@@ -152,7 +152,10 @@ fn rate(field: &str, hz: f64, dt: f64) -> VResult {
     if steps < 1.0 - 1e-6 {
         return limit(
             field,
-            format!("{hz} Hz is above the physics rate of {:.6} Hz (1 / sim.dt)", 1.0 / dt),
+            format!(
+                "{hz} Hz is above the physics rate of {:.6} Hz (1 / sim.dt)",
+                1.0 / dt
+            ),
         );
     }
     if (steps - steps.round()).abs() > 1e-3 * steps.max(1.0) {
@@ -195,7 +198,10 @@ pub fn validate(s: &SceneDef) -> VResult {
     if s.name.contains(['/', '\\']) || s.name == "." || s.name == ".." {
         return fail(
             "name",
-            format!("names the output folder and must not be a path, got {:?}", s.name),
+            format!(
+                "names the output folder and must not be a path, got {:?}",
+                s.name
+            ),
         );
     }
     let dt = s.sim.dt;
@@ -255,7 +261,10 @@ pub fn validate(s: &SceneDef) -> VResult {
                 point(&format!("{f}.to"), &w.to)?;
                 let len = (w.to[0] - w.from[0]).hypot(w.to[1] - w.from[1]);
                 if len <= 1e-6 {
-                    return fail(format!("{f}.to"), "must differ from `from`: the wall has no length".into());
+                    return fail(
+                        format!("{f}.to"),
+                        "must differ from `from`: the wall has no length".into(),
+                    );
                 }
                 positive(&format!("{f}.height"), w.height)?;
                 positive(&format!("{f}.thickness"), w.thickness)?;
@@ -274,7 +283,11 @@ pub fn validate(s: &SceneDef) -> VResult {
     if r.track > r.body_size[1] + 0.2 {
         return fail(
             "robot.track",
-            format!("must be at most robot.body_size[1] + 0.2 = {}, got {}", r.body_size[1] + 0.2, r.track),
+            format!(
+                "must be at most robot.body_size[1] + 0.2 = {}, got {}",
+                r.body_size[1] + 0.2,
+                r.track
+            ),
         );
     }
     positive("robot.mass", r.mass)?;
@@ -289,7 +302,11 @@ pub fn validate(s: &SceneDef) -> VResult {
         if h.height <= 2.0 * h.radius {
             return fail(
                 "human.height",
-                format!("must be > 2 * human.radius = {}, got {}", 2.0 * h.radius, h.height),
+                format!(
+                    "must be > 2 * human.radius = {}, got {}",
+                    2.0 * h.radius,
+                    h.height
+                ),
             );
         }
         color("human.shirt_color", &h.shirt_color)?;
@@ -304,7 +321,10 @@ pub fn validate(s: &SceneDef) -> VResult {
                     return fail("human.motion", "a Path needs at least one waypoint".into());
                 }
                 if wps.len() > MAX_LIST {
-                    return limit("human.motion", format!("{} waypoints, at most {MAX_LIST}", wps.len()));
+                    return limit(
+                        "human.motion",
+                        format!("{} waypoints, at most {MAX_LIST}", wps.len()),
+                    );
                 }
                 let mut length = 0.0;
                 let (mut px, mut py) = (h.start.x, h.start.y);
@@ -317,10 +337,16 @@ pub fn validate(s: &SceneDef) -> VResult {
                 }
                 let pauses: f64 = wps.iter().map(|w| w.pause).sum();
                 if length < 1e-6 && pauses == 0.0 {
-                    return fail("human.motion", "the path has no length and no pause: nothing would move".into());
+                    return fail(
+                        "human.motion",
+                        "the path has no length and no pause: nothing would move".into(),
+                    );
                 }
                 if length > 0.0 && h.speed == 0.0 {
-                    return fail("human.speed", "must be > 0 for a Path of non-zero length, got 0".into());
+                    return fail(
+                        "human.speed",
+                        "must be > 0 for a Path of non-zero length, got 0".into(),
+                    );
                 }
             }
             MotionDef::RandomWalk(rw) => {
@@ -334,7 +360,10 @@ pub fn validate(s: &SceneDef) -> VResult {
 
     if let ControllerDef::Script(steps) = &s.controller {
         if steps.len() > MAX_LIST {
-            return limit("controller", format!("{} steps, at most {MAX_LIST}", steps.len()));
+            return limit(
+                "controller",
+                format!("{} steps, at most {MAX_LIST}", steps.len()),
+            );
         }
         for (i, st) in steps.iter().enumerate() {
             positive(&format!("controller[{i}].duration"), st.duration)?;
@@ -351,7 +380,10 @@ pub fn validate(s: &SceneDef) -> VResult {
         return fail("laser.steps", format!("must be >= 2, got {}", l.steps));
     }
     if l.steps > MAX_LASER_STEPS {
-        return limit("laser.steps", format!("{} rays, at most {MAX_LASER_STEPS}", l.steps));
+        return limit(
+            "laser.steps",
+            format!("{} rays, at most {MAX_LASER_STEPS}", l.steps),
+        );
     }
     non_negative("laser.range_min", l.range_min)?;
     positive("laser.range_max", l.range_max)?;
@@ -359,14 +391,20 @@ pub fn validate(s: &SceneDef) -> VResult {
     if l.range_min >= l.range_max {
         return fail(
             "laser.range_min",
-            format!("must be < laser.range_max = {}, got {}", l.range_max, l.range_min),
+            format!(
+                "must be < laser.range_max = {}, got {}",
+                l.range_max, l.range_min
+            ),
         );
     }
     rate("laser.rate_hz", l.rate_hz, dt)?;
     non_negative("laser.noise_std", l.noise_std)?;
     finite("laser.dropout", l.dropout)?;
     if !(0.0..=1.0).contains(&l.dropout) {
-        return fail("laser.dropout", format!("must be in 0..1, got {}", l.dropout));
+        return fail(
+            "laser.dropout",
+            format!("must be in 0..1, got {}", l.dropout),
+        );
     }
 
     let c = &s.camera;
@@ -376,7 +414,10 @@ pub fn validate(s: &SceneDef) -> VResult {
     positive("camera.near", c.near)?;
     positive("camera.far", c.far)?;
     if c.far <= c.near {
-        return fail("camera.far", format!("must be > camera.near = {}, got {}", c.near, c.far));
+        return fail(
+            "camera.far",
+            format!("must be > camera.near = {}, got {}", c.near, c.far),
+        );
     }
     rate("camera.rate_hz", c.rate_hz, dt)?;
 
@@ -418,7 +459,11 @@ pub fn validate(s: &SceneDef) -> VResult {
     positive("follower.obstacle_sector_deg", f.obstacle_sector_deg)?;
     at_most("follower.obstacle_sector_deg", f.obstacle_sector_deg, 180.0)?;
     positive("follower.heading_tolerance_deg", f.heading_tolerance_deg)?;
-    at_most("follower.heading_tolerance_deg", f.heading_tolerance_deg, 90.0)?;
+    at_most(
+        "follower.heading_tolerance_deg",
+        f.heading_tolerance_deg,
+        90.0,
+    )?;
     positive("follower.speed_gain", f.speed_gain)?;
     positive("follower.turn_gain", f.turn_gain)?;
     positive("follower.max_speed", f.max_speed)?;
@@ -463,7 +508,6 @@ pub fn validate(s: &SceneDef) -> VResult {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use std::path::Path;
 
     fn err(text: &str) -> String {
@@ -483,20 +527,32 @@ mod tests {
 
     #[test]
     fn nan_and_infinity_are_rejected() {
-        assert!(err("(name: \"d\", sim: (dt: NaN))").contains("sim.dt must be a finite number, got NaN"));
-        assert!(err("(name: \"d\", robot: (track: inf))").contains("robot.track must be a finite number, got inf"));
+        assert!(
+            err("(name: \"d\", sim: (dt: NaN))")
+                .contains("sim.dt must be a finite number, got NaN")
+        );
+        assert!(
+            err("(name: \"d\", robot: (track: inf))")
+                .contains("robot.track must be a finite number, got inf")
+        );
     }
 
     #[test]
     fn obstacle_range_must_stay_under_follow_distance() {
         let e = err("(name: \"d\", follower: (follow_distance: 0.2, obstacle_range: 0.5))");
-        assert!(e.contains("follower.obstacle_range must be < follower.follow_distance = 0.2"), "{e}");
+        assert!(
+            e.contains("follower.obstacle_range must be < follower.follow_distance = 0.2"),
+            "{e}"
+        );
     }
 
     #[test]
     fn rates_must_be_whole_steps_and_under_physics_rate() {
         let e = err("(name: \"d\", sim: (dt: 0.01), camera: (rate_hz: 15.0))");
-        assert!(e.contains("camera.rate_hz must be a whole number of physics steps"), "{e}");
+        assert!(
+            e.contains("camera.rate_hz must be a whole number of physics steps"),
+            "{e}"
+        );
         let e = err("(name: \"d\", laser: (rate_hz: 120.0))");
         assert!(e.contains("laser.rate_hz exceeds the limit"), "{e}");
     }
@@ -504,14 +560,19 @@ mod tests {
     #[test]
     fn limits_are_named() {
         let e = err("(name: \"d\", camera: (width: 100000))");
-        assert!(e.contains("camera.width exceeds the limit: 100000 px, at most 4096"), "{e}");
+        assert!(
+            e.contains("camera.width exceeds the limit: 100000 px, at most 4096"),
+            "{e}"
+        );
         let e = err("(name: \"d\", sim: (duration: 1e12))");
         assert!(e.contains("sim.duration exceeds the limit"), "{e}");
     }
 
     #[test]
     fn indexed_fields_are_named() {
-        let e = err("(name: \"d\", obstacles: [Box(center: (1.0, 1.0)), Cylinder(center: (2.0, 2.0), radius: -1.0)])");
+        let e = err(
+            "(name: \"d\", obstacles: [Box(center: (1.0, 1.0)), Cylinder(center: (2.0, 2.0), radius: -1.0)])",
+        );
         assert!(e.contains("obstacles[1].radius must be > 0, got -1"), "{e}");
         let e = err("(name: \"d\", expect: (must_enter: [\"Follow\", \"Dance\"]))");
         assert!(e.contains("expect.must_enter[1] must be one of"), "{e}");

@@ -31,15 +31,25 @@ pub fn obstacle_collider(o: &ObstacleDef) -> ColliderBuilder {
             (b.size[2] / 2.0) as Real,
         )
         .position(Pose::from_parts(
-            Vector::new(b.center[0] as Real, b.center[1] as Real, (b.size[2] / 2.0) as Real),
+            Vector::new(
+                b.center[0] as Real,
+                b.center[1] as Real,
+                (b.size[2] / 2.0) as Real,
+            ),
             Rotation::from_rotation_z(b.yaw_deg.to_radians() as Real),
         )),
         ObstacleDef::Cylinder(c) => {
             // parry's cylinders stand along y: tip them up onto z.
-            ColliderBuilder::cylinder((c.height / 2.0) as Real, c.radius as Real).position(Pose::from_parts(
-                Vector::new(c.center[0] as Real, c.center[1] as Real, (c.height / 2.0) as Real),
-                Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
-            ))
+            ColliderBuilder::cylinder((c.height / 2.0) as Real, c.radius as Real).position(
+                Pose::from_parts(
+                    Vector::new(
+                        c.center[0] as Real,
+                        c.center[1] as Real,
+                        (c.height / 2.0) as Real,
+                    ),
+                    Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
+                ),
+            )
         }
         ObstacleDef::Wall(w) => {
             let (dx, dy) = (w.to[0] - w.from[0], w.to[1] - w.from[1]);
@@ -64,8 +74,11 @@ pub fn obstacle_collider(o: &ObstacleDef) -> ColliderBuilder {
 
 /// Builds the world of a scene.
 pub fn build(scene: &SceneDef) -> crate::Result<World> {
-    let mut physics = PhysicsWorld::default();
-    physics.gravity = Vector::new(0.0, 0.0, -9.81);
+    // Z is up (REP 103); rapier's default gravity points down its y.
+    let mut physics = PhysicsWorld {
+        gravity: Vector::new(0.0, 0.0, -9.81),
+        ..PhysicsWorld::default()
+    };
     physics.integration_parameters.dt = scene.sim.dt as Real;
     // With rapier's defaults (4 solver iterations, 1 inner PGS iteration) a stopped P3-DX
     // creeps, about 5 mm/s and 0.01 rad/s (measured), as its wheel motors and contacts fight.
@@ -76,11 +89,19 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
 
     let [sx, sy] = scene.world.floor.size;
     let floor = physics.insert_collider(
-        ColliderBuilder::cuboid((sx / 2.0) as Real, (sy / 2.0) as Real, (FLOOR_THICKNESS / 2.0) as Real)
-            .translation(Vector::new(0.0, 0.0, (-FLOOR_THICKNESS / 2.0) as Real))
-            .friction(1.0)
-            .collision_groups(InteractionGroups::new(GROUP_FLOOR, GROUP_ROBOT, InteractionTestMode::And))
-            .user_data(UD_FLOOR),
+        ColliderBuilder::cuboid(
+            (sx / 2.0) as Real,
+            (sy / 2.0) as Real,
+            (FLOOR_THICKNESS / 2.0) as Real,
+        )
+        .translation(Vector::new(0.0, 0.0, (-FLOOR_THICKNESS / 2.0) as Real))
+        .friction(1.0)
+        .collision_groups(InteractionGroups::new(
+            GROUP_FLOOR,
+            GROUP_ROBOT,
+            InteractionTestMode::And,
+        ))
+        .user_data(UD_FLOOR),
         None,
     );
     let obstacles = scene

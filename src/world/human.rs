@@ -65,7 +65,7 @@ enum Motion {
     Random {
         def: RandomWalkDef,
         next_turn: f64,
-        rng: ChaCha8Rng,
+        rng: Box<ChaCha8Rng>,
     },
 }
 
@@ -92,14 +92,18 @@ pub struct Human {
 
 impl Human {
     /// Adds the person to `physics`; `seed` drives the random walk.
-    pub fn build(physics: &mut PhysicsWorld, def: &HumanDef, floor_size: [f64; 2], seed: u64) -> Human {
+    pub fn build(
+        physics: &mut PhysicsWorld,
+        def: &HumanDef,
+        floor_size: [f64; 2],
+        seed: u64,
+    ) -> Human {
         let half = (def.height / 2.0 - def.radius) as Real;
         let shape = Capsule::new_z(half, def.radius as Real);
         let z = FOOT_CLEARANCE + def.height / 2.0;
-        let body = physics.insert_body(
-            RigidBodyBuilder::kinematic_position_based()
-                .translation(Vector::new(def.start.x as Real, def.start.y as Real, z as Real)),
-        );
+        let body = physics.insert_body(RigidBodyBuilder::kinematic_position_based().translation(
+            Vector::new(def.start.x as Real, def.start.y as Real, z as Real),
+        ));
         let collider = physics.insert_collider(
             ColliderBuilder::capsule_z(half, def.radius as Real)
                 .collision_groups(InteractionGroups::new(
@@ -131,7 +135,7 @@ impl Human {
                 Motion::Random {
                     def: r.clone(),
                     next_turn,
-                    rng,
+                    rng: Box::new(rng),
                 }
             }
         };
@@ -222,7 +226,14 @@ impl Human {
                     *next_turn = self.clock + exp_draw(rng, def.turn_every);
                 }
                 let avoid = def.avoid_distance;
-                self.heading = steer_clear(physics, (x, y), self.heading, avoid, self.def.radius, self.floor_half);
+                self.heading = steer_clear(
+                    physics,
+                    (x, y),
+                    self.heading,
+                    avoid,
+                    self.def.radius,
+                    self.floor_half,
+                );
                 (self.heading.cos() * step, self.heading.sin() * step)
             }
         };
@@ -291,7 +302,8 @@ fn steer_clear(
 ) -> f64 {
     let reach = avoid + radius;
     let ahead = (p.0 + heading.cos() * reach, p.1 + heading.sin() * reach);
-    let off_floor = ahead.0.abs() > floor_half[0] - radius || ahead.1.abs() > floor_half[1] - radius;
+    let off_floor =
+        ahead.0.abs() > floor_half[0] - radius || ahead.1.abs() > floor_half[1] - radius;
     if off_floor {
         // Head back toward the floor's centre.
         return (-p.1).atan2(-p.0);

@@ -7,6 +7,7 @@
 pub mod build;
 pub mod human;
 pub mod robot;
+pub mod truth;
 
 use rapier3d::prelude::*;
 
@@ -120,7 +121,11 @@ impl World {
         self.physics.detect_collisions(&(), &());
         // The collision-only pass leaves the robot's bodies out of the active set: without a
         // wake-up they stay frozen where they stand on the first physics steps.
-        for h in [self.robot.chassis, self.robot.left_wheel, self.robot.right_wheel] {
+        for h in [
+            self.robot.chassis,
+            self.robot.left_wheel,
+            self.robot.right_wheel,
+        ] {
             if let Some(b) = self.physics.bodies.get_mut(h) {
                 b.wake_up(true);
             }
@@ -208,7 +213,11 @@ impl World {
         // A touch counts when it begins: the collider was not touching the step before.
         for i in 0..self.scratch.len() {
             let other = self.scratch[i];
-            if self.touching.binary_search_by_key(&other.into_raw_parts(), |h| h.into_raw_parts()).is_ok() {
+            if self
+                .touching
+                .binary_search_by_key(&other.into_raw_parts(), |h| h.into_raw_parts())
+                .is_ok()
+            {
                 continue;
             }
             match self.kind_of(other) {

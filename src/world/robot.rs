@@ -92,12 +92,16 @@ impl Robot {
         // The body sits a little behind the axle, as the P3-DX's does, so that its weight
         // rests on the rear caster instead of rocking on the axle.
         let chassis_collider = physics.insert_collider(
-            ColliderBuilder::cuboid((len / 2.0) as Real, (width / 2.0) as Real, (height / 2.0) as Real)
-                .translation(Vector::new(CHASSIS_OFFSET_X as Real, 0.0, box_z as Real))
-                .mass(chassis_mass as Real)
-                .friction(0.5)
-                .collision_groups(groups())
-                .user_data(UD_ROBOT),
+            ColliderBuilder::cuboid(
+                (len / 2.0) as Real,
+                (width / 2.0) as Real,
+                (height / 2.0) as Real,
+            )
+            .translation(Vector::new(CHASSIS_OFFSET_X as Real, 0.0, box_z as Real))
+            .mass(chassis_mass as Real)
+            .friction(0.5)
+            .collision_groups(groups())
+            .user_data(UD_ROBOT),
             Some(chassis),
         );
         colliders.push(chassis_collider);
@@ -130,7 +134,11 @@ impl Robot {
                 ColliderBuilder::ball(r as Real)
                     .mass(WHEEL_MASS as Real)
                     .friction(1.0)
-                    .collision_groups(InteractionGroups::new(GROUP_ROBOT, GROUP_FLOOR, InteractionTestMode::And))
+                    .collision_groups(InteractionGroups::new(
+                        GROUP_ROBOT,
+                        GROUP_FLOOR,
+                        InteractionTestMode::And,
+                    ))
                     .user_data(UD_ROBOT),
                 Some(body),
             );
@@ -263,7 +271,15 @@ mod tests {
         let (l, r) = wheel_speeds(cmd, 0.1, 0.3, 12.3);
         assert!((r.abs().max(l.abs()) - 12.3).abs() < 1e-9);
         assert!((l / r - l0 / r0).abs() < 1e-12);
-        let (l, r) = wheel_speeds(WheelCommand { v: f64::NAN, w: 0.0 }, 0.1, 0.3, 12.3);
+        let (l, r) = wheel_speeds(
+            WheelCommand {
+                v: f64::NAN,
+                w: 0.0,
+            },
+            0.1,
+            0.3,
+            12.3,
+        );
         assert_eq!((l, r), (0.0, 0.0));
     }
 }

@@ -1,0 +1,258 @@
+//! Ground truth for the camera: where the person's shirt is in a camera's image, from geometry
+//! and ray casts, never from the image. It labels frames, scores the detector and feeds the
+//! `oracle` vision source.
+
+use rapier3d::prelude::*;
+use serde::Serialize;
+
+use super::{BodyParts, GROUP_OBSTACLE, World};
+use crate::render::Intrinsics;
+
+/// Samples around the shirt's circumference.
+const AROUND: usize = 48;
+/// Samples up the shirt's height.
+const UP: usize = 12;
+
+/// What a camera should see of the shirt.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ShirtTruth {
+    /// Some part of the shirt is in the image and not hidden behind an obstacle.
+    pub visible: bool,
+    /// Fraction of the shirt's camera-facing area that is visible (0..1).
+    pub visible_fraction: f64,
+    /// Centroid of the visible shirt's projection, px (continuous, as the detector reports).
+    pub cx: f64,
+    /// Centroid row, px.
+    pub cy: f64,
+    /// Bounding box of the visible projection (x0, y0, x1, y1), px.
+    pub bbox: [f64; 4],
+    /// Projected area of the visible shirt, px² (about the blob's pixel count).
+    pub area: f64,
+    /// Bearing of the centroid column, rad, left positive.
+    pub bearing: f64,
+    /// Distance from the camera to the shirt's surface along the centroid's ray, m.
+    pub range: f64,
+    /// That surface point in the robot's base frame, m (x forward, y left).
+    pub x: f64,
+    /// y of that point, m.
+    pub y: f64,
+}
+
+impl ShirtTruth {
+    fn hidden() -> Self {
+        Self {
+            visible: false,
+            visible_fraction: 0.0,
+            cx: f64::NAN,
+            cy: f64::NAN,
+            bbox: [f64::NAN; 4],
+            area: 0.0,
+            bearing: f64::NAN,
+            range: f64::NAN,
+            x: f64::NAN,
+            y: f64::NAN,
+        }
+    }
+}
+
+/// Projects a camera-frame point (x forward, y left, z up) to pixel coordinates.
+fn project(k: &Intrinsics, p: Vector) -> Option<(f64, f64)> {
+    if p.x <= 1e-6 {
+        return None;
+    }
+    let (x, y, z) = (p.x as f64, p.y as f64, p.z as f64);
+    Some((k.cx - k.fx * y / x, k.cy - k.fy * z / x))
+}
+
+/// The shirt as the camera at `cam` (world pose, looking along its +x) with intrinsics `k`
+/// sees it. `None` when the scene has no person.
+pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTruth> {
+    let human = world.human.as_ref()?;
+    let parts = BodyParts::of(&human.def);
+    let (hx, hy) = human.position(&world.physics);
+    let r = parts.shirt_radius;
+    let (z0, z1) = parts.shirt;
+    let eye = cam.translation;
+    let qp = world.query_pipeline(QueryFilter::default().groups(InteractionGroups::new(
+        Group::ALL,
+        GROUP_OBSTACLE,
+        InteractionTestMode::And,
+    )));
+
+    let da = std::f64::consts::TAU / AROUND as f64;
+    let dz = (z1 - z0) / UP as f64;
+    let mut facing_area = 0.0;
+    let mut seen_area = 0.0;
+    let (mut su, mut sv) = (0.0, 0.0);
+    let mut bbox = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for i in 0..AROUND {
+        let a = (i as f64 + 0.5) * da;
+        let (s, c) = a.sin_cos();
+        let normal = Vector::new(c as Real, s as Real, 0.0);
+        for j in 0..UP {
+            let z = z0 + (j as f64 + 0.5) * dz;
+            let p = Vector::new((hx + r * c) as Real, (hy + r * s) as Real, z as Real);
+            let to_eye = eye - p;
+            let dist = to_eye.length() as f64;
+            let cos_n = (normal.dot(to_eye) as f64) / dist;
+            if cos_n <= 0.0 {
+                continue;
+            }
+            let pc = cam.inverse_transform_point(p);
+            let Some((u, v)) = project(k, pc) else {
+                continue;
+            };
+            // Projected area of the patch: solid angle times image area per solid angle, which
+            // grows as 1 / cos^3 of the angle off the optical axis.
+            let cos_axis = (pc.x as f64) / dist;
+            let w = (r * da * dz) * cos_n / (dist * dist) * k.fx * k.fy / cos_axis.powi(3);
+            let in_image = u >= 0.0 && v >= 0.0 && u < k.width as f64 && v < k.height as f64;
+            if !in_image {
+                continue;
+            }
+            facing_area += w;
+            let ray = Ray::new(eye, (p - eye) / dist as Real);
+            let blocked = qp.cast_ray(&ray, (dist - 1e-3) as Real, true).is_some();
+            if blocked {
+                continue;
+            }
+            seen_area += w;
+            su += w * u;
+            sv += w * v;
+            bbox = [
+                bbox[0].min(u),
+                bbox[1].min(v),
+                bbox[2].max(u),
+                bbox[3].max(v),
+            ];
+        }
+    }
+    if seen_area <= 0.0 {
+        return Some(ShirtTruth::hidden());
+    }
+    let (cx, cy) = (su / seen_area, sv / seen_area);
+    // The centroid's ray, back in the world, meets the shirt's cylinder at its near side.
+    let dir_cam = Vector::new(
+        1.0,
+        ((k.cx - cx) / k.fx) as Real,
+        ((k.cy - cy) / k.fy) as Real,
+    )
+    .normalize();
+    let dir = cam.rotation * dir_cam;
+    let range = ray_cylinder(eye, dir, (hx, hy), r).unwrap_or_else(|| {
+        // Grazing the silhouette: fall back to the distance to the axis minus the radius.
+        (((hx - eye.x as f64).powi(2) + (hy - eye.y as f64).powi(2)).sqrt() - r).max(0.0)
+    });
+    let hit = eye + dir * range as Real;
+    let base = world.robot_base_pose();
+    let local = base.inverse_transform_point(hit);
+    Some(ShirtTruth {
+        visible: true,
+        visible_fraction: if facing_area > 0.0 {
+            seen_area / facing_area
+        } else {
+            0.0
+        },
+        cx,
+        cy,
+        bbox,
+        area: seen_area,
+        bearing: k.bearing_of(cx),
+        range,
+        x: local.x as f64,
+        y: local.y as f64,
+    })
+}
+
+/// Distance along a ray (unit `dir`) to its first entry into the infinite vertical cylinder of
+/// radius `r` about `axis`.
+fn ray_cylinder(o: Vector, dir: Vector, axis: (f64, f64), r: f64) -> Option<f64> {
+    let (ox, oy) = (o.x as f64 - axis.0, o.y as f64 - axis.1);
+    let (dx, dy) = (dir.x as f64, dir.y as f64);
+    let a = dx * dx + dy * dy;
+    if a < 1e-12 {
+        return None;
+    }
+    let b = 2.0 * (ox * dx + oy * dy);
+    let c = ox * ox + oy * oy - r * r;
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let t = (-b - disc.sqrt()) / (2.0 * a);
+    (t > 0.0).then_some(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::load_str;
+    use std::path::Path;
+
+    fn world(extra: &str, hx: f64, hy: f64) -> World {
+        let text = format!(
+            "(name: \"t\", obstacles: [{extra}], human: (start: (x: {hx}, y: {hy})), controller: Script([]))"
+        );
+        let scene = load_str(&text, Path::new("t.ron")).expect("scene");
+        World::build(&scene).expect("world")
+    }
+
+    #[test]
+    fn person_ahead_is_centred_at_true_range() {
+        let w = world("", 3.0, 0.0);
+        let def = crate::scene::CameraDef::default();
+        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let cam = w.mount_pose(&def.mount);
+        let t = shirt_truth(&w, &cam, &k).expect("person");
+        assert!(t.visible && t.visible_fraction > 0.99);
+        assert!((t.cx - k.cx).abs() < 0.05, "cx {}", t.cx);
+        assert!(t.bearing.abs() < 1e-3);
+        // Camera at x = 0.2, z = 0.5; the shirt's front at x = 2.75.
+        let parts = BodyParts::of(&w.human.as_ref().expect("h").def);
+        let dz = (t.cy - k.cy) / k.fy; // ray slope down per metre forward (negative: up)
+        let horizontal = 3.0 - 0.25 - 0.2;
+        assert!(
+            (t.range - horizontal * (1.0 + dz * dz).sqrt()).abs() < 1e-3,
+            "range {}",
+            t.range
+        );
+        assert!(
+            (t.x - 2.75).abs() < 1e-3 && t.y.abs() < 1e-3,
+            "({}, {})",
+            t.x,
+            t.y
+        );
+        let mid = (parts.shirt.0 + parts.shirt.1) / 2.0;
+        assert!(
+            t.cy < k.cy,
+            "shirt at {mid} m is above the camera: cy {} must be above centre",
+            t.cy
+        );
+    }
+
+    #[test]
+    fn wall_hides_person() {
+        let w = world("Wall(from: (1.5, -2.0), to: (1.5, 2.0))", 3.0, 0.0);
+        let def = crate::scene::CameraDef::default();
+        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let t = shirt_truth(&w, &w.mount_pose(&def.mount), &k).expect("person");
+        assert!(!t.visible);
+    }
+
+    #[test]
+    fn person_left_has_positive_bearing() {
+        let w = world("", 2.0, 1.0);
+        let def = crate::scene::CameraDef::default();
+        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let t = shirt_truth(&w, &w.mount_pose(&def.mount), &k).expect("person");
+        assert!(t.visible && t.bearing > 0.3 && t.cx < k.cx);
+        let behind = world("", -2.0, 0.0);
+        let t = shirt_truth(&behind, &behind.mount_pose(&def.mount), &k).expect("person");
+        assert!(!t.visible, "a person behind the camera is not visible");
+    }
+}
