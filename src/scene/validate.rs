@@ -548,7 +548,7 @@ mod tests {
 
     #[test]
     fn rates_must_be_whole_steps_and_under_physics_rate() {
-        let e = err("(name: \"d\", sim: (dt: 0.01), camera: (rate_hz: 15.0))");
+        let e = err("(name: \"d\", sim: (dt: 0.01, control_hz: 20.0), camera: (rate_hz: 15.0))");
         assert!(
             e.contains("camera.rate_hz must be a whole number of physics steps"),
             "{e}"
