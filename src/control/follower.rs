@@ -1,10 +1,27 @@
 //! The paper's follower state machine (section III, Figs. 3 and 5).
 //!
-//! PLACEHOLDER until the follower issue lands: it stands still in `Search`.
+//! - `Search`: no target yet: turn in place until the camera sees it.
+//! - `Follow`: turn toward theta = atan2(y_t, x_t) (eq. 1); drive while |theta| is under the
+//!   heading tolerance and D = hypot(x_t, y_t) (eq. 2) is over the follow distance, faster the
+//!   farther; at or under it, stand and keep facing the person.
+//! - `Avoid`: an obstacle in the way: go to a dummy point past its edge nearer the target
+//!   (Fig. 4, [`super::avoid`]), then look for the target again.
+//! - `Reacquire`: the target is lost: go to where it was last seen, (x_l, y_l), with the same
+//!   path logic, `Avoid` included; follow again the moment it is seen; search on arrival.
+//!
+//! Signs: the paper's "theta > 0: turn right" uses a mirrored frame. Here everything is REP 103
+//! (x forward, y left, counter-clockwise positive), so a target on the left has theta > 0 and
+//! gets w > 0 (a left turn): same behaviour, mirrored sign convention.
+//!
+//! Camera frames arrive slower than control ticks. The last detection is kept as a point in
+//! the odometry frame and re-expressed through odometry at every tick, so "no new frame" is
+//! never "lost"; only `lost_after` seconds without a frame that shows the target is.
 
 use serde::Serialize;
 
+use super::avoid::{self, Return, Side};
 use super::{Observation, WheelCommand};
+use crate::geom::{Pose2, wrap_angle};
 use crate::scene::{FollowerDef, RobotDef};
 
 /// The follower's states, named as in the paper's flow charts.
@@ -58,21 +75,71 @@ pub enum FollowerEvent {
     },
 }
 
+/// Margin added to half the robot's width for the hard-stop swath, m.
+const STOP_SWATH_MARGIN: f64 = 0.05;
+/// Most state changes (and re-plans) inside one control tick; the tick stands still past it.
+const MAX_STEPS_PER_TICK: usize = 4;
+
 /// The follower.
 #[derive(Debug, Clone)]
 pub struct Follower {
     def: FollowerDef,
+    /// Half the robot's width, m.
+    half_width: f64,
+    /// Half the robot's length, m: how far past an edge a dummy point goes.
+    half_length: f64,
+    /// min(def.max_speed, the robot's top speed), m/s.
+    max_speed: f64,
     state: State,
     events: Vec<FollowerEvent>,
+    /// Time of the latest camera frame taken into account, s.
+    last_frame: Option<f64>,
+    /// Time of the latest frame that showed the target, s.
+    seen_at: Option<f64>,
+    /// The target's last seen position in the odometry frame, (x_l, y_l).
+    target: Option<(f64, f64)>,
+    /// Which way to search: +1 counter-clockwise, -1 clockwise (the side last seen on).
+    search_dir: f64,
+    /// Stamp of the latest scan and the odometry pose when it was first seen.
+    scan_ref: Option<(f64, Pose2)>,
+    /// The dummy point being driven to (odometry frame) and the side it passes on.
+    dummy: Option<((f64, f64), Side)>,
+    /// The side of the last plan given up on and when: the next plans within
+    /// `avoid_timeout` take the other side, so that a give-up never replays the same plan.
+    gave_up: Option<(Side, f64)>,
+    /// When `Avoid` was entered, s.
+    avoid_since: f64,
+    /// Time of the latest tick, s.
+    now: f64,
 }
 
 impl Follower {
     /// A follower with the scene's parameters for a robot of the scene's size.
-    pub fn new(def: &FollowerDef, _robot: &RobotDef) -> Self {
+    pub fn new(def: &FollowerDef, robot: &RobotDef) -> Self {
+        let pos = |v: f64, fallback: f64| {
+            if v.is_finite() && v > 0.0 {
+                v
+            } else {
+                fallback
+            }
+        };
+        let top = pos(robot.max_wheel_speed * robot.wheel_radius, f64::INFINITY);
         Self {
             def: def.clone(),
+            half_width: pos(robot.body_size[1], 0.381) / 2.0,
+            half_length: pos(robot.body_size[0], 0.455) / 2.0,
+            max_speed: pos(def.max_speed, 0.0).min(top),
             state: State::Search,
             events: Vec::new(),
+            last_frame: None,
+            seen_at: None,
+            target: None,
+            search_dir: 1.0,
+            scan_ref: None,
+            dummy: None,
+            gave_up: None,
+            avoid_since: 0.0,
+            now: 0.0,
         }
     }
 
@@ -86,13 +153,362 @@ impl Follower {
         self.state
     }
 
+    /// The target's last seen position (x_l, y_l) in the odometry frame, m, once it was seen.
+    pub fn last_seen(&self) -> Option<(f64, f64)> {
+        self.target
+    }
+
+    /// The dummy point being driven to in `Avoid` (odometry frame), m.
+    pub fn dummy_point(&self) -> Option<(f64, f64)> {
+        self.dummy.map(|d| d.0)
+    }
+
     /// Takes the events logged since the last call.
     pub fn drain_events(&mut self) -> std::vec::Drain<'_, FollowerEvent> {
         self.events.drain(..)
     }
 
-    /// One control tick.
-    pub fn update(&mut self, _obs: &Observation) -> WheelCommand {
+    /// One control tick: never NaN, 0 <= v <= max_speed, |w| <= max_turn_rate.
+    pub fn update(&mut self, obs: &Observation) -> WheelCommand {
+        let odom = obs.odom;
+        if !(odom.x.is_finite() && odom.y.is_finite() && odom.yaw.is_finite()) {
+            return WheelCommand::STOP;
+        }
+        let t = if obs.time.is_finite() {
+            obs.time
+        } else {
+            self.now
+        };
+        self.now = t;
+        let fresh = self.observe(obs, t, odom);
+        let all = self.scan_returns(obs, odom);
+        for _ in 0..MAX_STEPS_PER_TICK {
+            let step = match self.state {
+                State::Search => self.search(t, odom, fresh),
+                State::Follow => self.follow(t, odom, &all),
+                State::Avoid => self.avoid(t, odom, &all),
+                State::Reacquire => self.reacquire(t, odom, fresh, &all),
+            };
+            if let Some(cmd) = step {
+                return self.limit(cmd, &all);
+            }
+        }
         WheelCommand::STOP
     }
+
+    /// Takes in the camera: true when a new frame shows the target.
+    fn observe(&mut self, obs: &Observation, t: f64, odom: Pose2) -> bool {
+        // a detection without a frame time is taken as a frame taken now
+        let stamp = match obs.frame_time.filter(|f| f.is_finite()) {
+            Some(f) => f,
+            None if obs.detection.is_some() => t,
+            None => return false,
+        };
+        if self.last_frame == Some(stamp) {
+            return false; // between frames: keep the estimate, do not refresh it
+        }
+        self.last_frame = Some(stamp);
+        let Some(d) = obs.detection.filter(|d| d.x.is_finite() && d.y.is_finite()) else {
+            return false;
+        };
+        self.target = Some(odom.transform_point(d.x, d.y));
+        self.seen_at = Some(stamp);
+        let bearing = d.y.atan2(d.x);
+        if bearing.abs() > 1f64.to_radians() {
+            self.search_dir = bearing.signum();
+        }
+        true
+    }
+
+    /// The latest scan's returns in the robot's current frame: a scan taken before the robot
+    /// moved is carried through odometry from the pose at which it was first seen.
+    fn scan_returns(&mut self, obs: &Observation, odom: Pose2) -> Vec<Return> {
+        let Some(scan) = obs.scan else {
+            return Vec::new();
+        };
+        let at = match self.scan_ref {
+            Some((stamp, pose)) if stamp == scan.stamp => pose,
+            _ => {
+                self.scan_ref = Some((scan.stamp, odom));
+                odom
+            }
+        };
+        // then-robot frame expressed in the now-robot frame, composed with the mount
+        let (x, y) = odom.inverse_transform_point(at.x, at.y);
+        let moved = Pose2::new(x, y, wrap_angle(at.yaw - odom.yaw));
+        avoid::returns(scan, moved.compose(&scan.frame))
+    }
+
+    fn enter(&mut self, t: f64, to: State, reason: String) {
+        self.events.push(FollowerEvent::State {
+            t,
+            from: self.state,
+            to,
+            reason,
+        });
+        if to == State::Avoid && self.state != State::Avoid {
+            self.avoid_since = t;
+        }
+        if to != State::Avoid {
+            self.dummy = None;
+        }
+        self.state = to;
+    }
+
+    /// The target estimate in the robot frame.
+    fn target_here(&self, odom: Pose2) -> Option<(f64, f64)> {
+        self.target.map(|(x, y)| odom.inverse_transform_point(x, y))
+    }
+
+    fn visible(&self, t: f64) -> bool {
+        self.seen_at.is_some_and(|s| t - s <= self.def.lost_after)
+    }
+
+    fn search(&mut self, t: f64, odom: Pose2, fresh: bool) -> Option<WheelCommand> {
+        if fresh {
+            let (d, theta) = self.target_here(odom).map_or((f64::NAN, f64::NAN), polar);
+            let reason = format!(
+                "target seen at D = {d:.2} m, theta = {:.1} deg",
+                theta.to_degrees()
+            );
+            self.enter(t, State::Follow, reason);
+            return None;
+        }
+        Some(WheelCommand {
+            v: 0.0,
+            w: self.search_dir * self.def.search_turn_rate,
+        })
+    }
+
+    fn follow(&mut self, t: f64, odom: Pose2, all: &[Return]) -> Option<WheelCommand> {
+        let Some(p) = self.target_here(odom) else {
+            self.enter(t, State::Search, "no target estimate".into());
+            return None;
+        };
+        if !self.visible(t) {
+            let unseen = self.seen_at.map_or(f64::INFINITY, |s| t - s);
+            let (xl, yl) = self.target.unwrap_or_default();
+            let reason = format!(
+                "target unseen for {unseen:.2} s (lost_after {:.2} s); going to its last-seen position ({xl:.2}, {yl:.2})",
+                self.def.lost_after
+            );
+            self.enter(t, State::Reacquire, reason);
+            return None;
+        }
+        let (d, theta) = polar(p);
+        let tol = self.def.heading_tolerance_deg.to_radians();
+        let v = if theta.abs() < tol && d > self.def.follow_distance {
+            self.def.speed_gain * (d - self.def.follow_distance)
+        } else {
+            0.0 // the stop band: stand, keep facing the person
+        };
+        let cmd = WheelCommand {
+            v,
+            w: self.def.turn_gain * theta,
+        };
+        if cmd.v > 0.0 {
+            let obstacles = avoid::without_person(all, Some(p), self.def.person_radius);
+            let sector = self.def.obstacle_sector_deg.to_radians();
+            if let Some(i) = avoid::blocking(&obstacles, self.def.obstacle_range, sector) {
+                self.start_avoid(t, odom, &obstacles, i, Some(p));
+                return None;
+            }
+        }
+        Some(cmd)
+    }
+
+    fn reacquire(
+        &mut self,
+        t: f64,
+        odom: Pose2,
+        fresh: bool,
+        all: &[Return],
+    ) -> Option<WheelCommand> {
+        let Some(goal) = self.target_here(odom) else {
+            self.enter(t, State::Search, "no last-seen position".into());
+            return None;
+        };
+        if fresh {
+            let (d, theta) = polar(goal);
+            let reason = format!(
+                "target seen again at D = {d:.2} m, theta = {:.1} deg",
+                theta.to_degrees()
+            );
+            self.enter(t, State::Follow, reason);
+            return None;
+        }
+        let (xl, yl) = self.target.unwrap_or_default();
+        if polar(goal).0 <= self.def.arrive_radius {
+            let reason = format!(
+                "reached the last-seen position ({xl:.2}, {yl:.2}) without seeing the target"
+            );
+            self.enter(t, State::Search, reason);
+            return None;
+        }
+        let cmd = self.goto(goal);
+        if cmd.v > 0.0 {
+            // No person exclusion here: the estimate is stale, whatever is there is in the way.
+            let sector = self.def.obstacle_sector_deg.to_radians();
+            if let Some(i) = avoid::blocking(all, self.def.obstacle_range, sector) {
+                let occupied =
+                    avoid::Obstacle::around(all, i, self.def.cluster_gap).is_some_and(|ob| {
+                        ob.points
+                            .iter()
+                            .any(|q| q.distance_to(goal) <= self.def.person_radius)
+                    });
+                if occupied {
+                    let reason = format!(
+                        "something stands at the last-seen position ({xl:.2}, {yl:.2}) but is not seen as the target"
+                    );
+                    self.enter(t, State::Search, reason);
+                } else {
+                    self.start_avoid(t, odom, all, i, Some(goal));
+                }
+                return None;
+            }
+        }
+        Some(cmd)
+    }
+
+    fn avoid(&mut self, t: f64, odom: Pose2, all: &[Return]) -> Option<WheelCommand> {
+        let Some(((dx, dy), side)) = self.dummy else {
+            self.leave_avoid(t, "no dummy point".into());
+            return None;
+        };
+        let here = odom.inverse_transform_point(dx, dy);
+        if polar(here).0 <= self.def.arrive_radius {
+            self.leave_avoid(t, format!("reached the dummy point ({dx:.2}, {dy:.2})"));
+            return None;
+        }
+        if t - self.avoid_since > self.def.avoid_timeout {
+            let why = format!(
+                "gave up on the dummy point ({dx:.2}, {dy:.2}) after {:.1} s",
+                t - self.avoid_since
+            );
+            self.gave_up = Some((side, t));
+            self.leave_avoid(t, why);
+            return None;
+        }
+        let cmd = self.goto(here);
+        if cmd.v > 0.0 {
+            // Re-plan when something new lies on the way; the obstacle being passed clears
+            // the path by half the width plus the margin, the corridor is narrower.
+            let person = self.target_here(odom).filter(|_| self.visible(t));
+            let obstacles = avoid::without_person(all, person, self.def.person_radius);
+            let corridor = self.half_width + 0.5 * self.def.dummy_margin;
+            if let Some(i) =
+                avoid::path_blocked(&obstacles, here, self.def.obstacle_range, corridor)
+            {
+                let goal = self.target_here(odom);
+                self.start_avoid(t, odom, &obstacles, i, goal);
+                return None;
+            }
+        }
+        Some(cmd)
+    }
+
+    /// Plans a dummy point round the obstacle at `obstacles[seed]`, enters (or stays in)
+    /// `Avoid` and logs the point.
+    fn start_avoid(
+        &mut self,
+        t: f64,
+        odom: Pose2,
+        obstacles: &[Return],
+        seed: usize,
+        goal: Option<(f64, f64)>,
+    ) {
+        let Some(ob) = avoid::Obstacle::around(obstacles, seed, self.def.cluster_gap) else {
+            return;
+        };
+        let mut side = avoid::choose_side(&ob, goal, obstacles);
+        if self
+            .gave_up
+            .is_some_and(|(s, at)| s == side && t - at <= self.def.avoid_timeout)
+        {
+            side = side.other();
+        }
+        let clearance = self.half_width + self.def.dummy_margin;
+        let (px, py) = avoid::dummy_point(&ob, side, clearance, self.half_length);
+        let (x, y) = odom.transform_point(px, py);
+        if self.state != State::Avoid {
+            let reason = format!(
+                "obstacle {:.2} m away at {:.1} deg in the path; passing it on the {} via a dummy point at ({x:.2}, {y:.2})",
+                ob.seed.range,
+                ob.seed.bearing.to_degrees(),
+                side.name()
+            );
+            self.enter(t, State::Avoid, reason);
+        }
+        self.dummy = Some(((x, y), side));
+        self.events.push(FollowerEvent::DummyPoint { t, x, y });
+    }
+
+    /// Leaves `Avoid`: follow if the target is in view, else go to where it was last seen,
+    /// else search.
+    fn leave_avoid(&mut self, t: f64, why: String) {
+        if self.visible(t) {
+            self.enter(t, State::Follow, format!("{why}; target in view"));
+        } else if let Some((xl, yl)) = self.target {
+            let reason = format!(
+                "{why}; target not in view, going to its last-seen position ({xl:.2}, {yl:.2})"
+            );
+            self.enter(t, State::Reacquire, reason);
+        } else {
+            self.enter(t, State::Search, format!("{why}; no target seen yet"));
+        }
+    }
+
+    /// The path logic shared by `Avoid` and `Reacquire`: turn to face the point, then drive
+    /// at the fast speed.
+    fn goto(&self, p: (f64, f64)) -> WheelCommand {
+        let (_, theta) = polar(p);
+        let tol = self.def.heading_tolerance_deg.to_radians();
+        WheelCommand {
+            v: if theta.abs() < tol {
+                self.def.fast_speed
+            } else {
+                0.0
+            },
+            w: self.def.turn_gain * theta,
+        }
+    }
+
+    /// Clamps a command to the limits, replaces NaN with standing still and applies the
+    /// hard stop.
+    fn limit(&self, cmd: WheelCommand, all: &[Return]) -> WheelCommand {
+        let wmax = if self.def.max_turn_rate.is_finite() {
+            self.def.max_turn_rate.max(0.0)
+        } else {
+            0.0
+        };
+        let mut v = if cmd.v.is_finite() {
+            cmd.v.max(0.0).min(self.max_speed)
+        } else {
+            0.0
+        };
+        let w = if cmd.w.is_finite() {
+            cmd.w.max(-wmax).min(wmax)
+        } else {
+            0.0
+        };
+        if v > 0.0
+            && avoid::hard_stop(
+                all,
+                self.def.stop_distance,
+                self.half_width + STOP_SWATH_MARGIN,
+            )
+        {
+            v = 0.0; // never drive into a return this near: turn only
+        }
+        WheelCommand { v, w }
+    }
 }
+
+/// (D, theta) of a robot-frame point: eqs. 2 and 1 (atan2, so a target behind is handled).
+fn polar(p: (f64, f64)) -> (f64, f64) {
+    (p.0.hypot(p.1), p.1.atan2(p.0))
+}
+
+#[cfg(test)]
+#[path = "follower_tests.rs"]
+mod tests;

@@ -3,6 +3,7 @@
 //! A controller sees only an [`Observation`]: what a real robot would have. It never reads the
 //! world or the ground truth.
 
+pub mod avoid;
 pub mod follower;
 pub mod script;
 

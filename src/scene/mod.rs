@@ -603,6 +603,20 @@ pub struct FollowerDef {
     pub lost_after: f64,
     /// Turn rate while searching, rad/s. Default 0.8.
     pub search_turn_rate: f64,
+    /// Laser returns within this distance of the tracked person's estimated position are the
+    /// person's own and never obstacles, m. Default 0.5: a 0.25 m body radius, plus room for
+    /// where on the body the camera's estimate lands and for the walk between frames.
+    pub person_radius: f64,
+    /// Hard stop: no forward motion while a return ahead, within half the robot's width of
+    /// its centre line, is nearer the laser than this, m. Default 0.25; must stay under
+    /// `obstacle_range`, or the robot stops before it plans a way round.
+    pub stop_distance: f64,
+    /// Consecutive laser returns closer together than this belong to one obstacle, m.
+    /// Default 0.15.
+    pub cluster_gap: f64,
+    /// Longest time spent avoiding one obstacle (re-plans included) before giving up and
+    /// looking for the target again, s. Default 10.
+    pub avoid_timeout: f64,
 }
 
 impl Default for FollowerDef {
@@ -621,6 +635,10 @@ impl Default for FollowerDef {
             arrive_radius: 0.2,
             lost_after: 0.5,
             search_turn_rate: 0.8,
+            person_radius: 0.5,
+            stop_distance: 0.25,
+            cluster_gap: 0.15,
+            avoid_timeout: 10.0,
         }
     }
 }

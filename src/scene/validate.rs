@@ -426,6 +426,19 @@ pub fn validate(s: &SceneDef) -> VResult {
     positive("follower.arrive_radius", f.arrive_radius)?;
     non_negative("follower.lost_after", f.lost_after)?;
     positive("follower.search_turn_rate", f.search_turn_rate)?;
+    non_negative("follower.person_radius", f.person_radius)?;
+    positive("follower.stop_distance", f.stop_distance)?;
+    if f.stop_distance >= f.obstacle_range {
+        return fail(
+            "follower.stop_distance",
+            format!(
+                "must be < follower.obstacle_range = {} (or the robot stops before it plans a way round), got {}",
+                f.obstacle_range, f.stop_distance
+            ),
+        );
+    }
+    positive("follower.cluster_gap", f.cluster_gap)?;
+    positive("follower.avoid_timeout", f.avoid_timeout)?;
 
     if let Some(e) = &s.expect {
         if let Some(v) = e.min_clearance {
@@ -489,6 +502,8 @@ mod tests {
     fn obstacle_range_must_stay_under_follow_distance() {
         let e = err("(name: \"d\", follower: (follow_distance: 0.2, obstacle_range: 0.5))");
         assert!(e.contains("follower.obstacle_range must be < follower.follow_distance = 0.2"), "{e}");
+        let e = err("(name: \"d\", follower: (stop_distance: 0.5))");
+        assert!(e.contains("follower.stop_distance must be < follower.obstacle_range = 0.5"), "{e}");
     }
 
     #[test]

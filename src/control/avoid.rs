@@ -1,0 +1,440 @@
+//! Obstacle handling for the follower: laser returns in the robot frame, clustering, the
+//! blocking test, the hard stop and the dummy point of the paper's Fig. 4.
+//!
+//! Everything here is pure geometry on [`LaserScan`] data in the robot's base frame (x forward,
+//! y left, REP 103). Bearings are counter-clockwise positive, measured from the robot's heading
+//! at the robot's origin; ranges used against thresholds are measured from the laser.
+
+use crate::geom::{Pose2, wrap_angle};
+use crate::sensors::laser::LaserScan;
+
+/// One usable laser return, moved into the robot's current base frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Return {
+    /// Index of the ray in the scan.
+    pub index: usize,
+    /// Distance from the laser's current position, m.
+    pub range: f64,
+    /// Position in the robot frame, m (forward).
+    pub x: f64,
+    /// Position in the robot frame, m (left).
+    pub y: f64,
+    /// Bearing from the robot's heading, rad, counter-clockwise positive.
+    pub bearing: f64,
+}
+
+impl Return {
+    /// Distance from the robot's origin, m.
+    pub fn norm(&self) -> f64 {
+        self.x.hypot(self.y)
+    }
+
+    /// Distance to a robot-frame point, m.
+    pub fn distance_to(&self, p: (f64, f64)) -> f64 {
+        (self.x - p.0).hypot(self.y - p.1)
+    }
+}
+
+/// The usable returns of `scan`, with `laser` the laser's pose in the robot's *current* frame
+/// (the scan's mount pose, moved through odometry when the robot has driven since the scan).
+///
+/// `+inf` (no return), NaN and ranges past `range_max` are dropped. `-inf` means "closer than
+/// `range_min`" (REP 117): something is right at the laser, so it is kept as a return at
+/// `range_min`; finite ranges under `range_min` are treated the same way.
+pub fn returns(scan: &LaserScan, laser: Pose2) -> Vec<Return> {
+    let range_min = if scan.range_min.is_finite() {
+        f64::from(scan.range_min).max(0.0)
+    } else {
+        0.0
+    };
+    let range_max = if scan.range_max.is_nan() {
+        f64::INFINITY
+    } else {
+        f64::from(scan.range_max)
+    };
+    let mut out = Vec::with_capacity(scan.ranges.len());
+    for (i, &r) in scan.ranges.iter().enumerate() {
+        let r = f64::from(r);
+        let r = if r.is_nan() || r == f64::INFINITY || r > range_max {
+            continue;
+        } else if r < range_min {
+            // -inf and finite values under range_min: an object at the window
+            range_min
+        } else {
+            r
+        };
+        let a = f64::from(scan.angle(i));
+        if !a.is_finite() {
+            continue;
+        }
+        let (x, y) = laser.transform_point(r * a.cos(), r * a.sin());
+        if !(x.is_finite() && y.is_finite()) {
+            continue;
+        }
+        out.push(Return {
+            index: i,
+            range: (x - laser.x).hypot(y - laser.y),
+            x,
+            y,
+            bearing: y.atan2(x),
+        });
+    }
+    out
+}
+
+/// The returns not within `radius` of `person` (robot frame), if a person is tracked: the
+/// tracked person's own returns are never obstacles.
+pub fn without_person(returns: &[Return], person: Option<(f64, f64)>, radius: f64) -> Vec<Return> {
+    match person {
+        Some(p) => returns
+            .iter()
+            .filter(|r| r.distance_to(p) > radius)
+            .copied()
+            .collect(),
+        None => returns.to_vec(),
+    }
+}
+
+/// The nearest return within `range` of the laser and within `sector` rad of the heading: the
+/// obstacle in the way of a robot driving forward. Its index into `returns`.
+pub fn blocking(returns: &[Return], range: f64, sector: f64) -> Option<usize> {
+    nearest(returns, |r| r.range <= range && r.bearing.abs() <= sector)
+}
+
+/// The nearest return within `range` of the laser that lies within `half_width` of the
+/// straight path from the robot to `to` (robot frame): something new in the way of a robot
+/// going to a dummy point. Its index into `returns`.
+pub fn path_blocked(
+    returns: &[Return],
+    to: (f64, f64),
+    range: f64,
+    half_width: f64,
+) -> Option<usize> {
+    let len = to.0.hypot(to.1);
+    if !(len > 1e-9) {
+        return None;
+    }
+    let (ux, uy) = (to.0 / len, to.1 / len);
+    nearest(returns, |r| {
+        let along = r.x * ux + r.y * uy;
+        let across = (-r.x * uy + r.y * ux).abs();
+        r.range <= range && along > 0.0 && along <= len + half_width && across < half_width
+    })
+}
+
+/// Whether driving forward would hit a return now: one within `stop_distance` of the laser
+/// and ahead of the robot's origin within `half_width` of its centre line.
+pub fn hard_stop(returns: &[Return], stop_distance: f64, half_width: f64) -> bool {
+    returns
+        .iter()
+        .any(|r| r.range <= stop_distance && r.x > 0.0 && r.y.abs() <= half_width)
+}
+
+fn nearest(returns: &[Return], pred: impl Fn(&Return) -> bool) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for (i, r) in returns.iter().enumerate() {
+        if pred(r) && best.is_none_or(|(_, d)| r.range < d) {
+            best = Some((i, r.range));
+        }
+    }
+    best.map(|b| b.0)
+}
+
+/// The returns of one obstacle: the cluster around a seed return.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstacle {
+    /// The obstacle's returns in scan order.
+    pub points: Vec<Return>,
+    /// The return that triggered avoidance (the nearest in the way).
+    pub seed: Return,
+}
+
+impl Obstacle {
+    /// The cluster around `returns[seed]`: neighbours in scan order join while consecutive
+    /// points are less than `gap` apart (Euclidean, so rays without a return in between, e.g.
+    /// dropouts, do not split an obstacle).
+    pub fn around(returns: &[Return], seed: usize, gap: f64) -> Option<Obstacle> {
+        let s = *returns.get(seed)?;
+        let joined = |a: &Return, b: &Return| (a.x - b.x).hypot(a.y - b.y) < gap;
+        let mut lo = seed;
+        while lo > 0 && joined(&returns[lo - 1], &returns[lo]) {
+            lo -= 1;
+        }
+        let mut hi = seed;
+        while hi + 1 < returns.len() && joined(&returns[hi], &returns[hi + 1]) {
+            hi += 1;
+        }
+        Some(Obstacle {
+            points: returns[lo..=hi].to_vec(),
+            seed: s,
+        })
+    }
+
+    /// Bearing of a point, unwrapped around the seed's bearing so that an obstacle never
+    /// straddles the +-pi seam.
+    fn unwrapped(&self, r: &Return) -> f64 {
+        self.seed.bearing + wrap_angle(r.bearing - self.seed.bearing)
+    }
+
+    /// The edge points: the returns of smallest (rightmost) and largest (leftmost) bearing
+    /// relative to the robot's heading.
+    pub fn edges(&self) -> (Return, Return) {
+        let mut right = self.seed;
+        let mut left = self.seed;
+        for p in &self.points {
+            if self.unwrapped(p) < self.unwrapped(&right) {
+                right = *p;
+            }
+            if self.unwrapped(p) > self.unwrapped(&left) {
+                left = *p;
+            }
+        }
+        (right, left)
+    }
+}
+
+/// Which way round an obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// Past the obstacle's left edge (its largest bearing).
+    Left,
+    /// Past the obstacle's right edge (its smallest bearing).
+    Right,
+}
+
+impl Side {
+    /// The opposite side.
+    pub fn other(&self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+
+    /// The side's name, for logs.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+}
+
+/// The side to pass on: the edge angularly nearer the goal's bearing (the target, or the
+/// last-seen position); with no goal, the side with more free space in `all` (the farthest
+/// nearest return in the 45 degrees beyond each edge).
+pub fn choose_side(obstacle: &Obstacle, goal: Option<(f64, f64)>, all: &[Return]) -> Side {
+    let (right, left) = obstacle.edges();
+    let (rb, lb) = (obstacle.unwrapped(&right), obstacle.unwrapped(&left));
+    if let Some(g) = goal.filter(|g| g.0.is_finite() && g.1.is_finite()) {
+        let gb = g.1.atan2(g.0);
+        let dl = wrap_angle(lb - gb).abs();
+        let dr = wrap_angle(rb - gb).abs();
+        return if dl <= dr { Side::Left } else { Side::Right };
+    }
+    let window = std::f64::consts::FRAC_PI_4;
+    let free = |from: f64, sign: f64| {
+        all.iter()
+            .filter(|r| {
+                let d = sign * wrap_angle(r.bearing - from);
+                d > 0.0 && d <= window
+            })
+            .map(Return::norm)
+            .fold(f64::INFINITY, f64::min)
+    };
+    if free(lb, 1.0) >= free(rb, -1.0) {
+        Side::Left
+    } else {
+        Side::Right
+    }
+}
+
+/// The dummy point (robot frame) past `side` of `obstacle` (Fig. 4).
+///
+/// Its bearing is past every return of the obstacle by the angle whose straight path from the
+/// robot passes that return `clearance` away (asin(clearance / distance)); the extreme return
+/// fixes it. Its distance is the foot of that path beside the extreme return, or wherever the
+/// path leaves every return's `clearance` disc if later, plus `forward` so that the body gets
+/// past the edge. So the point, and the whole straight path to it, clear every return of the
+/// obstacle by at least `clearance` (half the robot's width plus the margin).
+pub fn dummy_point(obstacle: &Obstacle, side: Side, clearance: f64, forward: f64) -> (f64, f64) {
+    let sign = match side {
+        Side::Left => 1.0,
+        Side::Right => -1.0,
+    };
+    let c = clearance.max(0.0);
+    let offset = |r: &Return| {
+        let n = r.norm();
+        if n > c {
+            (c / n).asin()
+        } else {
+            std::f64::consts::FRAC_PI_2
+        }
+    };
+    // The extreme bearing over all returns, and the return that fixes it.
+    let mut best = obstacle.seed;
+    let mut bearing = obstacle.unwrapped(&best) + sign * offset(&best);
+    for p in &obstacle.points {
+        let b = obstacle.unwrapped(p) + sign * offset(p);
+        if sign * (b - bearing) > 0.0 {
+            bearing = b;
+            best = *p;
+        }
+    }
+    let (ux, uy) = (bearing.cos(), bearing.sin());
+    let mut dist = (best.norm() * offset(&best).cos()).max(0.0);
+    for p in &obstacle.points {
+        let along = p.x * ux + p.y * uy;
+        let across = (-p.x * uy + p.y * ux).abs();
+        if across < c {
+            dist = dist.max(along + (c * c - across * across).sqrt());
+        }
+    }
+    let dist = dist + forward.max(0.0);
+    (dist * ux, dist * uy)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scan from -90 to +90 degrees in 1 degree steps, laser at the robot's origin.
+    fn scan(ranges: Vec<f32>) -> LaserScan {
+        LaserScan {
+            stamp: 0.0,
+            frame: Pose2::default(),
+            angle_min: -std::f32::consts::FRAC_PI_2,
+            angle_max: std::f32::consts::FRAC_PI_2,
+            angle_increment: std::f32::consts::PI / 180.0,
+            time_increment: 0.0,
+            scan_time: 0.1,
+            range_min: 0.02,
+            range_max: 5.0,
+            ranges,
+        }
+    }
+
+    fn empty() -> Vec<f32> {
+        vec![f32::INFINITY; 181]
+    }
+
+    #[test]
+    fn odd_ranges_are_dropped_or_kept_at_range_min() {
+        let mut r = empty();
+        r[10] = f32::NAN;
+        r[20] = f32::NEG_INFINITY;
+        r[30] = 9.0; // past range_max
+        r[40] = 1.0;
+        let got = returns(&scan(r), Pose2::default());
+        assert_eq!(got.len(), 2);
+        assert_eq!(got[0].index, 20);
+        assert!((got[0].range - 0.02).abs() < 1e-6);
+        assert_eq!(got[1].index, 40);
+        assert!(got.iter().all(|p| p.x.is_finite() && p.y.is_finite()));
+    }
+
+    #[test]
+    fn returns_move_with_the_laser_mount() {
+        let mut r = empty();
+        r[90] = 1.0; // straight ahead of the laser
+        let got = returns(&scan(r), Pose2::new(0.17, 0.0, 0.0));
+        assert!((got[0].x - 1.17).abs() < 1e-6 && got[0].y.abs() < 1e-6);
+        assert!((got[0].range - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn clusters_split_at_range_jumps_and_survive_dropouts() {
+        let mut r = empty();
+        for i in 80..=100 {
+            r[i] = 0.4;
+        }
+        r[90] = f32::INFINITY; // a dropout inside the box
+        for i in 101..=110 {
+            r[i] = 2.0; // something far behind, next in scan order
+        }
+        let all = returns(&scan(r), Pose2::default());
+        let seed = blocking(&all, 0.5, 0.8).expect("the box blocks");
+        let ob = Obstacle::around(&all, seed, 0.15).expect("seed exists");
+        let idx: Vec<usize> = ob.points.iter().map(|p| p.index).collect();
+        assert_eq!(idx.first(), Some(&80));
+        assert_eq!(idx.last(), Some(&100));
+        let (right, left) = ob.edges();
+        assert_eq!((right.index, left.index), (80, 100));
+    }
+
+    #[test]
+    fn dummy_point_clears_every_return_of_the_obstacle() {
+        // an oblique face: nearer on the right
+        let mut r = empty();
+        for i in 70..=105 {
+            r[i] = 0.5 + 0.01 * (i - 70) as f32;
+        }
+        let all = returns(&scan(r), Pose2::default());
+        let seed = blocking(&all, 0.6, 0.8).expect("blocks");
+        let ob = Obstacle::around(&all, seed, 0.15).expect("seed");
+        for side in [Side::Left, Side::Right] {
+            let d = dummy_point(&ob, side, 0.44, 0.2);
+            let min = ob
+                .points
+                .iter()
+                .map(|p| p.distance_to(d))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                min >= 0.44 - 1e-9,
+                "{side:?}: {d:?} only {min} from the obstacle"
+            );
+            // and the straight path there is clear too
+            assert_eq!(
+                path_blocked(&ob.points, d, 10.0, 0.44 - 1e-6),
+                None,
+                "{side:?}"
+            );
+            let (right, left) = ob.edges();
+            let b = d.1.atan2(d.0);
+            match side {
+                Side::Left => assert!(b > left.bearing),
+                Side::Right => assert!(b < right.bearing),
+            }
+        }
+    }
+
+    #[test]
+    fn with_no_goal_the_freer_side_wins() {
+        let mut r = empty();
+        for i in 85..=95 {
+            r[i] = 0.4;
+        }
+        for i in 100..=130 {
+            r[i] = 0.8; // a wall on the left beyond the obstacle's edge
+        }
+        let all = returns(&scan(r), Pose2::default());
+        let seed = blocking(&all, 0.5, 0.8).expect("blocks");
+        let ob = Obstacle::around(&all, seed, 0.15).expect("seed");
+        assert_eq!(choose_side(&ob, None, &all), Side::Right);
+    }
+
+    #[test]
+    fn person_returns_are_removed() {
+        let mut r = empty();
+        for i in 85..=95 {
+            r[i] = 0.45;
+        }
+        let all = returns(&scan(r), Pose2::default());
+        assert!(blocking(&all, 0.5, 0.8).is_some());
+        let rest = without_person(&all, Some((0.45, 0.0)), 0.5);
+        assert!(rest.is_empty());
+        assert_eq!(blocking(&rest, 0.5, 0.8), None);
+    }
+
+    #[test]
+    fn hard_stop_only_for_returns_in_the_swath() {
+        let mut r = empty();
+        r[180] = 0.2; // straight left, beside the robot
+        let all = returns(&scan(r), Pose2::default());
+        assert!(!hard_stop(&all, 0.25, 0.2));
+        let mut r = empty();
+        r[90] = 0.2;
+        let all = returns(&scan(r), Pose2::default());
+        assert!(hard_stop(&all, 0.25, 0.2));
+    }
+}

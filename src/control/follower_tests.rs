@@ -1,0 +1,746 @@
+//! Unit tests of the follower on hand-built observations: no GPU, no physics.
+
+use super::*;
+use crate::sensors::laser::LaserScan;
+use crate::vision::Detection;
+
+/// The URG-04LX's mount: 0.17 m ahead of the robot's origin.
+const LASER_X: f64 = 0.17;
+
+fn follower() -> Follower {
+    follower_with(|_| {})
+}
+
+fn follower_with(edit: impl FnOnce(&mut FollowerDef)) -> Follower {
+    let mut def = FollowerDef::default();
+    edit(&mut def);
+    Follower::new(&def, &RobotDef::default())
+}
+
+/// A detection of the target at (x, y) in the robot frame.
+fn det(x: f64, y: f64) -> Detection {
+    Detection {
+        cx: 160.0,
+        cy: 120.0,
+        pixels: 400,
+        bbox: [150, 100, 170, 140],
+        rel_size: 400.0 / 76800.0,
+        bearing: y.atan2(x),
+        range: x.hypot(y),
+        x,
+        y,
+    }
+}
+
+/// Something the synthetic laser sees, in the robot frame.
+#[derive(Clone, Copy)]
+enum Shape {
+    /// Centre and radius.
+    Circle((f64, f64), f64),
+    /// A straight face from one end to the other.
+    Segment((f64, f64), (f64, f64)),
+}
+
+/// Distance along the ray from `o` in direction `u` to `shape`, if it is hit.
+fn hit(o: (f64, f64), u: (f64, f64), shape: Shape) -> Option<f64> {
+    match shape {
+        Shape::Circle(c, r) => {
+            let (dx, dy) = (o.0 - c.0, o.1 - c.1);
+            let b = u.0 * dx + u.1 * dy;
+            let disc = b * b - (dx * dx + dy * dy - r * r);
+            let s = -b - disc.sqrt();
+            (disc >= 0.0 && s > 0.0).then_some(s)
+        }
+        Shape::Segment(a, b) => {
+            let (ex, ey) = (b.0 - a.0, b.1 - a.1);
+            let den = u.0 * ey - u.1 * ex;
+            if den.abs() < 1e-12 {
+                return None;
+            }
+            let (wx, wy) = (a.0 - o.0, a.1 - o.1);
+            let s = (wx * ey - wy * ex) / den;
+            let k = (wx * u.1 - wy * u.0) / den;
+            (s > 0.0 && (0.0..=1.0).contains(&k)).then_some(s)
+        }
+    }
+}
+
+/// A URG-04LX-like scan (683 rays, 360/1024 deg apart, 5 m) taken at `stamp` by a laser at
+/// (0.17, 0) in the robot frame, of `shapes` given in the robot frame.
+fn scan(stamp: f64, shapes: &[Shape]) -> LaserScan {
+    let inc = std::f32::consts::TAU / 1024.0;
+    let mut s = LaserScan {
+        stamp,
+        frame: Pose2::new(LASER_X, 0.0, 0.0),
+        angle_min: -341.0 * inc,
+        angle_max: 341.0 * inc,
+        angle_increment: inc,
+        time_increment: 0.0,
+        scan_time: 0.1,
+        range_min: 0.02,
+        range_max: 5.0,
+        ranges: Vec::new(),
+    };
+    s.ranges = (0..683)
+        .map(|i| {
+            let a = f64::from(s.angle(i));
+            let best = shapes
+                .iter()
+                .filter_map(|&sh| hit((LASER_X, 0.0), (a.cos(), a.sin()), sh))
+                .fold(f64::INFINITY, f64::min);
+            if best <= 5.0 {
+                best as f32
+            } else {
+                f32::INFINITY
+            }
+        })
+        .collect();
+    s
+}
+
+fn obs<'a>(
+    t: f64,
+    odom: Pose2,
+    scan: Option<&'a LaserScan>,
+    frame_time: Option<f64>,
+    detection: Option<&'a Detection>,
+) -> Observation<'a> {
+    Observation {
+        time: t,
+        odom,
+        scan,
+        frame_time,
+        detection,
+    }
+}
+
+const HOME: Pose2 = Pose2::new(0.0, 0.0, 0.0);
+
+/// The state changes logged since the last call: (from, to, reason).
+fn transitions(f: &mut Follower) -> Vec<(State, State, String)> {
+    f.drain_events()
+        .filter_map(|e| match e {
+            FollowerEvent::State {
+                from, to, reason, ..
+            } => Some((from, to, reason)),
+            FollowerEvent::DummyPoint { .. } => None,
+        })
+        .collect()
+}
+
+/// A follower that saw the target at (x, y) at t = 0 from the origin; events drained.
+fn following(f: &mut Follower, x: f64, y: f64) -> WheelCommand {
+    let d = det(x, y);
+    let cmd = f.update(&obs(0.0, HOME, None, Some(0.0), Some(&d)));
+    assert_eq!(f.state(), State::Follow);
+    f.drain_events().for_each(drop);
+    cmd
+}
+
+/// Drives a follower from `following` into `Reacquire` by frames without the target.
+fn lose(f: &mut Follower) {
+    for k in 1..=6 {
+        let t = 0.1 * k as f64;
+        f.update(&obs(t, HOME, None, Some(t), None));
+    }
+    assert_eq!(f.state(), State::Reacquire);
+    f.drain_events().for_each(drop);
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() < 1e-9
+}
+
+#[test]
+fn search_turns_in_place_until_the_first_detection() {
+    let mut f = follower();
+    let cmd = f.update(&obs(0.0, HOME, None, None, None));
+    assert_eq!(f.state(), State::Search);
+    assert_eq!(cmd, WheelCommand { v: 0.0, w: 0.8 });
+    // a frame without the target changes nothing
+    let cmd = f.update(&obs(0.07, HOME, None, Some(0.07), None));
+    assert_eq!((f.state(), cmd.v), (State::Search, 0.0));
+    assert!(transitions(&mut f).is_empty());
+
+    let d = det(3.0, 0.5);
+    let cmd = f.update(&obs(0.13, HOME, None, Some(0.13), Some(&d)));
+    assert_eq!(f.state(), State::Follow);
+    let tr = transitions(&mut f);
+    assert_eq!(tr.len(), 1);
+    assert_eq!((tr[0].0, tr[0].1), (State::Search, State::Follow));
+    assert_eq!(tr[0].2, "target seen at D = 3.04 m, theta = 9.5 deg");
+    assert!(cmd.v > 0.0 && cmd.w > 0.0, "{cmd:?}");
+}
+
+#[test]
+fn between_frames_the_estimate_moves_with_odometry() {
+    let mut f = follower();
+    following(&mut f, 2.0, 0.0);
+    let d = det(2.0, 0.0);
+    // same frame (time 0) still the latest: drove 0.5 m straight
+    let cmd = f.update(&obs(
+        0.2,
+        Pose2::new(0.5, 0.0, 0.0),
+        None,
+        Some(0.0),
+        Some(&d),
+    ));
+    assert!(close(cmd.v, 0.5), "{cmd:?}");
+    // and turned left by 0.3 rad: the person is now to the right, out of the tolerance
+    let cmd = f.update(&obs(
+        0.3,
+        Pose2::new(0.5, 0.0, 0.3),
+        None,
+        Some(0.0),
+        Some(&d),
+    ));
+    assert_eq!(cmd.v, 0.0);
+    assert!(cmd.w < 0.0, "{cmd:?}");
+    assert_eq!(f.state(), State::Follow);
+    assert!(transitions(&mut f).is_empty());
+}
+
+#[test]
+fn follow_turns_into_reacquire_after_lost_after() {
+    let mut f = follower();
+    following(&mut f, 2.0, 0.0);
+    for k in 1..=5 {
+        let t = 0.1 * k as f64;
+        f.update(&obs(t, HOME, None, Some(t), None));
+        assert_eq!(f.state(), State::Follow, "still within lost_after at {t}");
+    }
+    let cmd = f.update(&obs(0.6, HOME, None, Some(0.6), None));
+    assert_eq!(f.state(), State::Reacquire);
+    let tr = transitions(&mut f);
+    assert_eq!((tr[0].0, tr[0].1), (State::Follow, State::Reacquire));
+    assert_eq!(
+        tr[0].2,
+        "target unseen for 0.60 s (lost_after 0.50 s); going to its last-seen position (2.00, 0.00)"
+    );
+    assert_eq!(f.last_seen(), Some((2.0, 0.0)));
+    // the last-seen position is straight ahead: drive there at the fast speed
+    assert_eq!(cmd, WheelCommand { v: 0.6, w: 0.0 });
+}
+
+#[test]
+fn reacquire_follows_on_the_first_detection() {
+    let mut f = follower();
+    following(&mut f, 2.0, 0.0);
+    lose(&mut f);
+    let d = det(2.5, -0.2);
+    f.update(&obs(0.7, HOME, None, Some(0.7), Some(&d)));
+    assert_eq!(f.state(), State::Follow);
+    let tr = transitions(&mut f);
+    assert_eq!((tr[0].0, tr[0].1), (State::Reacquire, State::Follow));
+    assert!(
+        tr[0].2.starts_with("target seen again at D = 2.51 m"),
+        "{}",
+        tr[0].2
+    );
+}
+
+#[test]
+fn reacquire_searches_on_arrival_unseen() {
+    let mut f = follower();
+    following(&mut f, 2.0, 0.0);
+    lose(&mut f);
+    let cmd = f.update(&obs(0.7, Pose2::new(1.0, 0.0, 0.0), None, Some(0.7), None));
+    assert_eq!((f.state(), cmd.v), (State::Reacquire, 0.6));
+    let cmd = f.update(&obs(
+        2.5,
+        Pose2::new(1.85, 0.05, 0.0),
+        None,
+        Some(2.5),
+        None,
+    ));
+    assert_eq!(f.state(), State::Search);
+    let tr = transitions(&mut f);
+    assert_eq!((tr[0].0, tr[0].1), (State::Reacquire, State::Search));
+    assert_eq!(
+        tr[0].2,
+        "reached the last-seen position (2.00, 0.00) without seeing the target"
+    );
+    assert_eq!(cmd.v, 0.0);
+    assert!(close(cmd.w.abs(), 0.8));
+}
+
+#[test]
+fn reacquire_searches_when_something_stands_at_the_last_seen_position() {
+    let mut f = follower();
+    following(&mut f, 0.8, 0.0);
+    lose(&mut f);
+    // an undetected person right at the last-seen position, within obstacle range
+    let s = scan(0.7, &[Shape::Circle((0.85, 0.0), 0.25)]);
+    f.update(&obs(0.7, HOME, Some(&s), Some(0.7), None));
+    assert_eq!(f.state(), State::Search);
+    let tr = transitions(&mut f);
+    assert!(
+        tr[0]
+            .2
+            .starts_with("something stands at the last-seen position"),
+        "{}",
+        tr[0].2
+    );
+}
+
+/// A follower following a target at `target`, then shown `scan` with an obstacle: in Avoid.
+/// Returns the dummy point (odometry frame = robot frame here).
+fn avoiding(f: &mut Follower, target: (f64, f64), s: &LaserScan) -> (f64, f64) {
+    let d = det(target.0, target.1);
+    f.update(&obs(0.0, HOME, None, Some(0.0), Some(&d)));
+    f.drain_events().for_each(drop);
+    let cmd = f.update(&obs(0.1, HOME, Some(s), Some(0.0), Some(&d)));
+    assert_eq!(f.state(), State::Avoid);
+    assert_eq!(cmd.v, 0.0, "turns to face the dummy point first");
+    let events: Vec<FollowerEvent> = f.drain_events().collect();
+    assert_eq!(events.len(), 2, "{events:?}");
+    let FollowerEvent::State {
+        from, to, reason, ..
+    } = &events[0]
+    else {
+        panic!("{events:?}")
+    };
+    assert_eq!((*from, *to), (State::Follow, State::Avoid));
+    assert!(reason.starts_with("obstacle 0.38 m away at"), "{reason}");
+    let FollowerEvent::DummyPoint { x, y, .. } = events[1] else {
+        panic!("{events:?}")
+    };
+    assert_eq!(f.dummy_point(), Some((x, y)));
+    (x, y)
+}
+
+/// A box face 0.55 m ahead of the robot's origin (0.38 m from the laser) from y0 to y1.
+fn face(y0: f64, y1: f64) -> LaserScan {
+    scan(0.1, &[Shape::Segment((0.55, y0), (0.55, y1))])
+}
+
+#[test]
+fn follow_avoids_an_obstacle_in_the_sector() {
+    let mut f = follower();
+    avoiding(&mut f, (3.0, 0.0), &face(-0.15, 0.15));
+}
+
+#[test]
+fn an_obstacle_outside_the_sector_or_the_range_is_ignored() {
+    let mut f = follower();
+    let d = det(3.0, 0.0);
+    f.update(&obs(0.0, HOME, None, Some(0.0), Some(&d)));
+    // 0.38 m from the laser but 60 degrees to the side; and 0.8 m ahead
+    let s = scan(
+        0.1,
+        &[
+            Shape::Circle((0.3, 0.5), 0.05),
+            Shape::Segment((1.0, -0.2), (1.0, 0.2)),
+        ],
+    );
+    let cmd = f.update(&obs(0.1, HOME, Some(&s), Some(0.0), Some(&d)));
+    assert_eq!(f.state(), State::Follow);
+    assert!(cmd.v > 0.0);
+}
+
+/// The obstacle's returns, robot frame.
+fn points(s: &LaserScan) -> Vec<Return> {
+    avoid::returns(s, s.frame)
+}
+
+#[test]
+fn dummy_point_is_on_the_side_nearer_the_target_and_clears_the_edge() {
+    let clearance = RobotDef::default().body_size[1] / 2.0 + FollowerDef::default().dummy_margin;
+    // target left of the obstacle's left edge (5.2 deg) -> left; mirrored -> right
+    for (target, (y0, y1), left) in [
+        ((4.0, 0.6), (-0.3, 0.05), true),
+        ((4.0, -0.6), (-0.05, 0.3), false),
+    ] {
+        let mut f = follower();
+        let s = face(y0, y1);
+        let d = avoiding(&mut f, target, &s);
+        let pts = points(&s);
+        let edge = if left {
+            pts.iter().max_by(|a, b| a.bearing.total_cmp(&b.bearing))
+        } else {
+            pts.iter().min_by(|a, b| a.bearing.total_cmp(&b.bearing))
+        }
+        .copied()
+        .expect("the face is seen");
+        let b = d.1.atan2(d.0);
+        if left {
+            assert!(d.1 > 0.0 && b > edge.bearing, "{d:?} not left of {edge:?}");
+        } else {
+            assert!(d.1 < 0.0 && b < edge.bearing, "{d:?} not right of {edge:?}");
+        }
+        assert!(
+            edge.distance_to(d) >= clearance,
+            "{d:?} only {} from the edge",
+            edge.distance_to(d)
+        );
+        let nearest = pts
+            .iter()
+            .map(|p| p.distance_to(d))
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest >= clearance - 1e-9, "{nearest}");
+    }
+}
+
+#[test]
+fn a_target_behind_the_obstacle_goes_round_the_nearer_edge() {
+    // the face runs from -10 to +35 deg, the target at +8.5 deg: the right edge is nearer
+    let mut f = follower();
+    let d = avoiding(&mut f, (4.0, 0.6), &face(-0.1, 0.385));
+    assert!(d.1 < -0.1, "{d:?}");
+}
+
+#[test]
+fn avoid_follows_when_the_target_is_seen_at_the_dummy_point() {
+    let mut f = follower();
+    let (x, y) = avoiding(&mut f, (3.0, 0.0), &face(-0.15, 0.15));
+    let at = Pose2::new(x + 0.05, y, 0.0);
+    let empty = scan(1.0, &[]);
+    let d = det(2.5, -0.1);
+    f.update(&obs(1.0, at, Some(&empty), Some(1.0), Some(&d)));
+    assert_eq!(f.state(), State::Follow);
+    let tr = transitions(&mut f);
+    assert_eq!((tr[0].0, tr[0].1), (State::Avoid, State::Follow));
+    assert_eq!(
+        tr[0].2,
+        format!("reached the dummy point ({x:.2}, {y:.2}); target in view")
+    );
+}
+
+#[test]
+fn reacquire_avoids_then_reacquires_when_the_target_is_not_seen() {
+    let mut f = follower();
+    following(&mut f, 3.0, 0.0);
+    lose(&mut f);
+    let s = scan(0.7, &[Shape::Segment((0.55, -0.15), (0.55, 0.15))]);
+    f.update(&obs(0.7, HOME, Some(&s), Some(0.7), None));
+    assert_eq!(f.state(), State::Avoid);
+    let tr = transitions(&mut f);
+    assert_eq!((tr[0].0, tr[0].1), (State::Reacquire, State::Avoid));
+    let (x, y) = f.dummy_point().expect("a dummy point");
+    let empty = scan(2.0, &[]);
+    f.update(&obs(
+        2.0,
+        Pose2::new(x, y, 1.0),
+        Some(&empty),
+        Some(2.0),
+        None,
+    ));
+    assert_eq!(f.state(), State::Reacquire);
+    let tr = transitions(&mut f);
+    assert_eq!((tr[0].0, tr[0].1), (State::Avoid, State::Reacquire));
+    assert_eq!(
+        tr[0].2,
+        format!(
+            "reached the dummy point ({x:.2}, {y:.2}); target not in view, going to its last-seen position (3.00, 0.00)"
+        )
+    );
+}
+
+#[test]
+fn avoid_replans_for_a_new_obstacle_and_gives_up_in_time() {
+    let mut f = follower();
+    let (x, y) = avoiding(&mut f, (3.0, 0.0), &face(-0.15, 0.15));
+    // facing the dummy point, something new on the way there
+    let facing = Pose2::new(0.0, 0.0, y.atan2(x));
+    let s = scan(0.2, &[Shape::Circle((0.65, 0.0), 0.1)]);
+    let d = det(3.0, 0.0);
+    f.update(&obs(0.2, facing, Some(&s), Some(0.2), Some(&d)));
+    assert_eq!(f.state(), State::Avoid);
+    let events: Vec<FollowerEvent> = f.drain_events().collect();
+    assert!(
+        matches!(events.as_slice(), [FollowerEvent::DummyPoint { .. }]),
+        "{events:?}"
+    );
+    let moved = f.dummy_point().expect("re-planned");
+    assert!(moved != (x, y));
+    // the robot never gets there: give up after avoid_timeout
+    f.update(&obs(10.05, facing, Some(&s), Some(10.05), None));
+    assert_eq!(f.state(), State::Avoid);
+    f.update(&obs(10.2, facing, Some(&s), Some(10.2), None));
+    let tr = transitions(&mut f);
+    assert_eq!((tr[0].0, tr[0].1), (State::Avoid, State::Reacquire));
+    assert!(
+        tr[0].2.starts_with("gave up on the dummy point"),
+        "{}",
+        tr[0].2
+    );
+    // the obstacle is still in the way to the last-seen position: a new plan, on the other
+    // side than the one given up on, so the give-up never replays the same plan
+    assert_eq!((tr[1].0, tr[1].1), (State::Reacquire, State::Avoid));
+    let again = f.dummy_point().expect("a new plan");
+    let side = |p: (f64, f64)| facing.inverse_transform_point(p.0, p.1).1.signum();
+    assert_eq!(side(again), -side(moved), "{moved:?} then {again:?}");
+}
+
+#[test]
+fn the_persons_own_returns_never_trigger_avoid() {
+    // the person's body, 0.45 m ahead of the robot (0.28 m from the laser)
+    let body = scan(0.1, &[Shape::Circle((0.7, 0.0), 0.25)]);
+    let d = det(0.45, 0.0);
+    // the paper's values: in the stop band, so standing anyway
+    let mut f = follower();
+    f.update(&obs(0.0, HOME, None, Some(0.0), Some(&d)));
+    let cmd = f.update(&obs(0.1, HOME, Some(&body), Some(0.1), Some(&d)));
+    assert_eq!((f.state(), cmd.v), (State::Follow, 0.0));
+    // a short follow distance: the robot drives on with the person inside obstacle range
+    let short = |def: &mut FollowerDef| {
+        def.follow_distance = 0.4;
+        def.obstacle_range = 0.39;
+    };
+    let mut f = follower_with(short);
+    f.update(&obs(0.0, HOME, None, Some(0.0), Some(&d)));
+    let cmd = f.update(&obs(0.1, HOME, Some(&body), Some(0.1), Some(&d)));
+    assert_eq!(f.state(), State::Follow);
+    assert!(cmd.v > 0.0, "{cmd:?}");
+    assert!(transitions(&mut f).iter().all(|t| t.1 != State::Avoid));
+    // the same returns with no person exclusion are an obstacle: the test means something
+    let mut f = follower_with(|def| {
+        short(def);
+        def.person_radius = 0.0;
+    });
+    f.update(&obs(0.0, HOME, None, Some(0.0), Some(&d)));
+    f.update(&obs(0.1, HOME, Some(&body), Some(0.1), Some(&d)));
+    assert_eq!(f.state(), State::Avoid);
+}
+
+#[test]
+fn stop_band_stands_and_keeps_facing_the_person() {
+    for (dist, theta) in [
+        (1.0, 0.0),
+        (1.0, 0.3),
+        (1.0, -0.05),
+        (0.8, -0.3),
+        (0.8, 0.05),
+        (0.5, 1.0),
+    ] {
+        let mut f = follower();
+        let cmd = following(&mut f, dist * f64::cos(theta), dist * f64::sin(theta));
+        assert_eq!(cmd.v, 0.0, "D = {dist}, theta = {theta}");
+        if theta == 0.0 {
+            assert!(cmd.w.abs() < 1e-12);
+        } else {
+            assert_eq!(
+                cmd.w.signum(),
+                f64::signum(theta),
+                "D = {dist}, theta = {theta}: {cmd:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn forward_speed_grows_with_distance_and_is_capped() {
+    // the cap: max_speed 1.2, or the P3-DX's wheels' 12.3 rad/s x 0.0975 m if less
+    let cap = f64::min(1.2, 12.3 * 0.0975);
+    let mut last = 0.0;
+    for dist in [1.05, 1.2, 1.5, 2.0, 2.2, 3.0, 10.0] {
+        let cmd = following(&mut follower(), dist, 0.0);
+        assert!(
+            close(cmd.v, f64::min(dist - 1.0, cap)),
+            "D = {dist}: {cmd:?}"
+        );
+        assert!(cmd.v >= last);
+        last = cmd.v;
+    }
+    assert_eq!(last, cap);
+    let cmd = following(&mut follower_with(|d| d.max_speed = 0.5), 3.0, 0.0);
+    assert_eq!(cmd.v, 0.5);
+    // the robot's own top speed caps too
+    let slow = RobotDef {
+        max_wheel_speed: 5.0,
+        ..RobotDef::default()
+    };
+    let mut f = Follower::new(&FollowerDef::default(), &slow);
+    let cmd = following(&mut f, 5.0, 0.0);
+    assert!(close(cmd.v, 5.0 * 0.0975));
+    // and turning is capped at max_turn_rate
+    let cmd = following(&mut follower(), -1.0, 0.1);
+    assert_eq!(cmd, WheelCommand { v: 0.0, w: 2.0 });
+}
+
+#[test]
+fn odd_input_never_gives_nan() {
+    let mut nan = scan(0.1, &[]);
+    nan.ranges.iter_mut().step_by(3).for_each(|r| *r = f32::NAN);
+    let mut neg = scan(0.2, &[]);
+    neg.ranges.iter_mut().for_each(|r| *r = f32::NEG_INFINITY);
+    let mut none = scan(0.3, &[]);
+    none.ranges.clear();
+    let mut bad_angles = scan(0.4, &[Shape::Circle((1.0, 0.0), 0.2)]);
+    bad_angles.angle_increment = f32::NAN;
+    bad_angles.range_min = f32::NAN;
+    let good = det(3.0, 0.0);
+    let broken = det(f64::NAN, 1.0);
+    let mut f = follower();
+    let max = f.def().max_speed;
+    let wmax = f.def().max_turn_rate;
+    let cases: Vec<Observation> = vec![
+        obs(0.0, HOME, Some(&nan), Some(0.0), Some(&good)),
+        obs(0.1, HOME, Some(&neg), Some(0.1), Some(&good)),
+        obs(0.2, HOME, Some(&none), Some(0.2), Some(&good)),
+        obs(0.3, HOME, Some(&bad_angles), Some(0.3), Some(&broken)),
+        obs(f64::NAN, HOME, Some(&nan), Some(f64::NAN), None),
+        obs(
+            0.5,
+            Pose2::new(f64::NAN, 0.0, 0.0),
+            Some(&neg),
+            Some(0.5),
+            Some(&good),
+        ),
+        obs(
+            f64::INFINITY,
+            Pose2::new(0.0, 0.0, f64::INFINITY),
+            None,
+            None,
+            Some(&broken),
+        ),
+        obs(0.7, HOME, Some(&neg), None, Some(&good)),
+    ];
+    for (i, o) in cases.iter().enumerate() {
+        let cmd = f.update(o);
+        assert!(cmd.v.is_finite() && cmd.w.is_finite(), "case {i}: {cmd:?}");
+        assert!(
+            (0.0..=max).contains(&cmd.v) && cmd.w.abs() <= wmax,
+            "case {i}: {cmd:?}"
+        );
+    }
+    // something closer than range_min everywhere: never forward
+    let mut f = follower();
+    following(&mut f, 3.0, 0.0);
+    let cmd = f.update(&obs(0.1, HOME, Some(&neg), Some(0.1), Some(&good)));
+    assert_eq!(cmd.v, 0.0);
+}
+
+#[test]
+fn hard_stop_turns_instead_of_driving_into_a_near_return() {
+    // a narrow watched sector: the post at 18 deg is not "in the way", but in the swath
+    let mut f = follower_with(|d| d.obstacle_sector_deg = 10.0);
+    following(&mut f, 3.0, 0.0);
+    let s = scan(0.1, &[Shape::Circle((0.36, 0.12), 0.02)]);
+    let d = det(3.0, 0.0);
+    let cmd = f.update(&obs(0.1, HOME, Some(&s), Some(0.1), Some(&d)));
+    assert_eq!(f.state(), State::Follow);
+    assert_eq!(cmd.v, 0.0);
+}
+
+#[test]
+fn events_serialize_to_the_logged_shape() {
+    let e = FollowerEvent::State {
+        t: 1.5,
+        from: State::Search,
+        to: State::Follow,
+        reason: "target seen at D = 3.04 m, theta = 9.5 deg".into(),
+    };
+    assert_eq!(
+        serde_json::to_string(&e).expect("serializes"),
+        r#"{"event":"state","t":1.5,"from":"Search","to":"Follow","reason":"target seen at D = 3.04 m, theta = 9.5 deg"}"#
+    );
+    let e = FollowerEvent::DummyPoint {
+        t: 2.0,
+        x: 1.25,
+        y: -0.5,
+    };
+    assert_eq!(
+        serde_json::to_string(&e).expect("serializes"),
+        r#"{"event":"dummy_point","t":2.0,"x":1.25,"y":-0.5}"#
+    );
+}
+
+#[test]
+fn closed_loop_unicycle_settles_at_the_follow_distance() {
+    // control at 60 Hz, camera at 15 Hz, laser at 10 Hz; odometry is exact
+    let dt = 1.0 / 60.0;
+    let target = (4.0, 0.0);
+    let mut pose = Pose2::new(0.0, 0.0, 0.4);
+    let mut f = follower();
+    let (mut frame, mut det_now): (Option<f64>, Option<Detection>) = (None, None);
+    let mut sc: Option<LaserScan> = None;
+    let mut min_d = f64::INFINITY;
+    for k in 0..(20 * 60) {
+        let t = k as f64 * dt;
+        let (tx, ty) = pose.inverse_transform_point(target.0, target.1);
+        if k % 4 == 0 {
+            frame = Some(t);
+            det_now = (tx > 0.0 && ty.atan2(tx).abs() < 65f64.to_radians()).then(|| det(tx, ty));
+        }
+        if k % 6 == 0 {
+            sc = Some(scan(t, &[Shape::Circle((tx, ty), 0.2)]));
+        }
+        let cmd = f.update(&obs(t, pose, sc.as_ref(), frame, det_now.as_ref()));
+        assert!(cmd.v.is_finite() && cmd.w.is_finite());
+        assert!(
+            matches!(f.state(), State::Search | State::Follow),
+            "{:?} at {t}",
+            f.state()
+        );
+        // unicycle, midpoint heading
+        let yaw = pose.yaw + 0.5 * cmd.w * dt;
+        pose = Pose2::new(
+            pose.x + cmd.v * dt * yaw.cos(),
+            pose.y + cmd.v * dt * yaw.sin(),
+            wrap_angle(pose.yaw + cmd.w * dt),
+        );
+        min_d = min_d.min(pose.distance_to(target.0, target.1));
+    }
+    let end = pose.distance_to(target.0, target.1);
+    assert!((0.95..=1.1).contains(&end), "ended {end} m away");
+    assert!(min_d >= 0.8, "overshot to {min_d} m");
+    assert_eq!(f.state(), State::Follow);
+}
+
+#[test]
+fn closed_loop_unicycle_goes_round_a_post_and_follows_on() {
+    // a post of 0.3 m radius in the way of a person standing 4.5 m away (just visible past it); the camera
+    // does not see through the post
+    let dt = 1.0 / 60.0;
+    let (post, post_r) = ((2.0, 0.35), 0.3);
+    let person = (4.5, 0.0);
+    let mut pose = HOME;
+    let mut f = follower();
+    let (mut frame, mut det_now): (Option<f64>, Option<Detection>) = (None, None);
+    let mut sc: Option<LaserScan> = None;
+    let mut entered = Vec::new();
+    let mut min_gap = f64::INFINITY;
+    for k in 0..(40 * 60) {
+        let t = k as f64 * dt;
+        let here = |p: (f64, f64)| pose.inverse_transform_point(p.0, p.1);
+        let (tx, ty) = here(person);
+        let (px, py) = here(post);
+        if k % 4 == 0 {
+            frame = Some(t);
+            let hidden = hit(
+                (0.0, 0.0),
+                (tx / tx.hypot(ty), ty / tx.hypot(ty)),
+                Shape::Circle((px, py), post_r),
+            )
+            .is_some_and(|s| s < tx.hypot(ty));
+            let in_view = tx > 0.0 && ty.atan2(tx).abs() < 65f64.to_radians();
+            det_now = (in_view && !hidden).then(|| det(tx, ty));
+        }
+        if k % 6 == 0 {
+            let body = Shape::Circle(
+                (tx + 0.25 * tx / tx.hypot(ty), ty + 0.25 * ty / tx.hypot(ty)),
+                0.25,
+            );
+            sc = Some(scan(t, &[Shape::Circle((px, py), post_r), body]));
+        }
+        let cmd = f.update(&obs(t, pose, sc.as_ref(), frame, det_now.as_ref()));
+        entered.extend(transitions(&mut f).into_iter().map(|t| t.1));
+        let yaw = pose.yaw + 0.5 * cmd.w * dt;
+        pose = Pose2::new(
+            pose.x + cmd.v * dt * yaw.cos(),
+            pose.y + cmd.v * dt * yaw.sin(),
+            wrap_angle(pose.yaw + cmd.w * dt),
+        );
+        min_gap = min_gap.min(pose.distance_to(post.0, post.1) - post_r);
+    }
+    assert!(entered.contains(&State::Avoid), "{entered:?}");
+    let half_width = RobotDef::default().body_size[1] / 2.0;
+    assert!(min_gap > half_width, "came within {min_gap} m of the post");
+    let end = pose.distance_to(person.0, person.1);
+    assert!(
+        (0.95..=1.15).contains(&end),
+        "ended {end} m away: {entered:?}"
+    );
+    assert_eq!(f.state(), State::Follow);
+}
