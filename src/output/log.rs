@@ -15,12 +15,14 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    /// Starts writing `path` (through `path` + `.tmp`).
+    /// Starts writing `path` (through `.<name>.tmp` beside it).
     pub fn create(path: &Path) -> Result<Self> {
-        let mut name = path.file_name().unwrap_or_default().to_os_string();
+        // A hidden name beside the target, so that the rename stays on one file system.
+        let mut name = std::ffi::OsString::from(".");
+        name.push(path.file_name().unwrap_or_default());
         name.push(".tmp");
         let tmp = path.with_file_name(name);
-        let f = File::create(&tmp).map_err(|e| Error::io("creating", &tmp, e))?;
+        let f = File::create(&tmp).map_err(|e| Error::io("creating", path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
             tmp,

@@ -15,10 +15,9 @@
 mod layout;
 mod raster;
 
-use std::io::Write;
 use std::path::Path;
 
-use image::{ImageEncoder, Rgb, RgbImage};
+use image::{Rgb, RgbImage};
 
 use super::font::{self, CAP_H, Dir, GLYPH_H};
 use crate::scene::{ObstacleDef, SceneDef};
@@ -157,39 +156,8 @@ pub fn plot_trajectory(data: &PlotData, width: u32, height: u32) -> RgbImage {
 /// Writes `img` as a PNG at `path`, atomically: into a temporary file in the same folder,
 /// then renamed over `path`, so a reader never sees half a file.
 pub fn save_png(img: &RgbImage, path: &Path) -> crate::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let write = || -> std::io::Result<()> {
-        let mut out = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        image::codecs::png::PngEncoder::new(&mut out)
-            .write_image(
-                img.as_raw(),
-                img.width(),
-                img.height(),
-                image::ExtendedColorType::Rgb8,
-            )
-            .map_err(|e| match e {
-                image::ImageError::IoError(e) => e,
-                e => std::io::Error::other(e.to_string()),
-            })?;
-        out.flush()?;
-        out.get_ref().sync_all()
-    };
-    if let Err(e) = write() {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(crate::Error::io("writing", path, e));
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        crate::Error::io("writing", path, e)
-    })
+    let png = crate::output::frames::encode_rgb(img.as_raw(), img.width(), img.height(), path)?;
+    crate::output::write_atomic(path, &png)
 }
 
 fn finite(pts: &[(f64, f64)]) -> impl Iterator<Item = &(f64, f64)> {

@@ -1,5 +1,22 @@
 //! Rendering: the wgpu headless camera and the frames it produces.
+//!
+//! The caller owns the GPU ([`Gpu`]) and lends it to each view: the robot's RGB-D [`Camera`]
+//! and the [`Overview`]. Both draw the same scene: the floor and every obstacle merged into one
+//! mesh drawn with one call, and the robot and the person as instanced unit shapes updated each
+//! frame. The person wears the only red in the scene, on the shirt; the robot is blue-grey (the
+//! real P3-DX is red, which would fool the red-shirt detector on an overview frame or when one
+//! robot sees another).
 
+pub mod at_pose;
+pub mod camera;
+pub mod draw;
 pub mod frame;
+pub mod gpu;
+pub mod mesh;
+pub mod overview;
 
+pub use at_pose::{RenderedView, ViewJson, Which, render_at_pose, write_outputs};
+pub use camera::{Camera, ViewPose};
 pub use frame::{Frame, Intrinsics};
+pub use gpu::{Backend, Gpu, GpuOptions};
+pub use overview::Overview;

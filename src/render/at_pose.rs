@@ -1,0 +1,169 @@
+//! One frame at a pose, for testing the camera pipeline (`followbot render SCENE --pose ...`):
+//! the robot placed by hand, one view rendered, written as F.png, F_depth.png and F.json.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use super::camera::{Camera, ViewPose};
+use super::gpu::{Backend, Gpu};
+use super::overview::Overview;
+use super::{Frame, Intrinsics};
+use crate::geom::Pose2;
+use crate::output::frames::{depth_to_mm, encode_gray16, encode_rgb};
+use crate::output::write_atomic;
+use crate::scene::SceneDef;
+use crate::world::World;
+use crate::{Error, Result};
+
+/// Which camera renders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Which {
+    /// The robot's camera.
+    #[default]
+    Robot,
+    /// The overview camera (no paths: there is no history at a single pose).
+    Overview,
+}
+
+/// A rendered view and what is needed to describe it.
+#[derive(Debug, Clone)]
+pub struct RenderedView {
+    /// Which camera rendered it.
+    pub which: Which,
+    /// The frame, with depth.
+    pub frame: Frame,
+    /// The camera's world pose.
+    pub pose: ViewPose,
+    /// The adapter that rendered it.
+    pub adapter: String,
+    /// The backend it ran on (`vulkan`, `gl`).
+    pub backend: String,
+}
+
+/// Renders one frame of `scene` with the robot placed at `pose` (the person at its start).
+pub fn render_at_pose(
+    scene: &SceneDef,
+    pose: Pose2,
+    which: Which,
+    backend: Backend,
+) -> Result<RenderedView> {
+    let gpu = Gpu::new(backend)?;
+    let mut world = World::build(scene)?;
+    world.place_robot(pose);
+    let (frame, view_pose) = match which {
+        Which::Robot => {
+            let mut cam = Camera::new(&gpu, scene)?;
+            cam.read_depth = true;
+            (cam.render(&gpu, &world)?, cam.pose(&world))
+        }
+        Which::Overview => {
+            let mut ov = Overview::new(&gpu, scene)?;
+            ov.read_depth = true;
+            (ov.render(&gpu, &world, &[], &[])?, ov.pose(&world))
+        }
+    };
+    Ok(RenderedView {
+        which,
+        frame,
+        pose: view_pose,
+        adapter: gpu.adapter_name().to_string(),
+        backend: gpu.backend_name(),
+    })
+}
+
+/// The contents of F.json: intrinsics and pose at the top level, then whatever the caller adds
+/// (`detection`, `ground_truth`, ...) in `extra`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewJson {
+    /// Which camera.
+    pub camera: Which,
+    /// Focal lengths and principal point, px; width and height, px.
+    #[serde(flatten)]
+    pub intrinsics: Intrinsics,
+    /// World pose: x, y, z (m), yaw, pitch (rad).
+    #[serde(flatten)]
+    pub pose: ViewPose,
+    /// Simulated time of the frame, s.
+    pub time: f64,
+    /// Adapter name.
+    pub adapter: String,
+    /// Backend name.
+    pub backend: String,
+    /// The F.png and F_depth.png file names.
+    pub rgb_file: String,
+    /// Depth image: 16-bit grey, millimetres along the optical axis, 0 = no depth.
+    pub depth_file: String,
+    /// Extra keys from the caller.
+    #[serde(flatten)]
+    pub extra: serde_json::Map<String, serde_json::Value>,
+}
+
+/// The three files `write_outputs` wrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutputPaths {
+    /// F.png.
+    pub rgb: PathBuf,
+    /// F_depth.png.
+    pub depth: PathBuf,
+    /// F.json.
+    pub json: PathBuf,
+}
+
+/// The depth and JSON paths beside an image path `F.png`: `F_depth.png`, `F.json`.
+pub fn sibling_paths(out: &Path) -> OutputPaths {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "frame".into());
+    OutputPaths {
+        rgb: out.to_path_buf(),
+        depth: out.with_file_name(format!("{stem}_depth.png")),
+        json: out.with_file_name(format!("{stem}.json")),
+    }
+}
+
+/// Writes `view` as `out` (RGB PNG), `F_depth.png` (16-bit millimetres, 0 = no depth,
+/// saturated at 65.535 m) and `F.json` (intrinsics, pose, and `extra`'s keys, which must not
+/// reuse the fixed ones). Creates `out`'s folder.
+pub fn write_outputs(
+    view: &RenderedView,
+    out: &Path,
+    extra: serde_json::Map<String, serde_json::Value>,
+) -> Result<OutputPaths> {
+    let paths = sibling_paths(out);
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io("creating folder", dir, e))?;
+    }
+    let f = &view.frame;
+    let (w, h) = (f.width(), f.height());
+    write_atomic(&paths.rgb, &encode_rgb(&f.rgb, w, h, &paths.rgb)?)?;
+    let mm = if f.depth.is_empty() {
+        vec![0u16; (w * h) as usize]
+    } else {
+        depth_to_mm(&f.depth)
+    };
+    write_atomic(&paths.depth, &encode_gray16(&mm, w, h, &paths.depth)?)?;
+    let name = |p: &Path| {
+        p.file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let json = ViewJson {
+        camera: view.which,
+        intrinsics: f.intrinsics,
+        pose: view.pose,
+        time: f.time,
+        adapter: view.adapter.clone(),
+        backend: view.backend.clone(),
+        rgb_file: name(&paths.rgb),
+        depth_file: name(&paths.depth),
+        extra,
+    };
+    let mut text = serde_json::to_string_pretty(&json)
+        .map_err(|e| Error::io("encoding JSON for", &paths.json, std::io::Error::other(e)))?;
+    text.push('\n');
+    write_atomic(&paths.json, text.as_bytes())?;
+    Ok(paths)
+}

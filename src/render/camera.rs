@@ -1,0 +1,136 @@
+//! The robot's RGB-D camera (the paper's vision sensor): a pinhole camera on the robot's mount,
+//! rendering RGB8 and depth along the optical axis.
+//!
+//! A frame is two calls, so that a caller may overlap rendering with its own work:
+//! [`Camera::submit`] encodes and submits the frame and starts mapping its readback buffers;
+//! [`Camera::read`] waits for the oldest submitted frame and copies it out. Two frames may be in
+//! flight (double buffering): submit n, submit n + 1, read n, ... [`Camera::render`] does both
+//! at once. Set [`Camera::read_depth`] to false for RGB only (no depth target, no depth copy).
+
+use glam::{Mat4, Vec3, Vec4};
+use rapier3d::prelude::Pose;
+use serde::Serialize;
+
+use super::draw::{Globals, Painter, Target, projection};
+use super::gpu::Gpu;
+use super::{Frame, Intrinsics};
+use crate::Result;
+use crate::scene::{CameraDef, SceneDef};
+use crate::world::World;
+
+/// A camera's world pose: position (m), and heading and tilt of its optical axis (rad; yaw
+/// counter-clockwise from world +x, pitch positive looking up).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ViewPose {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// z, m.
+    pub z: f64,
+    /// Heading of the optical axis, rad. Looking straight down, the heading of the image's up.
+    pub yaw: f64,
+    /// Tilt of the optical axis, rad, positive up.
+    pub pitch: f64,
+}
+
+impl ViewPose {
+    /// The pose of an eye at `eye` looking along `forward`, with `up` the image's up.
+    pub fn looking(eye: Vec3, forward: Vec3, up: Vec3) -> ViewPose {
+        let f = forward.normalize();
+        let flat = if f.z.abs() > 0.9999 { up } else { f };
+        ViewPose {
+            x: eye.x as f64,
+            y: eye.y as f64,
+            z: eye.z as f64,
+            yaw: (flat.y as f64).atan2(flat.x as f64),
+            pitch: (f.z as f64).clamp(-1.0, 1.0).asin(),
+        }
+    }
+}
+
+/// World-to-view matrix of a sensor pose whose local frame is x forward, y left, z up: the
+/// view frame is x right (-y), y up (z), z backward (-x).
+pub fn optical_view(pose: &Pose) -> Mat4 {
+    let axes = Mat4::from_cols(
+        Vec4::new(0.0, 0.0, -1.0, 0.0),
+        Vec4::new(-1.0, 0.0, 0.0, 0.0),
+        Vec4::new(0.0, 1.0, 0.0, 0.0),
+        Vec4::W,
+    );
+    let world_from_cam = Mat4::from_rotation_translation(pose.rotation, pose.translation);
+    axes * world_from_cam.inverse()
+}
+
+/// The robot's camera.
+pub struct Camera {
+    /// The scene's camera section.
+    pub def: CameraDef,
+    /// Read depth back with each frame (default true); false renders RGB only.
+    pub read_depth: bool,
+    painter: Painter,
+    target: Target,
+}
+
+impl Camera {
+    /// A camera for `scene` (its `camera` section, its static world uploaded once).
+    pub fn new(gpu: &Gpu, scene: &SceneDef) -> Result<Camera> {
+        let def = scene.camera.clone();
+        let painter = Painter::new(gpu, scene)?;
+        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let target = Target::new(gpu, &painter, k)?;
+        Ok(Camera {
+            def,
+            read_depth: true,
+            painter,
+            target,
+        })
+    }
+
+    /// The camera's intrinsics.
+    pub fn intrinsics(&self) -> Intrinsics {
+        self.target.intrinsics
+    }
+
+    /// The camera's world pose now.
+    pub fn pose(&self, world: &World) -> ViewPose {
+        let p = world.mount_pose(&self.def.mount);
+        ViewPose::looking(p.translation, p.rotation * Vec3::X, p.rotation * Vec3::Z)
+    }
+
+    /// The shader's uniforms for the camera's pose in `world`.
+    pub fn globals(&self, world: &World) -> Globals {
+        let view = optical_view(&world.mount_pose(&self.def.mount));
+        Globals::new(
+            view,
+            projection(&self.target.intrinsics, self.def.near, self.def.far),
+        )
+    }
+
+    /// Renders `world` from the camera and submits the frame; [`Camera::read`] returns it.
+    /// At most two frames may be in flight.
+    pub fn submit(&mut self, gpu: &Gpu, world: &World) -> Result<()> {
+        self.painter.prepare(gpu, world, None);
+        let g = self.globals(world);
+        self.target
+            .submit(gpu, &self.painter, &g, self.read_depth, world.time)
+    }
+
+    /// Waits for the oldest submitted frame and returns it.
+    pub fn read(&mut self, gpu: &Gpu) -> Result<Frame> {
+        self.target.read(gpu)
+    }
+
+    /// Frames submitted and not yet read.
+    pub fn in_flight(&self) -> usize {
+        self.target.in_flight()
+    }
+
+    /// Renders `world` and reads the frame back: [`Camera::submit`] then [`Camera::read`].
+    /// An error while frames submitted earlier are still unread (they would come out first).
+    pub fn render(&mut self, gpu: &Gpu, world: &World) -> Result<Frame> {
+        super::draw::none_in_flight(&self.target)?;
+        self.submit(gpu, world)?;
+        self.read(gpu)
+    }
+}

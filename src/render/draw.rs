@@ -1,0 +1,653 @@
+//! The drawing core shared by the robot camera and the overview: a [`Painter`] holds the
+//! pipelines and the scene's GPU buffers; a [`Target`] holds one view's textures and its
+//! readback buffers, and splits a frame into `submit` (encode, submit, start mapping) and
+//! `read` (wait, copy out, unmap).
+
+use std::collections::VecDeque;
+use std::ops::Range;
+use std::sync::mpsc;
+
+use glam::Mat4;
+use wgpu::util::DeviceExt;
+
+use super::gpu::Gpu;
+use super::mesh::{self, BodyLook, Instance, Vertex};
+use super::{Frame, Intrinsics};
+use crate::scene::SceneDef;
+use crate::world::World;
+use crate::{Error, Result};
+
+/// Colour target: the shader writes linear colour, the target stores sRGB, as PNGs expect.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Depth-as-bits target (see the shader: GL cannot render R32Float nor copy depth textures).
+pub const DEPTH_BITS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// The z-buffer used for hidden-surface removal only; never read back.
+pub const ZBUF_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Background colour where nothing is hit, linear RGB: a pale sky, not red.
+pub const SKY: [f64; 3] = [0.55, 0.7, 0.9];
+/// Unit vector toward the light (world frame, before normalisation): high, front-left of +x.
+pub const LIGHT_DIR: [f32; 3] = [0.4, 0.5, 0.75];
+/// Ambient light. With [`DIFFUSE`] the light factor spans 0.4..1.0, which keeps the default
+/// shirt (0.8, 0.03, 0.03) inside the red rule both lit and in shadow.
+pub const AMBIENT: f32 = 0.4;
+/// Diffuse (Lambert) light at normal incidence.
+pub const DIFFUSE: f32 = 0.6;
+/// Readback buffers per view: two allow submitting frame n + 1 before reading frame n.
+pub const SLOTS: usize = 2;
+const INSTANCE_CAPACITY: usize = 16;
+
+/// The uniform block of the shader.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Globals {
+    /// Projection times view.
+    pub view_proj: [[f32; 4]; 4],
+    /// World to view (x right, y up, z backward).
+    pub view: [[f32; 4]; 4],
+    /// Toward the light, world frame, unit.
+    pub light_dir: [f32; 4],
+    /// Ambient, diffuse, unused, unused.
+    pub shade: [f32; 4],
+}
+
+impl Globals {
+    /// The uniforms for a view and projection.
+    pub fn new(view: Mat4, proj: Mat4) -> Globals {
+        let l = glam::Vec3::from(LIGHT_DIR).normalize();
+        Globals {
+            view_proj: (proj * view).to_cols_array_2d(),
+            view: view.to_cols_array_2d(),
+            light_dir: [l.x, l.y, l.z, 0.0],
+            shade: [AMBIENT, DIFFUSE, 0.0, 0.0],
+        }
+    }
+}
+
+/// Projection from pinhole intrinsics to wgpu clip space (depth 0 at `near`, 1 at `far`) for a
+/// view frame with x right, y up, z backward. Pixel column u spans [u, u + 1): the left edge of
+/// the image is NDC x = -1, so u = cx + fx * x / d exactly.
+pub fn projection(k: &Intrinsics, near: f64, far: f64) -> Mat4 {
+    let (w, h) = (k.width as f64, k.height as f64);
+    let a = far / (near - far);
+    let b = near * far / (near - far);
+    let c = |x: f64| x as f32;
+    Mat4::from_cols_array(&[
+        c(2.0 * k.fx / w),
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        c(2.0 * k.fy / h),
+        0.0,
+        0.0,
+        c(-(2.0 * k.cx / w - 1.0)),
+        c(-(1.0 - 2.0 * k.cy / h)),
+        c(a),
+        -1.0,
+        0.0,
+        0.0,
+        c(b),
+        0.0,
+    ])
+}
+
+/// The person's and the robot's paths on the floor, m, oldest first.
+pub type Paths<'a> = (&'a [(f32, f32)], &'a [(f32, f32)]);
+
+/// Pipelines and the scene's buffers.
+pub struct Painter {
+    rgbd: wgpu::RenderPipeline,
+    rgb: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    static_vb: wgpu::Buffer,
+    static_ib: wgpu::Buffer,
+    static_count: u32,
+    shape_vb: wgpu::Buffer,
+    shape_ib: wgpu::Buffer,
+    shape_ranges: [Range<u32>; 3],
+    instances: wgpu::Buffer,
+    scratch: Vec<Instance>,
+    counts: [u32; 3],
+    path_vb: Option<wgpu::Buffer>,
+    path_count: u32,
+    path_scratch: Vec<Vertex>,
+    look: BodyLook,
+}
+
+fn vertex_layouts() -> [wgpu::VertexBufferLayout<'static>; 2] {
+    const V: [wgpu::VertexAttribute; 3] =
+        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3];
+    const I: [wgpu::VertexAttribute; 8] = wgpu::vertex_attr_array![
+        3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4,
+        7 => Float32x4, 8 => Float32x4, 9 => Float32x4, 10 => Float32x4
+    ];
+    [
+        wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &V,
+        },
+        wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Instance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &I,
+        },
+    ]
+}
+
+impl Painter {
+    /// Builds the pipelines and uploads the scene's static mesh and the unit shapes.
+    pub fn new(gpu: &Gpu, scene: &SceneDef) -> Result<Painter> {
+        let d = &gpu.device;
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("followbot shader"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
+        });
+        let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("globals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("followbot"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let buffers = vertex_layouts();
+        let pipeline = |fs: &str, targets: &[Option<wgpu::ColorTargetState>]| {
+            d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(fs),
+                layout: Some(&pl),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(buffers[0].clone()), Some(buffers[1].clone())],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: Some(wgpu::Face::Back),
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: ZBUF_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let color = Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        });
+        // Integer targets take no blending.
+        let bits = Some(wgpu::ColorTargetState {
+            format: DEPTH_BITS_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        });
+        let rgbd = pipeline("fs_rgbd", &[color.clone(), bits]);
+        let rgb = pipeline("fs_rgb", &[color]);
+
+        let buf = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage,
+            })
+        };
+        let stat = mesh::static_scene(scene);
+        let (shapes, shape_ranges) = mesh::unit_shapes();
+        let painter = Painter {
+            static_vb: buf(
+                "static vertices",
+                bytemuck::cast_slice(&stat.vertices),
+                wgpu::BufferUsages::VERTEX,
+            ),
+            static_ib: buf(
+                "static indices",
+                bytemuck::cast_slice(&stat.indices),
+                wgpu::BufferUsages::INDEX,
+            ),
+            static_count: stat.indices.len() as u32,
+            shape_vb: buf(
+                "shape vertices",
+                bytemuck::cast_slice(&shapes.vertices),
+                wgpu::BufferUsages::VERTEX,
+            ),
+            shape_ib: buf(
+                "shape indices",
+                bytemuck::cast_slice(&shapes.indices),
+                wgpu::BufferUsages::INDEX,
+            ),
+            shape_ranges,
+            instances: d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("instances"),
+                size: (INSTANCE_CAPACITY * std::mem::size_of::<Instance>()) as u64,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            scratch: Vec::with_capacity(INSTANCE_CAPACITY),
+            counts: [0; 3],
+            path_vb: None,
+            path_count: 0,
+            path_scratch: Vec::new(),
+            look: BodyLook::of(scene),
+            rgbd,
+            rgb,
+            layout,
+        };
+        gpu.check()?;
+        Ok(painter)
+    }
+
+    /// Uploads this frame's moving bodies and, for the overview, its path ribbons.
+    pub fn prepare(&mut self, gpu: &Gpu, world: &World, paths: Option<Paths<'_>>) {
+        self.scratch.clear();
+        // Instance 0 draws the static mesh, lit; instance 1 the paths, unlit.
+        self.scratch
+            .push(Instance::new(Mat4::IDENTITY, [1.0; 3], true));
+        self.scratch
+            .push(Instance::new(Mat4::IDENTITY, [1.0; 3], false));
+        mesh::body_instances(world, &self.look, &mut self.scratch, &mut self.counts);
+        self.scratch.truncate(INSTANCE_CAPACITY);
+        gpu.queue
+            .write_buffer(&self.instances, 0, bytemuck::cast_slice(&self.scratch));
+
+        self.path_count = 0;
+        if let Some((human, robot)) = paths {
+            self.path_scratch.clear();
+            // The person's path a little above the robot's, both above the floor.
+            mesh::ribbon(robot, 0.010, mesh::ROBOT_PATH_COLOR, &mut self.path_scratch);
+            mesh::ribbon(human, 0.014, mesh::HUMAN_PATH_COLOR, &mut self.path_scratch);
+            let need = (self.path_scratch.len() * std::mem::size_of::<Vertex>()) as u64;
+            if need > 0 {
+                let have = self.path_vb.as_ref().map_or(0, |b| b.size());
+                if have < need {
+                    // Grow by doubling: paths lengthen every frame, buffers are made rarely.
+                    self.path_vb = Some(gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("paths"),
+                        size: need.next_power_of_two().max(64 * 1024),
+                        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    }));
+                }
+                if let Some(b) = &self.path_vb {
+                    gpu.queue
+                        .write_buffer(b, 0, bytemuck::cast_slice(&self.path_scratch));
+                    self.path_count = self.path_scratch.len() as u32;
+                }
+            }
+        }
+    }
+
+    /// Records the draws: the static world in one call, the paths in one, each unit shape's
+    /// instances in one.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, with_depth: bool) {
+        pass.set_pipeline(if with_depth { &self.rgbd } else { &self.rgb });
+        pass.set_vertex_buffer(1, self.instances.slice(..));
+        pass.set_vertex_buffer(0, self.static_vb.slice(..));
+        pass.set_index_buffer(self.static_ib.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..self.static_count, 0, 0..1);
+        if let (Some(b), n) = (&self.path_vb, self.path_count)
+            && n > 0
+        {
+            pass.set_vertex_buffer(0, b.slice(..));
+            pass.draw(0..n, 1..2);
+        }
+        pass.set_vertex_buffer(0, self.shape_vb.slice(..));
+        pass.set_index_buffer(self.shape_ib.slice(..), wgpu::IndexFormat::Uint32);
+        let mut first = 2u32;
+        for (range, &n) in self.shape_ranges.iter().zip(&self.counts) {
+            let end = (first + n).min(INSTANCE_CAPACITY as u32);
+            if end > first {
+                pass.draw_indexed(range.clone(), 0, first..end);
+            }
+            first += n;
+        }
+    }
+}
+
+/// An error when `t` has frames submitted and not read: `render()` would return an old one.
+pub fn none_in_flight(t: &Target) -> Result<()> {
+    match t.in_flight() {
+        0 => Ok(()),
+        n => Err(Error::Gpu(format!(
+            "render() with {n} submitted frames unread: read() them first"
+        ))),
+    }
+}
+
+struct Slot {
+    color: wgpu::Buffer,
+    depth: wgpu::Buffer,
+    tx: mpsc::Sender<std::result::Result<(), wgpu::BufferAsyncError>>,
+    rx: mpsc::Receiver<std::result::Result<(), wgpu::BufferAsyncError>>,
+    /// The submission that fills this slot, the frame's time and whether depth was copied.
+    filled: Option<(wgpu::SubmissionIndex, f64, bool)>,
+}
+
+/// One view's render targets and readback buffers.
+pub struct Target {
+    /// The view's intrinsics.
+    pub intrinsics: Intrinsics,
+    color_view: wgpu::TextureView,
+    color: wgpu::Texture,
+    bits_view: wgpu::TextureView,
+    bits: wgpu::Texture,
+    zbuf_view: wgpu::TextureView,
+    globals: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    padded_row: u32,
+    slots: Vec<Slot>,
+    next: usize,
+    pending: VecDeque<usize>,
+}
+
+impl Target {
+    /// Textures and readback buffers for a view of intrinsics `k`.
+    pub fn new(gpu: &Gpu, painter: &Painter, k: Intrinsics) -> Result<Target> {
+        let d = &gpu.device;
+        let size = wgpu::Extent3d {
+            width: k.width,
+            height: k.height,
+            depth_or_array_layers: 1,
+        };
+        let tex = |label: &str, format: wgpu::TextureFormat, usage: wgpu::TextureUsages| {
+            d.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let out = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+        let color = tex("color", COLOR_FORMAT, out);
+        let bits = tex("depth bits", DEPTH_BITS_FORMAT, out);
+        let zbuf = tex(
+            "z-buffer",
+            ZBUF_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let globals = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("globals"),
+            layout: &painter.layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        // bytes_per_row must be a multiple of 256: pad, then strip on readback. Both targets
+        // hold 4 bytes a texel, so they share the padding.
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row = (k.width * 4).div_ceil(align) * align;
+        let readback = |label: &str| {
+            d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: padded_row as u64 * k.height as u64,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let slots = (0..SLOTS)
+            .map(|_| {
+                let (tx, rx) = mpsc::channel();
+                Slot {
+                    color: readback("color readback"),
+                    depth: readback("depth readback"),
+                    tx,
+                    rx,
+                    filled: None,
+                }
+            })
+            .collect();
+        let t = Target {
+            intrinsics: k,
+            color_view: color.create_view(&Default::default()),
+            bits_view: bits.create_view(&Default::default()),
+            zbuf_view: zbuf.create_view(&Default::default()),
+            color,
+            bits,
+            globals,
+            bind_group,
+            padded_row,
+            slots,
+            next: 0,
+            pending: VecDeque::new(),
+        };
+        gpu.check()?;
+        Ok(t)
+    }
+
+    /// Frames submitted and not yet read.
+    pub fn in_flight(&self) -> usize {
+        self.pending.len()
+    }
+
+    /// Renders with `globals` (the painter already prepared), copies the targets into the next
+    /// readback slot, submits and starts mapping it. `time` is stamped on the frame.
+    pub fn submit(
+        &mut self,
+        gpu: &Gpu,
+        painter: &Painter,
+        globals: &Globals,
+        with_depth: bool,
+        time: f64,
+    ) -> Result<()> {
+        let i = self.next;
+        if self.slots[i].filled.is_some() {
+            return Err(Error::Gpu(format!(
+                "{} frames submitted and not read: read one before submitting another",
+                self.pending.len()
+            )));
+        }
+        gpu.queue
+            .write_buffer(&self.globals, 0, bytemuck::bytes_of(globals));
+        let mut enc = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
+        {
+            let sky = wgpu::Color {
+                r: SKY[0],
+                g: SKY[1],
+                b: SKY[2],
+                a: 1.0,
+            };
+            // Nothing hit reads back as +inf: clear the depth bits to inf's bit pattern
+            // (exact in the f64 of a clear colour).
+            let inf = wgpu::Color {
+                r: f32::INFINITY.to_bits() as f64,
+                g: 0.0,
+                b: 0.0,
+                a: 0.0,
+            };
+            let att = |view, clear| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(clear),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            };
+            let both = [att(&self.color_view, sky), att(&self.bits_view, inf)];
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("frame"),
+                color_attachments: if with_depth { &both } else { &both[..1] },
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.zbuf_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            painter.draw(&mut pass, with_depth);
+        }
+        let k = self.intrinsics;
+        let extent = wgpu::Extent3d {
+            width: k.width,
+            height: k.height,
+            depth_or_array_layers: 1,
+        };
+        let slot = &self.slots[i];
+        let copy = |enc: &mut wgpu::CommandEncoder, tex: &wgpu::Texture, buf: &wgpu::Buffer| {
+            enc.copy_texture_to_buffer(
+                tex.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer: buf,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(self.padded_row),
+                        rows_per_image: Some(k.height),
+                    },
+                },
+                extent,
+            );
+        };
+        copy(&mut enc, &self.color, &slot.color);
+        if with_depth {
+            copy(&mut enc, &self.bits, &slot.depth);
+        }
+        let index = gpu.queue.submit([enc.finish()]);
+        // Map now: the mapping completes once the copy has run, so a caller that submits the
+        // next frame before reading this one overlaps the two.
+        let bufs: &[&wgpu::Buffer] = if with_depth {
+            &[&slot.color, &slot.depth]
+        } else {
+            &[&slot.color]
+        };
+        for b in bufs {
+            let tx = slot.tx.clone();
+            b.map_async(wgpu::MapMode::Read, .., move |r| {
+                // The receiver lives as long as the slot; a send can only fail after drop.
+                let _ = tx.send(r);
+            });
+        }
+        self.slots[i].filled = Some((index, time, with_depth));
+        self.pending.push_back(i);
+        self.next = (i + 1) % self.slots.len();
+        gpu.check()
+    }
+
+    /// Waits for the oldest submitted frame and reads it back.
+    pub fn read(&mut self, gpu: &Gpu) -> Result<Frame> {
+        let Some(i) = self.pending.pop_front() else {
+            return Err(Error::Gpu("read() with no frame submitted".into()));
+        };
+        let Some((index, time, with_depth)) = self.slots[i].filled.take() else {
+            return Err(Error::Gpu("readback slot lost its frame".into()));
+        };
+        let slot = &self.slots[i];
+        gpu.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: Some(std::time::Duration::from_secs(60)),
+            })
+            .map_err(|e| Error::Gpu(format!("{}: waiting for a frame: {e}", gpu.adapter_name())))?;
+        let maps = if with_depth { 2 } else { 1 };
+        for _ in 0..maps {
+            let r = match slot.rx.try_recv() {
+                Ok(r) => r,
+                // The callbacks run inside poll; one more wait covers a late one.
+                Err(_) => {
+                    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+                    slot.rx
+                        .recv_timeout(std::time::Duration::from_secs(60))
+                        .map_err(|e| Error::Gpu(format!("readback never mapped: {e}")))?
+                }
+            };
+            r.map_err(|e| {
+                Error::Gpu(format!(
+                    "{}: mapping a readback buffer: {e}",
+                    gpu.adapter_name()
+                ))
+            })?;
+        }
+        let k = self.intrinsics;
+        let (w, h, row) = (
+            k.width as usize,
+            k.height as usize,
+            self.padded_row as usize,
+        );
+        let mut rgb = vec![0u8; w * h * 3];
+        {
+            let view = slot
+                .color
+                .get_mapped_range(..)
+                .map_err(|e| Error::Gpu(format!("reading the colour readback: {e}")))?;
+            // Strip the row padding and the alpha channel.
+            for (y, out) in rgb.chunks_exact_mut(w * 3).enumerate() {
+                let src = &view[y * row..y * row + w * 4];
+                for (o, i) in out.chunks_exact_mut(3).zip(src.chunks_exact(4)) {
+                    o.copy_from_slice(&i[..3]);
+                }
+            }
+        }
+        slot.color.unmap();
+        let mut depth = Vec::new();
+        if with_depth {
+            depth.resize(w * h, 0.0f32);
+            {
+                let view = slot
+                    .depth
+                    .get_mapped_range(..)
+                    .map_err(|e| Error::Gpu(format!("reading the depth readback: {e}")))?;
+                for (y, out) in depth.chunks_exact_mut(w).enumerate() {
+                    let src = &view[y * row..y * row + w * 4];
+                    for (o, b) in out.iter_mut().zip(src.chunks_exact(4)) {
+                        *o = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                    }
+                }
+            }
+            slot.depth.unmap();
+        }
+        gpu.check()?;
+        Ok(Frame {
+            time,
+            intrinsics: k,
+            rgb,
+            depth,
+        })
+    }
+}

@@ -1,0 +1,449 @@
+//! Triangle meshes of the scene, built on the CPU: the static world (floor and obstacles)
+//! merged into one mesh, unit shapes (cube, cylinder, sphere) instanced for the robot and the
+//! person, and ribbons for the overview's paths.
+//!
+//! Every triangle winds counter-clockwise seen from outside (the pipelines cull back faces).
+//! Colours are linear RGB; lighting happens in the shader.
+
+use glam::{Mat3, Mat4, Quat, Vec3};
+
+use crate::scene::{ObstacleDef, Rgb, SceneDef};
+use crate::world::{BodyParts, World, build::FLOOR_THICKNESS, robot};
+
+/// Segments around a cylinder.
+pub const CYLINDER_SEGMENTS: usize = 32;
+/// Rings from pole to pole of a sphere.
+pub const SPHERE_RINGS: usize = 12;
+/// Segments around a sphere.
+pub const SPHERE_SEGMENTS: usize = 24;
+/// Colour of the robot's wheels and caster: near black.
+pub const WHEEL_COLOR: Rgb = [0.03, 0.03, 0.03];
+/// Colour of the person's path on the overview: pure red, as the paper's Fig. 11.
+pub const HUMAN_PATH_COLOR: Rgb = [1.0, 0.0, 0.0];
+/// Colour of the robot's path on the overview: pink (sRGB 255, 105, 180), not red.
+pub const ROBOT_PATH_COLOR: Rgb = [1.0, 0.141, 0.456];
+/// Width of a path ribbon, m.
+pub const PATH_WIDTH: f32 = 0.08;
+
+/// One vertex: position, normal and colour, all f32.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Vertex {
+    /// Position, m.
+    pub pos: [f32; 3],
+    /// Unit normal.
+    pub normal: [f32; 3],
+    /// Linear RGB colour.
+    pub color: [f32; 3],
+}
+
+/// Per-instance data: the model matrix, its normal matrix, and a tint (rgb multiplies the
+/// vertex colour; w = 1 lit, 0 unlit).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Instance {
+    /// Model matrix, column-major.
+    pub model: [[f32; 4]; 4],
+    /// Normal matrix (inverse transpose of the model's 3x3), columns padded to 4.
+    pub normal: [[f32; 4]; 3],
+    /// Tint and lit flag.
+    pub tint: [f32; 4],
+}
+
+impl Instance {
+    /// An instance with model matrix `m`, colour `color` and lighting on or off.
+    pub fn new(m: Mat4, color: Rgb, lit: bool) -> Instance {
+        let n = Mat3::from_mat4(m).inverse().transpose();
+        let c = |v: Vec3| [v.x, v.y, v.z, 0.0];
+        Instance {
+            model: m.to_cols_array_2d(),
+            normal: [c(n.x_axis), c(n.y_axis), c(n.z_axis)],
+            tint: [color[0], color[1], color[2], if lit { 1.0 } else { 0.0 }],
+        }
+    }
+}
+
+/// Vertices and triangle indices.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MeshData {
+    /// Vertices.
+    pub vertices: Vec<Vertex>,
+    /// Triangle indices, three per triangle.
+    pub indices: Vec<u32>,
+}
+
+impl MeshData {
+    fn push(&mut self, pos: Vec3, normal: Vec3, color: Rgb) -> u32 {
+        let i = self.vertices.len() as u32;
+        self.vertices.push(Vertex {
+            pos: pos.into(),
+            normal: normal.into(),
+            color,
+        });
+        i
+    }
+
+    /// Appends `other`, its indices moved past this mesh's vertices.
+    pub fn append(&mut self, other: &MeshData) {
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&other.vertices);
+        self.indices.extend(other.indices.iter().map(|i| i + base));
+    }
+
+    /// A quad with centre `c`, half-edges `u` and `v` (u x v points outward).
+    fn quad(&mut self, c: Vec3, u: Vec3, v: Vec3, color: Rgb) {
+        let n = u.cross(v).normalize();
+        let a = self.push(c - u - v, n, color);
+        let b = self.push(c + u - v, n, color);
+        let d = self.push(c + u + v, n, color);
+        let e = self.push(c - u + v, n, color);
+        self.indices.extend_from_slice(&[a, b, d, a, d, e]);
+    }
+
+    /// Transforms positions by `m` and normals by its normal matrix.
+    pub fn transformed(mut self, m: Mat4) -> MeshData {
+        let n = Mat3::from_mat4(m).inverse().transpose();
+        for v in &mut self.vertices {
+            v.pos = m.transform_point3(v.pos.into()).into();
+            v.normal = (n * Vec3::from(v.normal)).normalize().into();
+        }
+        self
+    }
+}
+
+/// A box centred on the origin with half extents `h`.
+pub fn cuboid(h: Vec3, color: Rgb) -> MeshData {
+    let mut m = MeshData::default();
+    let (x, y, z) = (Vec3::X * h.x, Vec3::Y * h.y, Vec3::Z * h.z);
+    m.quad(x, y, z, color);
+    m.quad(-x, -y, z, color);
+    m.quad(y, z, x, color);
+    m.quad(-y, -z, x, color);
+    m.quad(z, x, y, color);
+    m.quad(-z, -x, y, color);
+    m
+}
+
+/// An upright cylinder of radius `r` from z0 to z1, axis on the origin, with caps.
+pub fn cylinder(r: f32, z0: f32, z1: f32, color: Rgb) -> MeshData {
+    let mut m = MeshData::default();
+    let n = CYLINDER_SEGMENTS;
+    let dir = |i: usize| {
+        let a = i as f32 / n as f32 * std::f32::consts::TAU;
+        Vec3::new(a.cos(), a.sin(), 0.0)
+    };
+    for i in 0..n {
+        let (d0, d1) = (dir(i), dir(i + 1));
+        let b0 = m.push(d0 * r + Vec3::Z * z0, d0, color);
+        let b1 = m.push(d1 * r + Vec3::Z * z0, d1, color);
+        let t1 = m.push(d1 * r + Vec3::Z * z1, d1, color);
+        let t0 = m.push(d0 * r + Vec3::Z * z1, d0, color);
+        m.indices.extend_from_slice(&[b0, b1, t1, b0, t1, t0]);
+    }
+    for (z, up) in [(z1, true), (z0, false)] {
+        let nz = if up { Vec3::Z } else { -Vec3::Z };
+        let c = m.push(Vec3::Z * z, nz, color);
+        let ring: Vec<u32> = (0..=n)
+            .map(|i| m.push(dir(i) * r + Vec3::Z * z, nz, color))
+            .collect();
+        for i in 0..n {
+            if up {
+                m.indices.extend_from_slice(&[c, ring[i], ring[i + 1]]);
+            } else {
+                m.indices.extend_from_slice(&[c, ring[i + 1], ring[i]]);
+            }
+        }
+    }
+    m
+}
+
+/// A sphere of radius `r` centred on the origin.
+pub fn sphere(r: f32, color: Rgb) -> MeshData {
+    let mut m = MeshData::default();
+    let (rings, segs) = (SPHERE_RINGS, SPHERE_SEGMENTS);
+    for i in 0..=rings {
+        let theta = i as f32 / rings as f32 * std::f32::consts::PI;
+        for j in 0..=segs {
+            let phi = j as f32 / segs as f32 * std::f32::consts::TAU;
+            let n = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            );
+            m.push(n * r, n, color);
+        }
+    }
+    let row = (segs + 1) as u32;
+    for i in 0..rings as u32 {
+        for j in 0..segs as u32 {
+            // Ring i is above ring i + 1: lower j, lower j+1, upper j+1, upper j winds outward.
+            let (up0, up1) = (i * row + j, i * row + j + 1);
+            let (lo0, lo1) = (up0 + row, up1 + row);
+            // At the poles one of the two triangles is degenerate: leave it out.
+            if i + 1 < rings as u32 {
+                m.indices.extend_from_slice(&[lo0, lo1, up1]);
+            }
+            if i > 0 {
+                m.indices.extend_from_slice(&[lo0, up1, up0]);
+            }
+        }
+    }
+    m
+}
+
+/// The mesh of one obstacle, placed in the world as `world::build` places its collider.
+pub fn obstacle(o: &ObstacleDef) -> MeshData {
+    match o {
+        ObstacleDef::Box(b) => {
+            let h = Vec3::new(b.size[0] as f32, b.size[1] as f32, b.size[2] as f32) / 2.0;
+            let m = Mat4::from_rotation_translation(
+                Quat::from_rotation_z(b.yaw_deg.to_radians() as f32),
+                Vec3::new(b.center[0] as f32, b.center[1] as f32, h.z),
+            );
+            cuboid(h, b.color).transformed(m)
+        }
+        ObstacleDef::Cylinder(c) => {
+            cylinder(c.radius as f32, 0.0, c.height as f32, c.color).transformed(
+                Mat4::from_translation(Vec3::new(c.center[0] as f32, c.center[1] as f32, 0.0)),
+            )
+        }
+        ObstacleDef::Wall(w) => {
+            let (dx, dy) = (w.to[0] - w.from[0], w.to[1] - w.from[1]);
+            let len = dx.hypot(dy);
+            // As the collider: the slab runs half a thickness past each end, closing corners.
+            let h = Vec3::new(
+                (len + w.thickness) as f32,
+                w.thickness as f32,
+                w.height as f32,
+            ) / 2.0;
+            let m = Mat4::from_rotation_translation(
+                Quat::from_rotation_z(dy.atan2(dx) as f32),
+                Vec3::new(
+                    ((w.from[0] + w.to[0]) / 2.0) as f32,
+                    ((w.from[1] + w.to[1]) / 2.0) as f32,
+                    h.z,
+                ),
+            );
+            cuboid(h, w.color).transformed(m)
+        }
+    }
+}
+
+/// The static world in one mesh: the floor slab (top at z = 0) and every obstacle.
+pub fn static_scene(scene: &SceneDef) -> MeshData {
+    let f = &scene.world.floor;
+    let t = FLOOR_THICKNESS as f32;
+    let mut m = cuboid(
+        Vec3::new(f.size[0] as f32 / 2.0, f.size[1] as f32 / 2.0, t / 2.0),
+        f.color,
+    )
+    .transformed(Mat4::from_translation(Vec3::new(0.0, 0.0, -t / 2.0)));
+    for o in &scene.obstacles {
+        m.append(&obstacle(o));
+    }
+    m
+}
+
+/// Unit shapes for instancing: which one an instance draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shape {
+    /// The unit cube, [-0.5, 0.5]^3.
+    Cube,
+    /// The unit cylinder: radius 1, z in [-0.5, 0.5].
+    Cylinder,
+    /// The unit sphere: radius 1.
+    Sphere,
+}
+
+/// The unit shapes in one mesh, white, and each one's index range in it.
+pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; 3]) {
+    let mut m = MeshData::default();
+    let mut range = |part: MeshData| {
+        let start = m.indices.len() as u32;
+        m.append(&part);
+        start..m.indices.len() as u32
+    };
+    let cube = range(cuboid(Vec3::splat(0.5), [1.0; 3]));
+    let cyl = range(cylinder(1.0, -0.5, 0.5, [1.0; 3]));
+    let sph = range(sphere(1.0, [1.0; 3]));
+    (m, [cube, cyl, sph])
+}
+
+/// Colours of the moving bodies, taken from the scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyLook {
+    /// Robot chassis colour.
+    pub robot: Rgb,
+    /// The person's parts and colours, if the scene has a person.
+    pub human: Option<(BodyParts, [Rgb; 3])>,
+}
+
+impl BodyLook {
+    /// The look of the scene's robot and person.
+    pub fn of(scene: &SceneDef) -> BodyLook {
+        BodyLook {
+            robot: scene.robot.color,
+            human: scene.human.as_ref().map(|h| {
+                (
+                    BodyParts::of(h),
+                    [h.legs_color, h.shirt_color, h.head_color],
+                )
+            }),
+        }
+    }
+}
+
+/// The moving bodies' instances this frame, grouped by shape in the order cube, cylinder,
+/// sphere; `counts` gets how many of each.
+pub fn body_instances(
+    world: &World,
+    look: &BodyLook,
+    out: &mut Vec<Instance>,
+    counts: &mut [u32; 3],
+) {
+    let base = world.robot_base_pose();
+    let base = Mat4::from_rotation_translation(base.rotation, base.translation);
+    let [len, width, height] = world.robot.body_size.map(|v| v as f32);
+    let r = world.robot.wheel_radius as f32;
+    let track = world.robot.track as f32;
+    let clear = robot::CHASSIS_CLEARANCE as f32;
+    let ww = robot::WHEEL_WIDTH as f32;
+    let cr = robot::CASTER_RADIUS as f32;
+    let scaled = |t: Vec3, s: Vec3| Mat4::from_translation(t) * Mat4::from_scale(s);
+    let start = out.len();
+    // Cubes: the chassis, its underside CHASSIS_CLEARANCE above the floor.
+    out.push(Instance::new(
+        base * scaled(
+            Vec3::new(0.0, 0.0, clear + height / 2.0),
+            Vec3::new(len, width, height),
+        ),
+        look.robot,
+        true,
+    ));
+    counts[0] = (out.len() - start) as u32;
+    // Cylinders: wheels (the unit cylinder stands along z; tip it onto the axle, y), then the
+    // person's legs and shirt.
+    let tip = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    for side in [1.0f32, -1.0] {
+        let m = base
+            * Mat4::from_translation(Vec3::new(0.0, side * track / 2.0, r))
+            * tip
+            * Mat4::from_scale(Vec3::new(r, r, ww));
+        out.push(Instance::new(m, WHEEL_COLOR, true));
+    }
+    let person = match (&look.human, &world.human) {
+        (Some((parts, colors)), Some(h)) => {
+            let (x, y) = h.position(&world.physics);
+            let at = Mat4::from_rotation_translation(
+                Quat::from_rotation_z(h.heading as f32),
+                Vec3::new(x as f32, y as f32, 0.0),
+            );
+            Some((parts, colors, at))
+        }
+        _ => None,
+    };
+    if let Some((parts, [legs, shirt, _], at)) = person {
+        let upright = |(z0, z1): (f64, f64), radius: f64| {
+            let (z0, z1, radius) = (z0 as f32, z1 as f32, radius as f32);
+            at * scaled(
+                Vec3::new(0.0, 0.0, (z0 + z1) / 2.0),
+                Vec3::new(radius, radius, z1 - z0),
+            )
+        };
+        out.push(Instance::new(
+            upright(parts.legs, parts.legs_radius),
+            *legs,
+            true,
+        ));
+        out.push(Instance::new(
+            upright(parts.shirt, parts.shirt_radius),
+            *shirt,
+            true,
+        ));
+    }
+    counts[1] = (out.len() - start) as u32 - counts[0];
+    // Spheres: the rear caster, then the person's head.
+    out.push(Instance::new(
+        base * scaled(Vec3::new(-len / 2.0 + cr + 0.02, 0.0, cr), Vec3::splat(cr)),
+        WHEEL_COLOR,
+        true,
+    ));
+    if let Some((parts, [_, _, head], at)) = person {
+        out.push(Instance::new(
+            at * scaled(
+                Vec3::new(0.0, 0.0, parts.head_z as f32),
+                Vec3::splat(parts.head_radius as f32),
+            ),
+            *head,
+            true,
+        ));
+    }
+    counts[2] = (out.len() - start) as u32 - counts[0] - counts[1];
+}
+
+/// Appends a flat ribbon along `path` at height `z` (unlit colour `color`, normal up) to
+/// `out` as a triangle list. Each segment runs half a width past its ends to close the joins.
+pub fn ribbon(path: &[(f32, f32)], z: f32, color: Rgb, out: &mut Vec<Vertex>) {
+    let hw = PATH_WIDTH / 2.0;
+    for w in path.windows(2) {
+        let (a, b) = (Vec3::new(w[0].0, w[0].1, z), Vec3::new(w[1].0, w[1].1, z));
+        let d = b - a;
+        let len = d.length();
+        // Also skips NaN lengths.
+        if len.is_nan() || len <= 1e-6 {
+            continue;
+        }
+        let u = d / len * hw;
+        let l = Vec3::new(-u.y, u.x, 0.0);
+        let (a, b) = (a - u, b + u);
+        let v = |p: Vec3| Vertex {
+            pos: p.into(),
+            normal: [0.0, 0.0, 1.0],
+            color,
+        };
+        // Counter-clockwise seen from above: right-back, right-front, left-front, left-back.
+        let q = [v(a - l), v(b - l), v(b + l), v(a + l)];
+        out.extend_from_slice(&[q[0], q[1], q[2], q[0], q[2], q[3]]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every triangle's winding agrees with its vertices' normals (outward, counter-clockwise).
+    fn outward(m: &MeshData) -> bool {
+        m.indices.chunks(3).all(|t| {
+            let p = |i: u32| Vec3::from(m.vertices[i as usize].pos);
+            let n = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+            let vn = Vec3::from(m.vertices[t[0] as usize].normal);
+            n.length() < 1e-9 || n.dot(vn) > 0.0
+        })
+    }
+
+    #[test]
+    fn shapes_wind_outward() {
+        assert!(outward(&cuboid(Vec3::new(1.0, 2.0, 3.0), [1.0; 3])));
+        assert!(outward(&cylinder(0.5, 0.0, 1.0, [1.0; 3])));
+        assert!(outward(&sphere(1.0, [1.0; 3])));
+        let (m, r) = unit_shapes();
+        assert!(outward(&m));
+        assert_eq!(r[2].end as usize, m.indices.len());
+    }
+
+    #[test]
+    fn ribbon_faces_up() {
+        let mut v = Vec::new();
+        ribbon(
+            &[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (1.0, 1.0)],
+            0.01,
+            [1.0, 0.0, 0.0],
+            &mut v,
+        );
+        assert_eq!(v.len(), 12);
+        for t in v.chunks(3) {
+            let p = |i: usize| Vec3::from(t[i].pos);
+            assert!((p(1) - p(0)).cross(p(2) - p(0)).z > 0.0);
+        }
+    }
+}
