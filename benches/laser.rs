@@ -1,7 +1,8 @@
 //! One 683-ray scan of the URG-04LX in a 40-obstacle scene (issue 3), at a generic pose and at
-//! poses on the scene's coordinate axes, where a prototype that walked rapier's BVH once per
-//! ray took 1.3 ms. `reference/*` is that per-ray walk ([`Laser::scan_reference`]), for
-//! comparison.
+//! poses on the scene's coordinate axes (where a prototype that walked rapier's BVH once per ray
+//! took 1.3 ms) and at the same poses nudged by 0.1 mm; in a scene of 40 boxes and in one of
+//! boxes, cylinders and walls with a person. `reference/*` is the per-ray BVH walk
+//! ([`Laser::scan_reference`]), for comparison; `scan/*` is what the simulator runs.
 //!
 //! `cargo bench --bench laser -- --warm-up-time 1 --measurement-time 3`
 
@@ -110,6 +111,10 @@ fn bench_scene(c: &mut Criterion, group: &str, text: &str) {
             Pose2::new(1.3, -0.7, 37f64.to_radians()),
         ),
         ("on axis (0, 0, 0 deg)", Pose2::new(0.0, 0.0, 0.0)),
+        (
+            "nudged (0.0001, 0.0001, 0.01 deg)",
+            Pose2::new(1e-4, 1e-4, 0.01f64.to_radians()),
+        ),
         (
             "on axis (0, 0, 90 deg)",
             Pose2::new(0.0, 0.0, 90f64.to_radians()),

@@ -6,27 +6,32 @@
 //! sensor's world pose, against the obstacles and the person only: the robot's own parts and
 //! the floor are left out by collision groups.
 //!
-//! # How a scan is cast, and the slow case it avoids
+//! # How a scan is cast, and the slow cases it avoids
 //!
-//! Casting every ray through `QueryPipeline::cast_ray` ([`Laser::scan_reference`], kept as the
-//! oracle for tests) walks rapier's BVH once per ray. Its box test ("slab test") divides by the
-//! ray's direction; a horizontal ray has a direction z of exactly 0, and a ray along a world
-//! axis (the robot on an axis, facing along one) has a second zero component. parry clamps
-//! such components to `±1/f32::EPSILON` so that nothing becomes NaN, but then a ray whose
-//! origin lies on, or inside the slab of, many boxes' faces cannot be pruned by those boxes
-//! and the walk descends into most of the tree. [`Laser::scan`] does not walk the tree per ray:
+//! The obvious way, every ray through `QueryPipeline::cast_ray` ([`Laser::scan_reference`],
+//! kept as the oracle for tests), walks rapier's BVH once per ray and costs 100 to 140 µs per
+//! 683-ray scan among 40 boxes, and 190 to 440 µs among boxes, cylinders and walls, where most
+//! of the time goes to parry's cylinder cast, an iterative GJK (benches/laser.rs). A prototype
+//! also measured 1.3 ms with the ray origin exactly on a coordinate axis, where ray directions
+//! have exactly-zero components that a slab test divides by. With parry 0.31 that case did not
+//! reproduce: its BVH slab test clamps such components to `±1/f32::EPSILON` and its box cast
+//! treats exact zeros on their own, and the reference costs the same on an axis and 0.1 mm off
+//! it. [`Laser::scan`] does not depend on either:
 //!
 //! 1. one BVH query collects the colliders whose boxes meet the cube of side `2 range_max`
-//!    around the sensor (the broad phase's own, always up-to-date boxes);
-//! 2. for each, the 8 corners of its oriented local box, in the sensor frame, give the span of
-//!    bearings through which a ray in the scan plane can reach it (none when the box does not
-//!    cross the scan plane, all when the sensor stands inside its footprint);
+//!    around the sensor;
+//! 2. for each, the 8 corners of its oriented local box, taken into the sensor frame, give the
+//!    span of bearings through which a ray of the scan plane can reach it (none when the box
+//!    does not cross the scan plane, all when the sensor stands inside its footprint): bearings
+//!    come from `atan2` of the corners, nothing is divided by a direction component;
 //! 3. only the rays in that span are cast, against that collider's shape alone, in its local
-//!    frame, each bounded by the nearest hit found so far.
+//!    frame, each bounded by the nearest hit so far; cylinders by an exact test of their own
+//!    ([`cast_cylinder`]), everything else by parry's shape casts (boxes exact, with zero
+//!    components handled; the person's capsule analytic).
 //!
-//! No division by a direction component happens outside parry's per-shape tests, which treat a
-//! zero component exactly, so a pose on an axis costs what any other pose costs. The results
-//! equal the reference's (tests/laser.rs checks both against each other and against geometry).
+//! It costs 11 to 22 µs per scan at any pose in both scenes, and equals the reference to
+//! 1e-5 m on boxes (1 mm on cylinders, where the reference's GJK is the less accurate one):
+//! tests/laser.rs checks both against each other and against geometry computed by hand.
 //!
 //! # Ranges (REP 117)
 //!
@@ -327,7 +332,7 @@ impl Laser {
 /// The first time a ray (in the cylinder's local frame, where its axis is y) meets the solid
 /// cylinder, within `max`: 0 when the ray starts inside, else the nearer of the side and the
 /// cap it enters through. Exact, in place of parry's iterative (GJK) cast.
-fn cast_cylinder(cyl: &Cylinder, ray: &Ray, max: Real) -> Option<Real> {
+pub fn cast_cylinder(cyl: &Cylinder, ray: &Ray, max: Real) -> Option<Real> {
     let (o, d) = (ray.origin, ray.dir);
     let (h, r) = (cyl.half_height, cyl.radius);
     let c = o.x * o.x + o.z * o.z - r * r;
