@@ -1,7 +1,50 @@
 //! The red-target detector: the paper's vision sensor path, from camera pixels to the angle
 //! theta (eq. 1) and distance D (eq. 2) that drive the follower. Pure code, no GPU.
+//!
+//! A [`Detector`] runs, per [`Frame`]:
+//! 1. the pixel rule ([`red::PixelRule`]: `r >= r_min && g <= g_max && b <= b_max`, bounds
+//!    inclusive, from the scene's `vision` section) into a bit mask, row by row
+//!    ([`mask`], AVX2 where the CPU has it);
+//! 2. run-based connected components, 8-connected by default ([`red::Labeler`]); blobs under
+//!    `min_blob_pixels` are dropped;
+//! 3. the choice of the target blob ([`red::choose_target`]);
+//! 4. bearing, range and robot-frame position ([`target`]).
+//!
+//! # Several red objects
+//! The paper assumed one red object in view. When there are more, every blob of at least
+//! `min_blob_pixels` is reported by [`Detector::blobs`], and the target is:
+//! * with no track: the largest blob;
+//! * with a track (the previous target's centroid, kept for [`TRACK_MEMORY_FRAMES`] frames
+//!   without a target, cleared by [`Detector::reset_track`]): among the blobs with at least
+//!   half the largest's pixels ([`red::TargetRule::comparable_fraction`]), the one whose
+//!   centroid is nearest the track's, in px. A person walking past a red box of similar size
+//!   stays the target; a much larger red object wins over a small one even when tracked.
+//!
+//! # When there is no detection
+//! `detect` returns `None` when no blob qualifies, when the frame's buffers do not match its
+//! size, and when the target blob has no pixel with finite depth (no range can be given: a
+//! depthless `Frame` yields blobs but no `Detection`). The track still follows a blob chosen on
+//! a depthless frame.
+//!
+//! # Thresholds and lighting
+//! The default rule (r >= 100, g <= 60, b <= 60) is the paper's RGB (100, 0, 0) with slack:
+//! the shirt's linear colour (0.8, 0.03, 0.03) under Lambert shading keeps r >= 100 down to
+//! about 0.5 of full light if frames are linear (0.16 if they are sRGB-encoded), while green
+//! and blue stay near zero (sRGB: 48 at full light, 60 at 1.5x). Skin (0.85, 0.65, 0.5) has
+//! g > 60 wherever its r >= 100, the trousers and the robot have r < 100, the floor and the
+//! green obstacles fail on g.
+
+pub mod eval;
+pub mod mask;
+pub mod red;
+pub mod target;
 
 use serde::Serialize;
+
+use crate::render::Frame;
+use crate::scene::{CameraDef, VisionDef};
+pub use mask::Kernel;
+pub use red::{Blob, Connectivity, PixelRule, TargetRule};
 
 /// A target found in a camera frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -25,3 +68,137 @@ pub struct Detection {
     /// Target position in the robot frame, m.
     pub y: f64,
 }
+
+/// Frames without a target after which the track is forgotten (1 s at the default 15 Hz).
+pub const TRACK_MEMORY_FRAMES: u32 = 15;
+
+/// The detector: configuration, reused buffers and the track. Built once from the scene.
+#[derive(Debug, Clone)]
+pub struct Detector {
+    labeler: red::Labeler,
+    /// How the target is chosen among blobs.
+    pub target_rule: TargetRule,
+    mount: target::Mount,
+    rays: target::RayTables,
+    distances: Vec<u32>,
+    target: Option<usize>,
+    track: Option<(f64, f64)>,
+    misses: u32,
+}
+
+impl Detector {
+    /// A detector with the scene's pixel rule and minimum blob size, the camera's mount,
+    /// 8-connectivity and the fastest threshold kernel of this CPU. Intrinsics come from each
+    /// frame.
+    pub fn new(vision: &VisionDef, camera: &CameraDef) -> Detector {
+        Detector {
+            labeler: red::Labeler::new(PixelRule::from_def(vision), vision.min_blob_pixels),
+            target_rule: TargetRule::default(),
+            mount: target::Mount::from_def(&camera.mount),
+            rays: target::RayTables::default(),
+            distances: Vec::new(),
+            target: None,
+            track: None,
+            misses: 0,
+        }
+    }
+
+    /// The same, with 4- or 8-connectivity.
+    pub fn with_connectivity(mut self, connectivity: Connectivity) -> Detector {
+        self.labeler.connectivity = connectivity;
+        self
+    }
+
+    /// The same, thresholding with `kernel` (the portable one if this CPU lacks it).
+    pub fn with_kernel(mut self, kernel: Kernel) -> Detector {
+        self.labeler.set_kernel(kernel);
+        self
+    }
+
+    /// The threshold kernel in use.
+    pub fn kernel(&self) -> Kernel {
+        self.labeler.kernel()
+    }
+
+    /// The camera mount in use.
+    pub fn mount(&self) -> &target::Mount {
+        &self.mount
+    }
+
+    /// Finds the target in a frame: see the module docs for the rule and for when it is `None`.
+    pub fn detect(&mut self, frame: &Frame) -> Option<Detection> {
+        let intr = frame.intrinsics;
+        let (w, h) = (intr.width as usize, intr.height as usize);
+        self.target = None;
+        if frame.rgb.len() == w * h * 3 {
+            self.labeler.label(&frame.rgb, w, h);
+        } else {
+            self.labeler.label(&[], 0, 0);
+        }
+        let blobs = self.labeler.blobs();
+        self.target = red::choose_target(blobs, self.track, &self.target_rule);
+        let Some(index) = self.target else {
+            self.misses += 1;
+            if self.misses >= TRACK_MEMORY_FRAMES {
+                self.track = None;
+            }
+            return None;
+        };
+        let blob = blobs[index];
+        self.track = Some((blob.cx, blob.cy));
+        self.misses = 0;
+
+        if frame.depth.len() != w * h {
+            return None;
+        }
+        self.distances.clear();
+        self.rays.ray_distances(
+            &intr,
+            &frame.depth,
+            self.labeler.blob_runs(index),
+            &mut self.distances,
+        );
+        let range = target::median_of_bits(&mut self.distances)?;
+        let p = self
+            .mount
+            .to_robot(target::pixel_ray(&intr, blob.cx, blob.cy) * range);
+        Some(Detection {
+            cx: blob.cx,
+            cy: blob.cy,
+            pixels: blob.pixels,
+            bbox: blob.bbox,
+            rel_size: blob.rel_size,
+            bearing: intr.bearing_of(blob.cx),
+            range,
+            x: p.x,
+            y: p.y,
+        })
+    }
+
+    /// Every blob of the last frame with at least `min_blob_pixels` pixels, in raster order of
+    /// their first pixel: the target and any distractors.
+    pub fn blobs(&self) -> &[Blob] {
+        self.labeler.blobs()
+    }
+
+    /// Index into [`Detector::blobs`] of the last frame's target blob (set even when no range
+    /// could be given).
+    pub fn target_index(&self) -> Option<usize> {
+        self.target
+    }
+
+    /// The tracked centroid (px), if any.
+    pub fn track(&self) -> Option<(f64, f64)> {
+        self.track
+    }
+
+    /// Forgets the track: the next frame's target is the largest blob.
+    pub fn reset_track(&mut self) {
+        self.track = None;
+        self.misses = 0;
+    }
+}
+
+#[cfg(test)]
+#[path = "detector_tests.rs"]
+mod tests;
