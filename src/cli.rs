@@ -6,8 +6,11 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 /// followbot: a simulator and reference controller for a human-following Pioneer 3-DX.
 ///
-/// Scenes are RON files (see README.md, "Writing a scene"). Exit codes: 0 success,
-/// 1 run-time failure, 2 bad input (scene or arguments), 130 interrupted.
+/// The robot finds a person by the red of their shirt in rendered camera frames, follows at
+/// 1 m, goes round obstacles seen by its laser through a "dummy point", and goes to where the
+/// person was last seen when it loses them. Scenes are RON files (README.md, "Writing a
+/// scene"). Exit codes: 0 success, 1 run-time failure (or a failed suite), 2 bad input (scene
+/// or arguments), 130 interrupted.
 #[derive(Debug, Parser)]
 #[command(name = "followbot", version, about, long_about)]
 pub struct Cli {
@@ -19,14 +22,103 @@ pub struct Cli {
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scene and write trajectory.csv, metrics.json (and more) to the output folder.
+    /// Run a scene: trajectory.csv, events.jsonl, vision.csv, metrics.json, trajectory.png
+    /// (and frames, scans on request) in the output folder.
     Run(RunArgs),
-    /// Check scene files: syntax, unknown fields, ranges. Exit 0 when all are valid, 2 if not.
+    /// Check scene files: syntax, unknown fields, ranges, limits. Exit 0 when all are valid,
+    /// 2 if any is not.
     Validate {
         /// Scene files to check.
         #[arg(required = true)]
         scenes: Vec<PathBuf>,
     },
+    /// Place the robot at a pose and print one laser scan as JSON on stdout (`ranges`: null
+    /// for no return; `below_min`: indices closer than range_min; `origin`: the laser's world
+    /// pose).
+    Scan {
+        /// Scene file.
+        scene: PathBuf,
+        /// Robot pose: X,Y,YAW_DEG (m, m, degrees counter-clockwise from +x).
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_pose)]
+        pose: (f64, f64, f64),
+    },
+    /// Place the robot at a pose and render one frame: F.png, F_depth.png (16-bit mm, 0 = no
+    /// depth) and F.json (intrinsics, camera pose, the detector's result and the ground truth).
+    Render {
+        /// Scene file.
+        scene: PathBuf,
+        /// Robot pose: X,Y,YAW_DEG (m, m, degrees counter-clockwise from +x).
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_pose)]
+        pose: (f64, f64, f64),
+        /// Which camera: the robot's, or the overview.
+        #[arg(long, value_enum, default_value_t = CameraArg::Robot)]
+        camera: CameraArg,
+        /// Output image, F.png.
+        #[arg(long)]
+        out: PathBuf,
+        /// wgpu backend.
+        #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+        backend: BackendArg,
+    },
+    /// Run a scene with the camera and score the red-target detector against ground truth:
+    /// detection rate, false positives, centroid, bearing and range errors.
+    EvalVision {
+        /// Scene file.
+        scene: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Simulated duration, s (replaces sim.duration).
+        #[arg(long, allow_hyphen_values = true)]
+        duration: Option<f64>,
+        /// wgpu backend.
+        #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+        backend: BackendArg,
+    },
+    /// Run every scene with an `expect` section and judge it: prints a table, writes
+    /// summary.json and summary.md, exits 1 when any scene fails.
+    Suite(SuiteArgs),
+    /// Run the standard workload and report the real-time factor, peak memory and per-stage
+    /// medians; also with camera frames written and with the oracle.
+    Bench(BenchArgs),
+}
+
+/// `followbot suite`.
+#[derive(Debug, clap::Args)]
+pub struct SuiteArgs {
+    /// Scene files or folders of them [default: scenes/].
+    pub scenes: Vec<PathBuf>,
+    /// Output folder: one subfolder per scene, and the summary.
+    #[arg(long, default_value = "out/suite")]
+    pub out: PathBuf,
+    /// Detection source for every scene (replaces vision.source).
+    #[arg(long, value_enum)]
+    pub vision: Option<VisionArg>,
+    /// wgpu backend.
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+    /// No progress lines.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `followbot bench`.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Scene [default: scenes/bench_standard.ron].
+    pub scene: Option<PathBuf>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Simulated duration, s (replaces sim.duration).
+    #[arg(long, allow_hyphen_values = true)]
+    pub duration: Option<f64>,
+    /// Only the standard configuration (no frames, no oracle variant).
+    #[arg(long)]
+    pub quick: bool,
+    /// wgpu backend.
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
 }
 
 /// Where the follower's detections come from.
@@ -36,6 +128,42 @@ pub enum VisionArg {
     Camera,
     /// Ground truth on frames where the shirt is visible (no rendering).
     Oracle,
+}
+
+/// Which camera `render` uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CameraArg {
+    /// The robot's camera.
+    Robot,
+    /// The overview camera.
+    Overview,
+}
+
+/// The wgpu backend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// WGPU_BACKEND if set, else the best adapter found (hardware first, then Vulkan).
+    Auto,
+    /// OpenGL through EGL (Mesa llvmpipe without a GPU).
+    Gl,
+    /// Vulkan (Mesa lavapipe without a GPU: Debian's mesa-vulkan-drivers).
+    Vulkan,
+}
+
+/// A PNG frame sequence `run` can write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FrameArg {
+    /// The robot's camera: frames/camera_NNNNNN.png.
+    Camera,
+    /// The overview camera: frames/overview_NNNNNN.png.
+    Overview,
+}
+
+/// A log `run` can write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LogArg {
+    /// Every laser scan, as JSON lines: scans.jsonl.
+    Scans,
 }
 
 /// `followbot run`.
@@ -55,7 +183,47 @@ pub struct RunArgs {
     /// Detection source (replaces vision.source).
     #[arg(long, value_enum)]
     pub vision: Option<VisionArg>,
+    /// PNG frame sequences to write, comma-separated: camera, overview.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub frames: Vec<FrameArg>,
+    /// Write every N-th camera frame (overview frames are taken at the camera's rate).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub frame_every: u64,
+    /// Extra logs, comma-separated: scans.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub log: Vec<LogArg>,
+    /// wgpu backend.
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
     /// No progress bar and no summary.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// Parses `X,Y,YAW_DEG`.
+fn parse_pose(s: &str) -> Result<(f64, f64, f64), String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [x, y, yaw] = parts.as_slice() else {
+        return Err(format!("expected X,Y,YAW_DEG (three numbers), got `{s}`"));
+    };
+    let num = |name: &str, v: &str| -> Result<f64, String> {
+        match v.parse::<f64>() {
+            Ok(n) if n.is_finite() => Ok(n),
+            _ => Err(format!("{name} must be a finite number, got `{v}`")),
+        }
+    };
+    Ok((num("X", x)?, num("Y", y)?, num("YAW_DEG", yaw)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn poses_parse_and_bad_ones_are_named() {
+        assert_eq!(parse_pose("1,-2.5, 90"), Ok((1.0, -2.5, 90.0)));
+        assert!(parse_pose("1,2").is_err());
+        assert!(parse_pose("1,2,nan").unwrap_err().contains("YAW_DEG"));
+        assert!(parse_pose("a,2,3").unwrap_err().contains('X'));
+    }
 }

@@ -9,9 +9,11 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Parser;
-use cli::{Cli, Command, RunArgs, VisionArg};
+use cli::{BackendArg, CameraArg, Cli, Command, FrameArg, LogArg, RunArgs, VisionArg};
+use followbot::geom::Pose2;
+use followbot::render::{Backend, Which};
 use followbot::scene::{self, VisionSource};
-use followbot::sim::{RunOptions, Sim};
+use followbot::sim::{FrameStreams, RunOptions, Sim};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Exit code for bad input.
@@ -30,6 +32,22 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run(args),
         Command::Validate { scenes } => Ok(validate(&scenes)),
+        Command::Scan { scene, pose } => scan(&scene, pose),
+        Command::Render {
+            scene,
+            pose,
+            camera,
+            out,
+            backend,
+        } => render(&scene, pose, camera, &out, backend),
+        Command::EvalVision {
+            scene,
+            json,
+            duration,
+            backend,
+        } => eval_vision(&scene, json, duration, backend),
+        Command::Suite(args) => suite(args),
+        Command::Bench(args) => bench(args),
     };
     match result {
         Ok(code) => code,
@@ -92,23 +110,21 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
     let out = args
         .out
         .unwrap_or_else(|| Path::new("out").join(&scene.name));
+    check_duration(args.duration)?;
     let opts = RunOptions {
         out: Some(out.clone()),
         duration: args.duration,
         seed: args.seed,
-        vision: args.vision.map(|v| match v {
-            VisionArg::Camera => VisionSource::Camera,
-            VisionArg::Oracle => VisionSource::Oracle,
-        }),
+        vision: args.vision.map(vision_source),
+        frames: FrameStreams {
+            camera: args.frames.contains(&FrameArg::Camera),
+            overview: args.frames.contains(&FrameArg::Overview),
+        },
+        frame_every: args.frame_every,
+        log_scans: args.log.contains(&LogArg::Scans),
+        backend: backend(args.backend),
+        ..RunOptions::default()
     };
-    if let Some(d) = opts.duration
-        && !(d.is_finite() && d > 0.0)
-    {
-        return Err(followbot::Error::Arg {
-            arg: "--duration",
-            message: format!("must be a positive number of seconds, got {d}"),
-        });
-    }
     let stop = stop_flag();
     let sim = Sim::new(scene, &opts)?;
     let pb = progress_bar(args.quiet, sim.total_steps());
@@ -142,5 +158,146 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
         ExitCode::from(EXIT_INTERRUPTED)
     } else {
         ExitCode::SUCCESS
+    })
+}
+
+fn vision_source(v: VisionArg) -> VisionSource {
+    match v {
+        VisionArg::Camera => VisionSource::Camera,
+        VisionArg::Oracle => VisionSource::Oracle,
+    }
+}
+
+fn backend(b: BackendArg) -> Backend {
+    match b {
+        BackendArg::Auto => Backend::Auto,
+        BackendArg::Gl => Backend::Gl,
+        BackendArg::Vulkan => Backend::Vulkan,
+    }
+}
+
+fn check_duration(d: Option<f64>) -> followbot::Result<()> {
+    match d {
+        Some(d) if !(d.is_finite() && d > 0.0) => Err(followbot::Error::Arg {
+            arg: "--duration",
+            message: format!("must be a positive number of seconds, got {d}"),
+        }),
+        _ => Ok(()),
+    }
+}
+
+fn pose2((x, y, yaw_deg): (f64, f64, f64)) -> Pose2 {
+    Pose2::new(x, y, yaw_deg.to_radians())
+}
+
+fn to_json<T: serde::Serialize>(v: &T) -> followbot::Result<String> {
+    serde_json::to_string_pretty(v).map_err(|e| followbot::Error::Io {
+        op: "encoding JSON for",
+        path: PathBuf::from("<stdout>"),
+        source: std::io::Error::other(e),
+    })
+}
+
+fn scan(path: &Path, pose: (f64, f64, f64)) -> followbot::Result<ExitCode> {
+    let scene = scene::load_file(path)?;
+    let (scan, origin) = followbot::sensors::laser::scan_at_pose(&scene, pose2(pose))?;
+    let report = followbot::sensors::laser::scan_report(&scan, &origin);
+    println!("{}", to_json(&report)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn render(
+    path: &Path,
+    pose: (f64, f64, f64),
+    camera: CameraArg,
+    out: &Path,
+    b: BackendArg,
+) -> followbot::Result<ExitCode> {
+    let scene = scene::load_file(path)?;
+    let which = match camera {
+        CameraArg::Robot => Which::Robot,
+        CameraArg::Overview => Which::Overview,
+    };
+    let view = followbot::render::render_at_pose(&scene, pose2(pose), which, backend(b))?;
+    let mut extra = serde_json::Map::new();
+    let detection = match which {
+        Which::Robot => {
+            let mut det = followbot::vision::Detector::new(&scene.vision, &scene.camera);
+            det.detect(&view.frame)
+        }
+        // The detector's range and robot-frame position assume the robot's camera.
+        Which::Overview => None,
+    };
+    extra.insert(
+        "detection".into(),
+        serde_json::to_value(detection).unwrap_or_default(),
+    );
+    extra.insert(
+        "ground_truth".into(),
+        serde_json::to_value(view.truth).unwrap_or_default(),
+    );
+    let paths = followbot::render::write_outputs(&view, out, extra)?;
+    println!(
+        "wrote {}, {}, {} ({} on {})",
+        paths.rgb.display(),
+        paths.depth.display(),
+        paths.json.display(),
+        view.adapter,
+        view.backend
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn eval_vision(
+    path: &Path,
+    json: bool,
+    duration: Option<f64>,
+    b: BackendArg,
+) -> followbot::Result<ExitCode> {
+    check_duration(duration)?;
+    let scene = scene::load_file(path)?;
+    let opts = RunOptions {
+        duration,
+        vision: Some(VisionSource::Camera),
+        backend: backend(b),
+        keep_frame_records: true,
+        ..RunOptions::default()
+    };
+    let stop = stop_flag();
+    let mut sim = Sim::new(scene, &opts)?;
+    let pb = progress_bar(json, sim.total_steps());
+    let result = sim.run_steps(&stop, |step, _| {
+        if let Some(pb) = &pb {
+            pb.set_position(step);
+        }
+    });
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    result?;
+    sim.see_all()?;
+    let report = followbot::vision::eval::evaluate(
+        sim.frame_records(),
+        &followbot::vision::eval::EvalConfig::default(),
+    );
+    if json {
+        println!("{}", to_json(&report)?);
+    } else {
+        println!("{}", report.table());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn suite(_args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
+    Err(followbot::Error::Arg {
+        arg: "suite",
+        message: "not built yet".into(),
+    })
+}
+
+fn bench(_args: cli::BenchArgs) -> followbot::Result<ExitCode> {
+    Err(followbot::Error::Arg {
+        arg: "bench",
+        message: "not built yet".into(),
     })
 }

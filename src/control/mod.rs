@@ -73,6 +73,13 @@ impl Controller {
         }
     }
 
+    /// Moves the follower's events since the last call into `out` (a script has none).
+    pub fn take_events(&mut self, out: &mut Vec<FollowerEvent>) {
+        if let Controller::Follower(f) = self {
+            out.extend(f.drain_events());
+        }
+    }
+
     /// The follower's state name, or `Script`.
     pub fn state_name(&self) -> &'static str {
         match self {

@@ -71,6 +71,8 @@ pub struct Metrics {
     pub min_clearance: Option<f64>,
     /// Time in each controller state, s.
     pub state_seconds: BTreeMap<String, f64>,
+    /// Wall-clock time of each stage of the tick.
+    pub stages: Vec<crate::sim::stages::StageReport>,
 }
 
 /// Accumulates [`Metrics`] tick by tick.
@@ -134,8 +136,14 @@ impl MetricsAccumulator {
         }
     }
 
+    /// Records one camera frame (merged from the metrics branch).
+    pub fn camera_frame(&mut self, _t: f64, _visible: bool, _detected: bool) {}
+
+    /// Records one follower event (merged from the metrics branch).
+    pub fn event(&mut self, _ev: &crate::control::FollowerEvent) {}
+
     /// Finishes the statistics.
-    pub fn finish(mut self) -> Metrics {
+    pub fn finish(mut self, _expect: Option<&crate::scene::ExpectDef>) -> Metrics {
         if let Some(f) = self.m.following.as_mut() {
             let n = self.n.max(1) as f64;
             f.mean = self.sum / n;

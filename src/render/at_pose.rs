@@ -14,6 +14,7 @@ use crate::output::frames::{depth_to_mm, encode_gray16, encode_rgb};
 use crate::output::write_atomic;
 use crate::scene::SceneDef;
 use crate::world::World;
+use crate::world::truth::{ShirtTruth, shirt_truth};
 use crate::{Error, Result};
 
 /// Which camera renders.
@@ -40,6 +41,9 @@ pub struct RenderedView {
     pub adapter: String,
     /// The backend it ran on (`vulkan`, `gl`).
     pub backend: String,
+    /// Ground truth of the person's shirt in the robot camera's frame (`None` for the
+    /// overview and in scenes without a person).
+    pub truth: Option<ShirtTruth>,
 }
 
 /// Renders one frame of `scene` with the robot placed at `pose` (the person at its start).
@@ -52,16 +56,21 @@ pub fn render_at_pose(
     let gpu = Gpu::new(backend)?;
     let mut world = World::build(scene)?;
     world.place_robot(pose);
-    let (frame, view_pose) = match which {
+    let (frame, view_pose, truth) = match which {
         Which::Robot => {
             let mut cam = Camera::new(&gpu, scene)?;
             cam.read_depth = true;
-            (cam.render(&gpu, &world)?, cam.pose(&world))
+            let truth = shirt_truth(
+                &world,
+                &world.mount_pose(&scene.camera.mount),
+                &cam.intrinsics(),
+            );
+            (cam.render(&gpu, &world)?, cam.pose(&world), truth)
         }
         Which::Overview => {
             let mut ov = Overview::new(&gpu, scene)?;
             ov.read_depth = true;
-            (ov.render(&gpu, &world, &[], &[])?, ov.pose(&world))
+            (ov.render(&gpu, &world, &[], &[])?, ov.pose(&world), None)
         }
     };
     Ok(RenderedView {
@@ -70,6 +79,7 @@ pub fn render_at_pose(
         pose: view_pose,
         adapter: gpu.adapter_name().to_string(),
         backend: gpu.backend_name(),
+        truth,
     })
 }
 

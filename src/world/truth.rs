@@ -30,8 +30,13 @@ pub struct ShirtTruth {
     pub area: f64,
     /// Bearing of the centroid column, rad, left positive.
     pub bearing: f64,
-    /// Distance from the camera to the shirt's surface along the centroid's ray, m.
+    /// Camera-to-surface distance over the visible shirt, m: the median weighted by projected
+    /// area, i.e. the quantity the detector estimates by its median over the blob's pixels
+    /// (an RGB-D camera's range to the target).
     pub range: f64,
+    /// Distance from the camera to the shirt's surface along the centroid's ray, m (the
+    /// nearest part of the shirt in that direction: a little under `range` on a round body).
+    pub surface_range: f64,
     /// That surface point in the robot's base frame, m (x forward, y left).
     pub x: f64,
     /// y of that point, m.
@@ -49,6 +54,7 @@ impl ShirtTruth {
             area: 0.0,
             bearing: f64::NAN,
             range: f64::NAN,
+            surface_range: f64::NAN,
             x: f64::NAN,
             y: f64::NAN,
         }
@@ -84,6 +90,9 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
     let mut facing_area = 0.0;
     let mut seen_area = 0.0;
     let (mut su, mut sv) = (0.0, 0.0);
+    // (distance, projected area) of every visible sample, for the weighted median.
+    let mut seen = [(0.0f64, 0.0f64); AROUND * UP];
+    let mut n_seen = 0;
     let mut bbox = [
         f64::INFINITY,
         f64::INFINITY,
@@ -122,6 +131,8 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
                 continue;
             }
             seen_area += w;
+            seen[n_seen] = (dist, w);
+            n_seen += 1;
             su += w * u;
             sv += w * v;
             bbox = [
@@ -144,11 +155,21 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
     )
     .normalize();
     let dir = cam.rotation * dir_cam;
-    let range = ray_cylinder(eye, dir, (hx, hy), r).unwrap_or_else(|| {
+    let surface_range = ray_cylinder(eye, dir, (hx, hy), r).unwrap_or_else(|| {
         // Grazing the silhouette: fall back to the distance to the axis minus the radius.
         (((hx - eye.x as f64).powi(2) + (hy - eye.y as f64).powi(2)).sqrt() - r).max(0.0)
     });
-    let hit = eye + dir * range as Real;
+    let seen = &mut seen[..n_seen];
+    seen.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut acc = 0.0;
+    let range = seen
+        .iter()
+        .find(|(_, w)| {
+            acc += w;
+            acc >= seen_area / 2.0
+        })
+        .map_or(surface_range, |(d, _)| *d);
+    let hit = eye + dir * surface_range as Real;
     let base = world.robot_base_pose();
     let local = base.inverse_transform_point(hit);
     Some(ShirtTruth {
@@ -164,6 +185,7 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
         area: seen_area,
         bearing: k.bearing_of(cx),
         range,
+        surface_range,
         x: local.x as f64,
         y: local.y as f64,
     })
@@ -217,9 +239,16 @@ mod tests {
         let dz = (t.cy - k.cy) / k.fy; // ray slope down per metre forward (negative: up)
         let horizontal = 3.0 - 0.25 - 0.2;
         assert!(
-            (t.range - horizontal * (1.0 + dz * dz).sqrt()).abs() < 1e-3,
-            "range {}",
-            t.range
+            (t.surface_range - horizontal * (1.0 + dz * dz).sqrt()).abs() < 1e-3,
+            "surface range {}",
+            t.surface_range
+        );
+        // The median over the visible half-cylinder lies past its nearest line.
+        assert!(
+            t.range > t.surface_range && t.range < t.surface_range + 0.1,
+            "range {} vs surface {}",
+            t.range,
+            t.surface_range
         );
         assert!(
             (t.x - 2.75).abs() < 1e-3 && t.y.abs() < 1e-3,

@@ -1,0 +1,236 @@
+//! The robot's eyes in a run: the camera (rendered and thresholded) or the oracle (ground
+//! truth), behind one interface, with frames in flight.
+//!
+//! A frame is captured at a camera step: its ground-truth label is computed from the world at
+//! that instant and, when the run renders, the frame is submitted to the GPU. It is read back
+//! and detected at the next control tick, so the GPU renders while the physics and the laser of
+//! the steps between run on (one to two physics steps of latency, as a real camera has; the
+//! detection carries the capture time). The oracle goes through the same queue, so both sources
+//! see the same latency.
+
+use std::collections::VecDeque;
+
+use crate::Result;
+use crate::render::{Backend, Camera, Frame, Gpu, Intrinsics, Overview};
+use crate::scene::{MountDef, SceneDef, VisionSource};
+use crate::vision::eval::GroundTruth;
+use crate::vision::{Detection, Detector};
+use crate::world::World;
+use crate::world::truth::{ShirtTruth, shirt_truth};
+
+/// A frame captured and not yet seen by the controller.
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    /// Physics step of capture.
+    step: u64,
+    /// Capture time, s.
+    t: f64,
+    /// Ground truth at capture.
+    truth: Option<ShirtTruth>,
+    /// Submitted to the GPU (read it back).
+    rendered: bool,
+    /// Write it to the camera PNG sequence.
+    save: bool,
+}
+
+/// A frame read back and not yet detected.
+pub struct Captured {
+    p: Pending,
+    frame: Option<Frame>,
+}
+
+/// One frame as the controller and the logs get it.
+#[derive(Debug, Clone)]
+pub struct Seen {
+    /// Capture time, s.
+    pub t: f64,
+    /// What the detector (or the oracle) reported.
+    pub detection: Option<Detection>,
+    /// Ground truth at capture (`None` when the scene has no person).
+    pub truth: Option<ShirtTruth>,
+    /// The rendered frame, when it is to be written as a PNG.
+    pub frame: Option<Frame>,
+}
+
+/// The camera path of a run.
+pub struct Eyes {
+    source: VisionSource,
+    intrinsics: Intrinsics,
+    mount: MountDef,
+    gpu: Option<Gpu>,
+    camera: Option<Camera>,
+    overview: Option<Overview>,
+    detector: Detector,
+    pending: VecDeque<Pending>,
+}
+
+/// Most frames in flight on the GPU (the camera's readback slots).
+const MAX_IN_FLIGHT: usize = 2;
+
+impl Eyes {
+    /// The eyes of `scene`: a GPU and a camera when the source is the camera or camera frames
+    /// are to be written, an overview camera when overview frames are.
+    pub fn new(
+        scene: &SceneDef,
+        backend: Backend,
+        camera_frames: bool,
+        overview_frames: bool,
+    ) -> Result<Eyes> {
+        let render = scene.vision.source == VisionSource::Camera || camera_frames;
+        let gpu = if render || overview_frames {
+            Some(Gpu::new(backend)?)
+        } else {
+            None
+        };
+        let camera = match (&gpu, render) {
+            (Some(g), true) => {
+                let mut c = Camera::new(g, scene)?;
+                // Depth is only needed for the detector's range.
+                c.read_depth = scene.vision.source == VisionSource::Camera;
+                Some(c)
+            }
+            _ => None,
+        };
+        let overview = match (&gpu, overview_frames) {
+            (Some(g), true) => Some(Overview::new(g, scene)?),
+            _ => None,
+        };
+        Ok(Eyes {
+            source: scene.vision.source,
+            intrinsics: Intrinsics::from_hfov(
+                scene.camera.width,
+                scene.camera.height,
+                scene.camera.hfov_deg,
+            ),
+            mount: scene.camera.mount.clone(),
+            gpu,
+            camera,
+            overview,
+            detector: Detector::new(&scene.vision, &scene.camera),
+            pending: VecDeque::with_capacity(MAX_IN_FLIGHT + 1),
+        })
+    }
+
+    /// The adapter in use, if the run renders.
+    pub fn adapter(&self) -> Option<String> {
+        self.gpu
+            .as_ref()
+            .map(|g| format!("{} ({})", g.adapter_name(), g.backend_name()))
+    }
+
+    /// The ground truth of a frame taken now.
+    pub fn label(&self, world: &World) -> Option<ShirtTruth> {
+        let pose = world.mount_pose(&self.mount);
+        shirt_truth(world, &pose, &self.intrinsics)
+    }
+
+    /// True when a new frame must wait for the oldest in flight to be read first.
+    pub fn full(&self) -> bool {
+        self.pending.iter().filter(|p| p.rendered).count() >= MAX_IN_FLIGHT
+    }
+
+    /// Captures a frame at `step`: records its label and submits it when the run renders.
+    /// Call [`Eyes::read_one`] first while [`Eyes::full`].
+    pub fn capture(
+        &mut self,
+        world: &World,
+        step: u64,
+        truth: Option<ShirtTruth>,
+        save: bool,
+    ) -> Result<()> {
+        let rendered = match (&self.gpu, self.camera.as_mut()) {
+            (Some(gpu), Some(cam)) => {
+                cam.submit(gpu, world)?;
+                true
+            }
+            _ => false,
+        };
+        self.pending.push_back(Pending {
+            step,
+            t: world.time,
+            truth,
+            rendered,
+            save,
+        });
+        Ok(())
+    }
+
+    /// True when a frame captured before `step` waits to be seen.
+    pub fn has_before(&self, step: u64) -> bool {
+        self.pending.front().is_some_and(|p| p.step < step)
+    }
+
+    /// Reads back the oldest pending frame (waiting for the GPU if it was rendered).
+    pub fn read_one(&mut self) -> Result<Option<Captured>> {
+        let Some(p) = self.pending.pop_front() else {
+            return Ok(None);
+        };
+        let frame = match (&self.gpu, self.camera.as_mut(), p.rendered) {
+            (Some(gpu), Some(cam), true) => Some(cam.read(gpu)?),
+            _ => None,
+        };
+        Ok(Some(Captured { p, frame }))
+    }
+
+    /// Detects the target in a frame read back: the detector on the pixels, or the oracle on
+    /// the label.
+    pub fn detect(&mut self, c: Captured) -> Seen {
+        let Captured { p, frame } = c;
+        let detection = match (self.source, &frame) {
+            (VisionSource::Camera, Some(f)) => self.detector.detect(f),
+            (VisionSource::Camera, None) => None,
+            (VisionSource::Oracle, _) => p.truth.as_ref().and_then(oracle_detection),
+        };
+        Seen {
+            t: p.t,
+            detection,
+            truth: p.truth,
+            frame: frame.filter(|_| p.save),
+        }
+    }
+
+    /// Renders an overview frame now, with the paths so far.
+    pub fn overview(
+        &mut self,
+        world: &World,
+        human_path: &[(f32, f32)],
+        robot_path: &[(f32, f32)],
+    ) -> Result<Option<Frame>> {
+        match (&self.gpu, self.overview.as_mut()) {
+            (Some(gpu), Some(ov)) => ov.render(gpu, world, human_path, robot_path).map(Some),
+            _ => Ok(None),
+        }
+    }
+}
+
+/// What the oracle reports for a frame: the truth, when the shirt is visible.
+pub fn oracle_detection(t: &ShirtTruth) -> Option<Detection> {
+    if !t.visible {
+        return None;
+    }
+    let px = |v: f64| v.max(0.0).round() as u32;
+    Some(Detection {
+        cx: t.cx,
+        cy: t.cy,
+        pixels: px(t.area),
+        bbox: [px(t.bbox[0]), px(t.bbox[1]), px(t.bbox[2]), px(t.bbox[3])],
+        rel_size: 0.0,
+        bearing: t.bearing,
+        range: t.range,
+        x: t.x,
+        y: t.y,
+    })
+}
+
+/// The evaluation's view of a label.
+pub fn ground_truth(t: &ShirtTruth) -> GroundTruth {
+    GroundTruth {
+        visible: t.visible,
+        cx: t.cx,
+        cy: t.cy,
+        bbox: t.visible.then_some(t.bbox),
+        bearing: t.bearing,
+        range: t.range,
+        pixels: Some(t.area),
+    }
+}
