@@ -111,6 +111,8 @@ pub struct Follower {
     avoid_since: f64,
     /// Time of the latest tick, s.
     now: f64,
+    /// The command of the latest tick and its time, s: the ramp starts from it.
+    last_cmd: (WheelCommand, Option<f64>),
 }
 
 impl Follower {
@@ -140,6 +142,7 @@ impl Follower {
             gave_up: None,
             avoid_since: 0.0,
             now: 0.0,
+            last_cmd: (WheelCommand::STOP, None),
         }
     }
 
@@ -190,9 +193,12 @@ impl Follower {
                 State::Reacquire => self.reacquire(t, odom, fresh, &all),
             };
             if let Some(cmd) = step {
-                return self.limit(cmd, &all);
+                let cmd = self.limit(cmd, t, &all);
+                self.last_cmd = (cmd, Some(t));
+                return cmd;
             }
         }
+        self.last_cmd = (WheelCommand::STOP, Some(t));
         WheelCommand::STOP
     }
 
@@ -350,11 +356,14 @@ impl Follower {
             // No person exclusion here: the estimate is stale, whatever is there is in the way.
             let sector = self.def.obstacle_sector_deg.to_radians();
             if let Some(i) = avoid::blocking(all, self.def.obstacle_range, sector) {
+                // Something person-sized at the last-seen position: it touches the position
+                // and no part of it is farther than a body's width past it. A wall that only
+                // passes near the position (the corner the person went round) is not it.
+                let r = self.def.person_radius;
                 let occupied =
                     avoid::Obstacle::around(all, i, self.def.cluster_gap).is_some_and(|ob| {
-                        ob.points
-                            .iter()
-                            .any(|q| q.distance_to(goal) <= self.def.person_radius)
+                        ob.points.iter().any(|q| q.distance_to(goal) <= r)
+                            && ob.points.iter().all(|q| q.distance_to(goal) <= 2.0 * r)
                     });
                 if occupied {
                     let reason = format!(
@@ -473,15 +482,15 @@ impl Follower {
         }
     }
 
-    /// Clamps a command to the limits, replaces NaN with standing still and applies the
-    /// hard stop.
-    fn limit(&self, cmd: WheelCommand, all: &[Return]) -> WheelCommand {
+    /// Clamps a command to the limits, replaces NaN with standing still, ramps it from the
+    /// last tick's at `max_accel` and `max_turn_accel`, and applies the hard stop (unramped).
+    fn limit(&self, cmd: WheelCommand, t: f64, all: &[Return]) -> WheelCommand {
         let wmax = if self.def.max_turn_rate.is_finite() {
             self.def.max_turn_rate.max(0.0)
         } else {
             0.0
         };
-        let mut v = if cmd.v.is_finite() {
+        let v = if cmd.v.is_finite() {
             cmd.v.max(0.0).min(self.max_speed)
         } else {
             0.0
@@ -491,6 +500,24 @@ impl Follower {
         } else {
             0.0
         };
+        // the ramp: a step in speed makes the wheels slip and the odometry drift
+        let (last, at) = self.last_cmd;
+        let dt = at.map_or(0.0, |a| t - a);
+        let dt = if dt.is_finite() {
+            dt.clamp(0.0, 0.5)
+        } else {
+            0.0
+        };
+        let ramp = |to: f64, from: f64, rate: f64| {
+            if rate.is_finite() && rate >= 0.0 {
+                let step = rate * dt;
+                to.clamp(from - step, from + step)
+            } else {
+                to
+            }
+        };
+        let mut v = ramp(v, last.v, self.def.max_accel).max(0.0);
+        let w = ramp(w, last.w, self.def.max_turn_accel);
         if v > 0.0
             && avoid::hard_stop(
                 all,

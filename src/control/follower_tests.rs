@@ -11,8 +11,15 @@ fn follower() -> Follower {
     follower_with(|_| {})
 }
 
+/// A follower with the default parameters but no speed ramp (`max_accel` and
+/// `max_turn_accel` infinite), so that one tick's command shows the state machine's decision;
+/// `edit` may set a ramp back.
 fn follower_with(edit: impl FnOnce(&mut FollowerDef)) -> Follower {
-    let mut def = FollowerDef::default();
+    let mut def = FollowerDef {
+        max_accel: f64::INFINITY,
+        max_turn_accel: f64::INFINITY,
+        ..FollowerDef::default()
+    };
     edit(&mut def);
     Follower::new(&def, &RobotDef::default())
 }
@@ -283,6 +290,20 @@ fn reacquire_searches_when_something_stands_at_the_last_seen_position() {
     );
 }
 
+/// Issue 7 (lost_corner): a wall that passes near the last-seen position, the corner the person
+/// went round, is not someone standing there: the robot goes round it, it does not search.
+#[test]
+fn issue_7_a_wall_beside_the_last_seen_position_is_avoided_not_taken_for_the_person() {
+    let mut f = follower();
+    following(&mut f, 1.6, 0.0);
+    lose(&mut f);
+    // a long wall on the left, from 0.45 m from the laser to well past the last-seen
+    // position, 0.3 m beside it: inside person_radius of it, but far longer than a person
+    let s = scan(0.7, &[Shape::Segment((0.5, 0.3), (3.0, 0.3))]);
+    f.update(&obs(0.7, HOME, Some(&s), Some(0.7), None));
+    assert_eq!(f.state(), State::Avoid, "{:?}", transitions(&mut f));
+}
+
 /// A follower following a target at `target`, then shown `scan` with an obstacle: in Avoid.
 /// Returns the dummy point (odometry frame = robot frame here).
 fn avoiding(f: &mut Follower, target: (f64, f64), s: &LaserScan) -> (f64, f64) {
@@ -550,7 +571,12 @@ fn forward_speed_grows_with_distance_and_is_capped() {
         max_wheel_speed: 5.0,
         ..RobotDef::default()
     };
-    let mut f = Follower::new(&FollowerDef::default(), &slow);
+    let unramped = FollowerDef {
+        max_accel: f64::INFINITY,
+        max_turn_accel: f64::INFINITY,
+        ..FollowerDef::default()
+    };
+    let mut f = Follower::new(&unramped, &slow);
     let cmd = following(&mut f, 5.0, 0.0);
     assert!(close(cmd.v, 5.0 * 0.0975));
     // and turning is capped at max_turn_rate
@@ -743,4 +769,38 @@ fn closed_loop_unicycle_goes_round_a_post_and_follows_on() {
         "ended {end} m away: {entered:?}"
     );
     assert_eq!(f.state(), State::Follow);
+}
+
+/// Issue 7: commands ramp at `max_accel` / `max_turn_accel` (a step from standing to full
+/// speed made the simulated wheels slip and the odometry drift), but the hard stop does not.
+#[test]
+fn issue_7_commands_ramp_but_the_hard_stop_does_not() {
+    let def = FollowerDef::default();
+    let mut f = Follower::new(&def, &RobotDef::default());
+    let d = det(4.0, 0.0);
+    // the first tick starts from standing
+    let cmd = f.update(&obs(0.0, HOME, None, Some(0.0), Some(&d)));
+    assert_eq!(cmd, WheelCommand::STOP);
+    let mut last = cmd;
+    for k in 1..=30 {
+        let t = k as f64 / 30.0;
+        let cmd = f.update(&obs(t, HOME, None, Some(t), Some(&d)));
+        assert!(
+            cmd.v - last.v <= def.max_accel / 30.0 + 1e-9,
+            "{last:?} -> {cmd:?} at {t}"
+        );
+        assert!(cmd.v >= last.v);
+        last = cmd;
+    }
+    assert!(close(last.v, def.max_accel), "{last:?}");
+    // the turn rate ramps too: the target jumps to the left
+    let d = det(0.0, 2.0);
+    let cmd = f.update(&obs(1.1, HOME, None, Some(1.1), Some(&d)));
+    assert!(close(cmd.w, def.max_turn_accel * 0.1), "{cmd:?}");
+    // something right ahead: stop now, not at the ramp's rate
+    let d = det(4.0, 0.0);
+    f.update(&obs(1.2, HOME, None, Some(1.2), Some(&d)));
+    let wall = scan(1.3, &[Shape::Segment((0.3, -0.5), (0.3, 0.5))]);
+    let cmd = f.update(&obs(1.3, HOME, Some(&wall), Some(1.3), Some(&d)));
+    assert_eq!(cmd.v, 0.0, "{cmd:?}");
 }

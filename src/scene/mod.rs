@@ -621,6 +621,14 @@ pub struct FollowerDef {
     /// Longest time spent avoiding one obstacle (re-plans included) before giving up and
     /// looking for the target again, s. Default 10.
     pub avoid_timeout: f64,
+    /// Largest change of forward speed, m/s²: commands ramp at this rate, as the P3-DX's
+    /// firmware ramps them (its TransAccel / TransDecel). Default 1.0. A step from standing
+    /// to full speed, or from full speed to a stop, makes the simulated wheels slip, which
+    /// throws the wheel odometry (and every target estimate kept in its frame) off.
+    /// The hard stop is not ramped.
+    pub max_accel: f64,
+    /// Largest change of turn rate, rad/s². Default 8.
+    pub max_turn_accel: f64,
 }
 
 impl Default for FollowerDef {
@@ -643,6 +651,8 @@ impl Default for FollowerDef {
             stop_distance: 0.25,
             cluster_gap: 0.15,
             avoid_timeout: 10.0,
+            max_accel: 1.0,
+            max_turn_accel: 8.0,
         }
     }
 }

@@ -486,6 +486,8 @@ pub fn validate(s: &SceneDef) -> VResult {
     }
     positive("follower.cluster_gap", f.cluster_gap)?;
     positive("follower.avoid_timeout", f.avoid_timeout)?;
+    positive("follower.max_accel", f.max_accel)?;
+    positive("follower.max_turn_accel", f.max_turn_accel)?;
 
     if let Some(e) = &s.expect {
         if let Some(v) = e.min_clearance {
