@@ -1,0 +1,72 @@
+//! The follower in closed loop with the real camera path (issue 6): rendered frames, the red
+//! detector, the laser and the physics.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use followbot::scene::{self, VisionSource};
+use followbot::sim::{RunOptions, Sim};
+
+/// The person starts 1.5 m ahead and walks 6 m straight away, then stops.
+const WALK_AWAY: &str = r#"(
+    name: "walk_away",
+    sim: (duration: 16.0, seed: 3),
+    human: (
+        start: (x: 1.5, y: 0.0),
+        speed: 0.8,
+        motion: Path([(x: 7.5, y: 0.0)]),
+    ),
+)"#;
+
+fn run(source: VisionSource) -> (followbot::output::metrics::Metrics, tempfile::TempDir) {
+    let s = scene::load_str(WALK_AWAY, Path::new("walk_away.ron")).expect("scene");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let opts = RunOptions {
+        out: Some(dir.path().to_path_buf()),
+        vision: Some(source),
+        ..RunOptions::default()
+    };
+    let m = Sim::new(s, &opts)
+        .expect("sim")
+        .run(&AtomicBool::new(false), |_, _| {})
+        .expect("run");
+    (m, dir)
+}
+
+#[test]
+fn issue_6_person_walking_away_is_followed_to_one_metre() {
+    let (m, dir) = run(VisionSource::Camera);
+    assert_eq!(m.vision_source, "camera");
+    assert!(m.adapter.is_some(), "the camera path must render");
+    let d = m.final_distance.expect("distance");
+    eprintln!("final distance {d:.3} m, collisions {:?}", m.collisions);
+    assert!((0.7..=1.3).contains(&d), "final distance {d} m");
+    assert_eq!(m.collisions.obstacles + m.collisions.human, 0);
+    // The person walked the whole 6 m.
+    assert!(
+        (m.path_lengths.human - 6.0).abs() < 0.1,
+        "{:?}",
+        m.path_lengths
+    );
+    // The robot followed and never drove into the person's personal space.
+    let f = m.following.expect("following stats");
+    assert!(f.min > 0.5, "closest approach {} m", f.min);
+    assert!(m.state_seconds.get("Follow").copied().unwrap_or(0.0) > 10.0);
+    // The first transition is Search -> Follow, with its reason, in events.jsonl.
+    let events = std::fs::read_to_string(dir.path().join("events.jsonl")).expect("events");
+    let first: serde_json::Value =
+        serde_json::from_str(events.lines().next().expect("an event")).expect("JSON line");
+    assert_eq!(first["event"], "state");
+    assert_eq!(first["from"], "Search");
+    assert_eq!(first["to"], "Follow");
+    assert!(first["reason"].as_str().is_some_and(|r| !r.is_empty()));
+}
+
+#[test]
+fn same_walk_with_the_oracle() {
+    let (m, _dir) = run(VisionSource::Oracle);
+    assert_eq!(m.adapter, None, "the oracle renders nothing");
+    let d = m.final_distance.expect("distance");
+    assert!((0.7..=1.3).contains(&d), "final distance {d} m");
+    assert_eq!(m.collisions.obstacles + m.collisions.human, 0);
+}

@@ -1,0 +1,200 @@
+//! What `followbot run`, `scan` and `render` write, through the binary, as a user calls them.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn followbot(args: &[&str]) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_followbot"))
+        .args(args)
+        .output()
+        .expect("run followbot");
+    assert!(
+        out.status.success(),
+        "followbot {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn default_scene() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.ron")
+}
+
+fn lines(p: &Path) -> Vec<String> {
+    std::fs::read_to_string(p)
+        .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn a_short_run_writes_every_file_and_the_expected_frames() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let out = tmp.path().join("run");
+    let scene = default_scene();
+    followbot(&[
+        "run",
+        scene.to_str().expect("utf-8 path"),
+        "--out",
+        out.to_str().expect("utf-8 path"),
+        "--duration",
+        "2",
+        "--frames",
+        "camera,overview",
+        "--frame-every",
+        "3",
+        "--log",
+        "scans",
+        "--quiet",
+    ]);
+    // 2 s: 60 control ticks, 20 scans, 30 camera frames of which every 3rd is written.
+    assert_eq!(lines(&out.join("trajectory.csv")).len(), 1 + 60);
+    assert_eq!(lines(&out.join("scans.jsonl")).len(), 20);
+    let vision = lines(&out.join("vision.csv"));
+    assert_eq!(
+        vision[0],
+        "t,detected,cx,cy,pixels,bearing,range,gt_visible,gt_cx,gt_cy,gt_bearing,gt_range"
+    );
+    assert_eq!(vision.len(), 1 + 30);
+    let mut frames: Vec<String> = std::fs::read_dir(out.join("frames"))
+        .expect("frames/")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    frames.sort();
+    let mut want: Vec<String> = (0..10)
+        .flat_map(|i| [format!("camera_{i:06}.png"), format!("overview_{i:06}.png")])
+        .collect();
+    want.sort();
+    assert_eq!(frames, want);
+    let png = image::open(out.join("frames/camera_000000.png")).expect("a PNG");
+    assert_eq!((png.width(), png.height()), (320, 240));
+    let scan: serde_json::Value =
+        serde_json::from_str(&lines(&out.join("scans.jsonl"))[0]).expect("JSON line");
+    assert_eq!(scan["ranges"].as_array().map(Vec::len), Some(683));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).expect("metrics"))
+            .expect("JSON");
+    assert_eq!(m["interrupted"], false);
+    assert!(m["adapter"].as_str().is_some());
+    assert!(out.join("trajectory.png").exists());
+    assert!(out.join("events.jsonl").exists());
+    // Nothing temporary is left behind.
+    let hidden: Vec<_> = std::fs::read_dir(&out)
+        .expect("out")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(hidden.is_empty(), "{hidden:?}");
+}
+
+#[test]
+fn camera_runs_are_deterministic() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let scene = default_scene();
+    let run = |name: &str| {
+        let out = tmp.path().join(name);
+        followbot(&[
+            "run",
+            scene.to_str().expect("utf-8 path"),
+            "--out",
+            out.to_str().expect("utf-8 path"),
+            "--duration",
+            "6",
+            "--quiet",
+        ]);
+        out
+    };
+    let (a, b) = (run("a"), run("b"));
+    for f in ["trajectory.csv", "vision.csv", "events.jsonl"] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).expect("a"),
+            std::fs::read(b.join(f)).expect("b"),
+        );
+        assert!(x == y, "{f} differs between two runs of one scene and seed");
+    }
+}
+
+#[test]
+fn scan_prints_one_scan_as_json() {
+    let scene = default_scene();
+    let out = followbot(&[
+        "scan",
+        scene.to_str().expect("utf-8 path"),
+        "--pose",
+        "0,0,0",
+    ]);
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    for key in [
+        "angle_min",
+        "angle_max",
+        "angle_increment",
+        "time_increment",
+        "scan_time",
+        "range_min",
+        "range_max",
+        "ranges",
+        "origin",
+    ] {
+        assert!(j.get(key).is_some(), "no {key}");
+    }
+    let ranges = j["ranges"].as_array().expect("ranges");
+    assert_eq!(ranges.len(), 683);
+    // Behind the person and the boxes, most of the 240 deg sees nothing within 5 m...
+    assert!(ranges.iter().any(|r| r.is_null()));
+    // ...and the person 1.8 m ahead is hit by the central ray: 1.8 - 0.17 - 0.25 m.
+    let mid = ranges[341].as_f64().expect("central ray hits the person");
+    assert!((mid - 1.38).abs() < 0.01, "central range {mid}");
+    let o = &j["origin"];
+    assert!((o["x"].as_f64().unwrap_or(f64::NAN) - 0.17).abs() < 1e-6);
+    assert!((o["z"].as_f64().unwrap_or(f64::NAN) - 0.3).abs() < 1e-6);
+    assert!(o["yaw"].as_f64().unwrap_or(f64::NAN).abs() < 1e-6);
+}
+
+#[test]
+fn render_writes_detection_and_ground_truth() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let f = tmp.path().join("F.png");
+    let scene = default_scene();
+    followbot(&[
+        "render",
+        scene.to_str().expect("utf-8 path"),
+        "--pose",
+        "0,0,-10",
+        "--out",
+        f.to_str().expect("utf-8 path"),
+    ]);
+    assert!(f.exists() && tmp.path().join("F_depth.png").exists());
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("F.json")).expect("F.json"))
+            .expect("JSON");
+    let d = &j["detection"];
+    let g = &j["ground_truth"];
+    for key in ["cx", "cy", "pixels", "bearing", "range"] {
+        assert!(d[key].is_number(), "detection.{key}: {d}");
+    }
+    for key in ["visible", "cx", "cy", "bearing", "range"] {
+        assert!(!g[key].is_null(), "ground_truth.{key}: {g}");
+    }
+    assert_eq!(g["visible"], true);
+    // The robot turned 10 deg right: the person straight ahead of the base is left of the axis.
+    let (db, gb) = (
+        d["bearing"].as_f64().unwrap_or(f64::NAN),
+        g["bearing"].as_f64().unwrap_or(f64::NAN),
+    );
+    assert!(
+        db > 0.1 && (db - gb).abs() < 1f64.to_radians(),
+        "{db} vs {gb}"
+    );
+}
+
+#[test]
+fn bad_pose_is_an_input_error() {
+    let scene = default_scene();
+    let out = Command::new(env!("CARGO_BIN_EXE_followbot"))
+        .args(["scan", scene.to_str().expect("utf-8 path"), "--pose", "1,2"])
+        .output()
+        .expect("run followbot");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("X,Y,YAW_DEG"));
+}
