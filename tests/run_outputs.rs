@@ -4,8 +4,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn followbot(args: &[&str]) -> Output {
+    followbot_env(args, &[])
+}
+
+fn followbot_env(args: &[&str], env: &[(&str, &str)]) -> Output {
     let out = Command::new(env!("CARGO_BIN_EXE_followbot"))
         .args(args)
+        .envs(env.iter().copied())
         .output()
         .expect("run followbot");
     assert!(
@@ -88,30 +93,38 @@ fn a_short_run_writes_every_file_and_the_expected_frames() {
     assert!(hidden.is_empty(), "{hidden:?}");
 }
 
+/// Same scene and seed, same bytes: also when Mesa's rasterizer runs on one thread
+/// (`LP_NUM_THREADS=1`) instead of one per core, and the physics is single-threaded anyway.
 #[test]
-fn camera_runs_are_deterministic() {
+fn camera_runs_are_deterministic_across_runs_and_thread_counts() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let scene = default_scene();
-    let run = |name: &str| {
+    let run = |name: &str, env: &[(&str, &str)]| {
         let out = tmp.path().join(name);
-        followbot(&[
-            "run",
-            scene.to_str().expect("utf-8 path"),
-            "--out",
-            out.to_str().expect("utf-8 path"),
-            "--duration",
-            "6",
-            "--quiet",
-        ]);
+        followbot_env(
+            &[
+                "run",
+                scene.to_str().expect("utf-8 path"),
+                "--out",
+                out.to_str().expect("utf-8 path"),
+                "--duration",
+                "6",
+                "--quiet",
+            ],
+            env,
+        );
         out
     };
-    let (a, b) = (run("a"), run("b"));
-    for f in ["trajectory.csv", "vision.csv", "events.jsonl"] {
-        let (x, y) = (
-            std::fs::read(a.join(f)).expect("a"),
-            std::fs::read(b.join(f)).expect("b"),
-        );
-        assert!(x == y, "{f} differs between two runs of one scene and seed");
+    let a = run("a", &[]);
+    for (name, env) in [("b", &[][..]), ("c", &[("LP_NUM_THREADS", "1")][..])] {
+        let b = run(name, env);
+        for f in ["trajectory.csv", "vision.csv", "events.jsonl"] {
+            let (x, y) = (
+                std::fs::read(a.join(f)).expect("a"),
+                std::fs::read(b.join(f)).expect("b"),
+            );
+            assert!(x == y, "{f} differs between runs a and {name} ({env:?})");
+        }
     }
 }
 

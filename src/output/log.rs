@@ -3,6 +3,8 @@
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::error::{Error, Result};
 
@@ -12,7 +14,12 @@ pub struct AtomicFile {
     path: PathBuf,
     tmp: PathBuf,
     out: Option<BufWriter<File>>,
+    budget: Option<WriteBudget>,
 }
+
+/// Bytes that a group of files may still take before their writes fail as on a full disk: a
+/// test hook for the disk-full path ([`AtomicFile::with_budget`]).
+pub type WriteBudget = Arc<AtomicU64>;
 
 impl AtomicFile {
     /// Starts writing `path` (through `.<name>.tmp` beside it).
@@ -27,7 +34,15 @@ impl AtomicFile {
             path: path.to_path_buf(),
             tmp,
             out: Some(BufWriter::with_capacity(1 << 16, f)),
+            budget: None,
         })
+    }
+
+    /// The same file, whose writes fail with "no space left on device" once `budget` (shared
+    /// with other files) is spent. A test hook.
+    pub fn with_budget(mut self, budget: Option<WriteBudget>) -> Self {
+        self.budget = budget;
+        self
     }
 
     /// The final path.
@@ -37,22 +52,49 @@ impl AtomicFile {
 
     /// Appends bytes.
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<()> {
+        if let Some(b) = &self.budget {
+            let n = bytes.len() as u64;
+            if b.fetch_update(Ordering::SeqCst, Ordering::SeqCst, |left| {
+                left.checked_sub(n)
+            })
+            .is_err()
+            {
+                b.store(0, Ordering::SeqCst);
+                return Err(Error::io(
+                    "writing",
+                    &self.path,
+                    std::io::Error::new(
+                        std::io::ErrorKind::StorageFull,
+                        "no space left on device (simulated by a test hook)",
+                    ),
+                ));
+            }
+        }
         match self.out.as_mut() {
             Some(w) => w
                 .write_all(bytes)
-                .map_err(|e| Error::io("writing", &self.tmp, e)),
+                .map_err(|e| Error::io("writing", &self.path, e)),
             None => Ok(()),
         }
     }
 
-    /// Flushes, syncs and renames the file into place.
+    /// Flushes, syncs and renames the file into place. On failure the temporary file is
+    /// removed and the target is left as it was.
     pub fn commit(mut self) -> Result<()> {
+        let result = self.commit_inner();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        result
+    }
+
+    fn commit_inner(&mut self) -> Result<()> {
         if let Some(w) = self.out.take() {
             let f = w
                 .into_inner()
-                .map_err(|e| Error::io("writing", &self.tmp, e.into_error()))?;
+                .map_err(|e| Error::io("writing", &self.path, e.into_error()))?;
             f.sync_all()
-                .map_err(|e| Error::io("writing", &self.tmp, e))?;
+                .map_err(|e| Error::io("writing", &self.path, e))?;
         }
         std::fs::rename(&self.tmp, &self.path)
             .map_err(|e| Error::io("renaming into", &self.path, e))

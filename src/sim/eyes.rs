@@ -62,6 +62,10 @@ pub struct Eyes {
     overview: Option<Overview>,
     detector: Detector,
     pending: VecDeque<Pending>,
+    /// Frames read back so far.
+    reads: u64,
+    /// Test hook: reading back this frame (0-based) fails as a lost device would.
+    pub readback_fails_at: Option<u64>,
 }
 
 /// Most frames in flight on the GPU (the camera's readback slots).
@@ -102,12 +106,14 @@ impl Eyes {
                 scene.camera.height,
                 scene.camera.hfov_deg,
             ),
-            mount: scene.camera.mount.clone(),
+            mount: scene.camera.mount,
             gpu,
             camera,
             overview,
             detector: Detector::new(&scene.vision, &scene.camera),
             pending: VecDeque::with_capacity(MAX_IN_FLIGHT + 1),
+            reads: 0,
+            readback_fails_at: None,
         })
     }
 
@@ -166,7 +172,17 @@ impl Eyes {
             return Ok(None);
         };
         let frame = match (&self.gpu, self.camera.as_mut(), p.rendered) {
-            (Some(gpu), Some(cam), true) => Some(cam.read(gpu)?),
+            (Some(gpu), Some(cam), true) => {
+                if self.readback_fails_at == Some(self.reads) {
+                    return Err(crate::Error::Gpu(format!(
+                        "device lost reading back camera frame {} at t = {:.3} s (simulated \
+                         by a test hook)",
+                        self.reads, p.t
+                    )));
+                }
+                self.reads += 1;
+                Some(cam.read(gpu)?)
+            }
             _ => None,
         };
         Ok(Some(Captured { p, frame }))

@@ -43,6 +43,15 @@ impl FrameStreams {
     }
 }
 
+/// Faults injected on purpose, to test how a run fails (none by default).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct FaultHooks {
+    /// Reading back this camera frame (0-based) fails as a lost GPU device would.
+    pub readback_fails_at: Option<u64>,
+    /// The run's log files take this many bytes in all, then fail as on a full disk.
+    pub disk_bytes: Option<u64>,
+}
+
 /// Run options that override or extend the scene.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
@@ -67,6 +76,8 @@ pub struct RunOptions {
     /// Keep every camera frame's detection and label in memory, for [`Sim::frame_records`]
     /// (`followbot eval-vision`).
     pub keep_frame_records: bool,
+    /// Faults to inject (tests).
+    pub faults: FaultHooks,
 }
 
 impl Default for RunOptions {
@@ -82,6 +93,7 @@ impl Default for RunOptions {
             backend: Backend::Auto,
             plot: true,
             keep_frame_records: false,
+            faults: FaultHooks::default(),
         }
     }
 }
@@ -102,27 +114,57 @@ impl RunOptions {
 }
 
 /// Paths kept for the overview frames and the plot: a point is added when the body has moved
-/// 1 cm, so memory grows with the distance travelled, not with the duration.
-#[derive(Debug, Clone, Default)]
+/// `spacing` (1 cm at first); past [`MAX_TRACK_POINTS`] every other point is dropped and the
+/// spacing doubled, so memory stays bounded however long the run.
+#[derive(Debug, Clone)]
+struct Track {
+    points: Vec<(f32, f32)>,
+    spacing: f32,
+}
+
+/// Most points a track holds before it is thinned.
+const MAX_TRACK_POINTS: usize = 16_384;
+
+impl Track {
+    fn new() -> Self {
+        Self {
+            points: Vec::new(),
+            spacing: 0.01,
+        }
+    }
+
+    fn push(&mut self, p: (f64, f64)) {
+        let p = (p.0 as f32, p.1 as f32);
+        let far = self
+            .points
+            .last()
+            .is_none_or(|l| (l.0 - p.0).hypot(l.1 - p.1) >= self.spacing);
+        if !far {
+            return;
+        }
+        if self.points.len() >= MAX_TRACK_POINTS {
+            let mut i = 0;
+            self.points.retain(|_| {
+                i += 1;
+                i % 2 == 1
+            });
+            self.spacing *= 2.0;
+        }
+        self.points.push(p);
+    }
+}
+
+/// What the overview and the plot draw besides the scene.
+#[derive(Debug, Clone)]
 struct Tracks {
-    robot: Vec<(f32, f32)>,
-    human: Vec<(f32, f32)>,
+    robot: Track,
+    human: Track,
     dummy_points: Vec<(f64, f64)>,
     state_changes: Vec<(f64, f64, &'static str)>,
 }
 
-/// Spacing of the kept path points, m.
-const TRACK_SPACING: f32 = 0.01;
-
-fn push_track(path: &mut Vec<(f32, f32)>, p: (f64, f64)) {
-    let p = (p.0 as f32, p.1 as f32);
-    if path
-        .last()
-        .is_none_or(|l| (l.0 - p.0).hypot(l.1 - p.1) >= TRACK_SPACING)
-    {
-        path.push(p);
-    }
-}
+/// Most dummy points and state marks kept for the plot (the first ones; events.jsonl has all).
+const MAX_MARKS: usize = 4096;
 
 /// A running simulation.
 pub struct Sim {
@@ -177,7 +219,8 @@ impl Sim {
         } else {
             FrameStreams::default()
         };
-        let eyes = Eyes::new(&scene, opts.backend, frames.camera, frames.overview)?;
+        let mut eyes = Eyes::new(&scene, opts.backend, frames.camera, frames.overview)?;
+        eyes.readback_fails_at = opts.faults.readback_fails_at;
         let recorder = match &opts.out {
             Some(dir) => Some(Recorder::new(
                 dir,
@@ -185,6 +228,10 @@ impl Sim {
                     scans: opts.log_scans,
                     frames: frames.any(),
                     plot: opts.plot,
+                    budget: opts
+                        .faults
+                        .disk_bytes
+                        .map(|b| std::sync::Arc::new(std::sync::atomic::AtomicU64::new(b))),
                 },
             )?),
             None => None,
@@ -219,7 +266,12 @@ impl Sim {
             recorder,
             metrics,
             events: Vec::new(),
-            tracks: Tracks::default(),
+            tracks: Tracks {
+                robot: Track::new(),
+                human: Track::new(),
+                dummy_points: Vec::new(),
+                state_changes: Vec::new(),
+            },
             records: opts.keep_frame_records.then(Vec::new),
             started: Instant::now(),
         })
@@ -252,6 +304,7 @@ impl Sim {
         let t0 = Instant::now();
         self.world.robot.apply(&mut self.world.physics, self.cmd);
         self.world.step(dt);
+        self.world.check_finite()?;
         // odometry.update(): from the wheel joints, not the body pose
         self.odometry
             .update(self.world.robot.wheel_angles(&self.world.physics));
@@ -316,9 +369,11 @@ impl Sim {
         self.stages.add(Stage::Render, t0);
         if due && self.frames.overview {
             let t0 = Instant::now();
-            let frame = self
-                .eyes
-                .overview(&self.world, &self.tracks.human, &self.tracks.robot)?;
+            let frame = self.eyes.overview(
+                &self.world,
+                &self.tracks.human.points,
+                &self.tracks.robot.points,
+            )?;
             self.stages.add(Stage::Render, t0);
             if let (Some(f), Some(rec)) = (frame, self.recorder.as_mut()) {
                 let t0 = Instant::now();
@@ -377,23 +432,26 @@ impl Sim {
         let clearance = self.world.robot_clearance();
         self.metrics
             .tick(self.world.time, (truth.x, truth.y), human, state, clearance);
-        push_track(&mut self.tracks.robot, (truth.x, truth.y));
+        self.tracks.robot.push((truth.x, truth.y));
         if let Some(h) = human {
-            push_track(&mut self.tracks.human, h);
+            self.tracks.human.push(h);
         }
         self.controller.take_events(&mut self.events);
         for ev in self.events.drain(..) {
             self.metrics.event(&ev);
             match &ev {
-                FollowerEvent::State { to, .. } => {
+                FollowerEvent::State { to, .. } if self.tracks.state_changes.len() < MAX_MARKS => {
                     self.tracks
                         .state_changes
                         .push((truth.x, truth.y, to.name()));
                 }
-                FollowerEvent::DummyPoint { x, y, .. } => {
+                FollowerEvent::DummyPoint { x, y, .. }
+                    if self.tracks.dummy_points.len() < MAX_MARKS =>
+                {
                     let p = self.odom_origin.transform_point(*x, *y);
                     self.tracks.dummy_points.push(p);
                 }
+                _ => {}
             }
             if let Some(rec) = self.recorder.as_mut() {
                 rec.event(&ev)?;
@@ -489,8 +547,8 @@ impl Sim {
         let metrics = self.metrics.finish(self.scene.expect.as_ref());
         let frames = match self.recorder.take() {
             Some(rec) => {
-                let human: Vec<(f64, f64)> = widen(&self.tracks.human);
-                let robot: Vec<(f64, f64)> = widen(&self.tracks.robot);
+                let human: Vec<(f64, f64)> = widen(&self.tracks.human.points);
+                let robot: Vec<(f64, f64)> = widen(&self.tracks.robot.points);
                 let plot = PlotData {
                     scene: &self.scene,
                     human: &human,

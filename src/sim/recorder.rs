@@ -37,7 +37,7 @@ const FRAME_QUEUE: usize = 8;
 const PLOT_SIZE: (u32, u32) = (960, 720);
 
 /// What the run asks the recorder to write beyond the fixed files.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct RecordOptions {
     /// Write `scans.jsonl`.
     pub scans: bool,
@@ -45,6 +45,8 @@ pub struct RecordOptions {
     pub frames: bool,
     /// Write `trajectory.png`.
     pub plot: bool,
+    /// Test hook: the log files fail as on a full disk after this many bytes.
+    pub budget: Option<crate::output::log::WriteBudget>,
 }
 
 /// The open files of a run.
@@ -72,13 +74,16 @@ impl Recorder {
     /// Creates the folder and opens the files.
     pub fn new(dir: &Path, opts: RecordOptions) -> Result<Self> {
         create_dir(dir)?;
-        let mut trajectory = AtomicFile::create(&dir.join("trajectory.csv"))?;
+        let open = |name: &str| {
+            AtomicFile::create(&dir.join(name)).map(|f| f.with_budget(opts.budget.clone()))
+        };
+        let mut trajectory = open("trajectory.csv")?;
         trajectory.write_all(TRAJECTORY_HEADER.as_bytes())?;
-        let events = AtomicFile::create(&dir.join("events.jsonl"))?;
-        let mut vision = AtomicFile::create(&dir.join("vision.csv"))?;
+        let events = open("events.jsonl")?;
+        let mut vision = open("vision.csv")?;
         vision.write_all(VISION_HEADER.as_bytes())?;
         let scans = if opts.scans {
-            Some(AtomicFile::create(&dir.join("scans.jsonl"))?)
+            Some(open("scans.jsonl")?)
         } else {
             None
         };

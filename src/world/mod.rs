@@ -115,6 +115,38 @@ impl World {
         self.count_contacts();
     }
 
+    /// Checks that every moving body's pose and velocity are finite: a body that is not (a
+    /// solver blow-up, a NaN command) is named in the error, with the time.
+    pub fn check_finite(&self) -> crate::Result<()> {
+        let bodies = [
+            Some(("robot chassis", self.robot.chassis)),
+            Some(("robot left wheel", self.robot.left_wheel)),
+            Some(("robot right wheel", self.robot.right_wheel)),
+            self.human.as_ref().map(|h| ("person", h.body)),
+        ];
+        for (name, h) in bodies.into_iter().flatten() {
+            let Some(b) = self.physics.bodies.get(h) else {
+                continue;
+            };
+            let p = b.position();
+            let finite = p.translation.is_finite()
+                && p.rotation.is_finite()
+                && b.linvel().is_finite()
+                && b.angvel().is_finite();
+            if !finite {
+                return Err(crate::Error::Physics(format!(
+                    "{name} has a non-finite state at t = {:.3} s (step {}): position {:?}, \
+                     velocity {:?}; the run is stopped",
+                    self.time,
+                    self.steps,
+                    p.translation,
+                    b.linvel()
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Refreshes rapier's broad phase and contacts without advancing time: needed after bodies
     /// are placed by hand, before ray casts can see them.
     pub fn refresh_queries(&mut self) {
