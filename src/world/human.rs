@@ -237,16 +237,7 @@ impl Human {
                 (self.heading.cos() * step, self.heading.sin() * step)
             }
         };
-        let qp = physics.broad_phase.as_query_pipeline(
-            physics.narrow_phase.query_dispatcher(),
-            &physics.bodies,
-            &physics.colliders,
-            QueryFilter::default().groups(InteractionGroups::new(
-                GROUP_HUMAN,
-                GROUP_OBSTACLE,
-                InteractionTestMode::And,
-            )),
-        );
+        let qp = obstacle_queries(physics);
         let pos = *physics.bodies[self.body].position();
         let moved = self.controller.move_shape(
             dt as Real,
@@ -265,14 +256,9 @@ impl Human {
     }
 }
 
-fn exp_draw(rng: &mut ChaCha8Rng, mean: f64) -> f64 {
-    let u: f64 = rng.random_range(1e-9..1.0);
-    -mean * u.ln()
-}
-
-/// Distance to the first obstacle along `heading` from `p`, at waist height, up to `max`.
-fn free_distance(physics: &PhysicsWorld, p: (f64, f64), heading: f64, max: f64) -> f64 {
-    let qp = physics.broad_phase.as_query_pipeline(
+/// Ray and shape queries against the obstacles only, as the person meets them.
+fn obstacle_queries(physics: &PhysicsWorld) -> QueryPipeline<'_> {
+    physics.broad_phase.as_query_pipeline(
         physics.narrow_phase.query_dispatcher(),
         &physics.bodies,
         &physics.colliders,
@@ -281,7 +267,17 @@ fn free_distance(physics: &PhysicsWorld, p: (f64, f64), heading: f64, max: f64) 
             GROUP_OBSTACLE,
             InteractionTestMode::And,
         )),
-    );
+    )
+}
+
+fn exp_draw(rng: &mut ChaCha8Rng, mean: f64) -> f64 {
+    let u: f64 = rng.random_range(1e-9..1.0);
+    -mean * u.ln()
+}
+
+/// Distance to the first obstacle along `heading` from `p`, at waist height, up to `max`.
+fn free_distance(physics: &PhysicsWorld, p: (f64, f64), heading: f64, max: f64) -> f64 {
+    let qp = obstacle_queries(physics);
     let ray = Ray::new(
         Vector::new(p.0 as Real, p.1 as Real, 0.5),
         Vector::new(heading.cos() as Real, heading.sin() as Real, 0.0),
