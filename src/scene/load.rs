@@ -50,12 +50,18 @@ pub fn load_file(path: &Path) -> Result<SceneDef> {
         });
     }
     let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
-    let text = String::from_utf8(bytes).map_err(|e| Error::Parse {
+    load_bytes(&bytes, path)
+}
+
+/// Parses and validates a scene from the bytes of a file; `path` names it in errors. Bytes
+/// that are not UTF-8 are an [`Error::Parse`] placed at the first bad byte.
+pub fn load_bytes(bytes: &[u8], path: &Path) -> Result<SceneDef> {
+    let text = std::str::from_utf8(bytes).map_err(|e| Error::Parse {
         path: path.to_path_buf(),
-        loc: byte_location(e.as_bytes(), e.utf8_error().valid_up_to()),
+        loc: byte_location(bytes, e.valid_up_to()),
         message: "the file is not UTF-8 text".into(),
     })?;
-    load_str(&text, path)
+    load_str(text, path)
 }
 
 /// Loads `path`, or the embedded default scene when `path` is `None`.

@@ -10,7 +10,7 @@
 pub mod load;
 pub mod validate;
 
-pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_file, load_str};
+pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};
 
 use serde::{Deserialize, Serialize};
 
