@@ -218,16 +218,17 @@ fn the_person_is_seen() {
 
 #[test]
 fn closer_than_range_min_reads_minus_infinity() {
-    // Wall face 0.01 m ahead of the laser, range_min 0.02: the central rays read -inf.
-    let scan = scan_of(&wall_scene(0.01, ""));
+    // Wall face 0.03 m ahead of the laser (just clear of the robot's front, which the
+    // validator demands), range_min 0.04: the central rays read -inf.
+    let scan = scan_of(&wall_scene(0.03, "range_min: 0.04"));
     let centre = scan.ranges.len() / 2;
     assert_eq!(scan.ranges[centre], f32::NEG_INFINITY);
-    // At 60 deg the wall is 0.02 m away: just in range again.
+    // At 0.8 rad (46 deg) the wall is 0.043 m away: in range again.
     let far = scan
         .ranges
         .iter()
         .enumerate()
-        .find(|(i, _)| scan.angle(*i) as f64 > 1.1)
+        .find(|(i, _)| scan.angle(*i) as f64 > 0.8)
         .unwrap();
     assert!(far.1.is_finite());
 }

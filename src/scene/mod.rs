@@ -7,6 +7,7 @@
 //!
 //! [`load`] parses and validates a file; [`validate`] holds the range checks.
 
+mod footprint;
 pub mod load;
 pub mod validate;
 

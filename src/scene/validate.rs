@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use super::footprint::Shape;
 use super::*;
 use crate::error::Error;
 
@@ -20,6 +21,9 @@ pub const MAX_STEPS: u64 = 100_000_000;
 pub const MAX_LASER_STEPS: u32 = 100_000;
 /// Largest floor side, m.
 pub const MAX_FLOOR_SIDE: f64 = 10_000.0;
+/// Longest scene name, bytes: the name is the output folder's, and most file systems take
+/// at most 255 bytes in one.
+pub const MAX_NAME_BYTES: usize = 255;
 /// Names of the follower's states, as `expect.must_enter` takes them.
 pub const STATE_NAMES: [&str; 4] = ["Search", "Follow", "Avoid", "Reacquire"];
 
@@ -190,10 +194,86 @@ fn fov(field: &str, deg: f64, max: f64) -> VResult {
     Ok(())
 }
 
+/// Checks that neither the robot nor the person starts inside an obstacle or the other:
+/// rapier would push them out at the first step, or wedge them in. Footprints as in
+/// [`footprint`](super::footprint); touching is allowed.
+fn starts_clear(s: &SceneDef) -> VResult {
+    let robot = Shape::robot(&s.robot);
+    let human = s.human.as_ref().map(Shape::human);
+    for (i, o) in s.obstacles.iter().enumerate() {
+        let shape = Shape::obstacle(o);
+        if robot.overlaps(&shape) {
+            return fail(
+                "robot.start",
+                format!(
+                    "puts the robot inside obstacles[{i}] ({}): the robot's {:.3} x {:.3} m footprint at ({}, {}) overlaps it",
+                    describe(o),
+                    s.robot.body_size[0],
+                    s.robot.body_size[1],
+                    s.robot.start.x,
+                    s.robot.start.y
+                ),
+            );
+        }
+        if let (Some(h), Some(hs)) = (&s.human, &human)
+            && hs.overlaps(&shape)
+        {
+            return fail(
+                "human.start",
+                format!(
+                    "puts the person inside obstacles[{i}] ({}): a disc of human.radius = {} at ({}, {}) overlaps it",
+                    describe(o),
+                    h.radius,
+                    h.start.x,
+                    h.start.y
+                ),
+            );
+        }
+    }
+    if let (Some(h), Some(hs)) = (&s.human, &human)
+        && hs.overlaps(&robot)
+    {
+        return fail(
+            "human.start",
+            format!(
+                "puts the person on the robot: a disc of human.radius = {} at ({}, {}) overlaps the robot's footprint at ({}, {})",
+                h.radius, h.start.x, h.start.y, s.robot.start.x, s.robot.start.y
+            ),
+        );
+    }
+    Ok(())
+}
+
+fn describe(o: &ObstacleDef) -> String {
+    match o {
+        ObstacleDef::Box(b) => format!("Box at ({}, {})", b.center[0], b.center[1]),
+        ObstacleDef::Cylinder(c) => format!("Cylinder at ({}, {})", c.center[0], c.center[1]),
+        ObstacleDef::Wall(w) => format!(
+            "Wall from ({}, {}) to ({}, {})",
+            w.from[0], w.from[1], w.to[0], w.to[1]
+        ),
+    }
+}
+
 /// Checks every field of a scene.
 pub fn validate(s: &SceneDef) -> VResult {
     if s.name.trim().is_empty() {
         return fail("name", "must not be empty".into());
+    }
+    if s.name.len() > MAX_NAME_BYTES {
+        return limit(
+            "name",
+            format!("{} bytes, at most {MAX_NAME_BYTES}", s.name.len()),
+        );
+    }
+    if let Some(c) = s.name.chars().find(|c| c.is_control()) {
+        return fail(
+            "name",
+            format!(
+                "names the output folder and must not hold control characters, got {c:?} in {:?}",
+                s.name
+            ),
+        );
     }
     if s.name.contains(['/', '\\']) || s.name == "." || s.name == ".." {
         return fail(
@@ -357,6 +437,8 @@ pub fn validate(s: &SceneDef) -> VResult {
             }
         }
     }
+
+    starts_clear(s)?;
 
     if let ControllerDef::Script(steps) = &s.controller {
         if steps.len() > MAX_LIST {
