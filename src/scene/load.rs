@@ -24,8 +24,11 @@ fn options() -> ron::Options {
         .with_recursion_limit(64)
 }
 
-/// Parses and validates a scene from text; `path` names it in errors.
+/// Parses and validates a scene from text; `path` names it in errors. A leading byte order
+/// mark is skipped.
 pub fn load_str(text: &str, path: &Path) -> Result<SceneDef> {
+    // Editors on Windows may start a UTF-8 file with a byte order mark; RON does not skip it.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let scene: SceneDef = options().from_str(text).map_err(|e| Error::Parse {
         path: path.to_path_buf(),
         loc: Location {
@@ -83,10 +86,11 @@ fn byte_location(bytes: &[u8], offset: usize) -> Location {
 }
 
 /// Finds where a dotted field path (`robot.start.x`, `obstacles[2].size`) is written in the
-/// text, by looking for each key in turn after the previous one. Best effort: `None` when a
-/// key is not written (the value is a default) or the path cannot be followed.
+/// text, by looking for each key in turn inside the value of the one before. Best effort:
+/// `None` when a key is not written (the value is a default) or the path cannot be followed.
 pub fn find_field(text: &str, field: &str) -> Option<Location> {
-    let mut pos = 0usize;
+    // The window [lo, hi) holds the value the next key is looked for in.
+    let (mut lo, mut hi) = (0usize, text.len());
     let mut found = None;
     for part in field.split('.') {
         let (key, index) = match part.find('[') {
@@ -96,18 +100,49 @@ pub fn find_field(text: &str, field: &str) -> Option<Location> {
             ),
             None => (part, None),
         };
-        let at = find_key(&text[pos..], key)? + pos;
-        pos = at + key.len();
+        let at = find_key(&text[lo..hi], key)? + lo;
         found = Some(at);
+        let colon = text[at + key.len()..hi].find(':')? + at + key.len();
+        (lo, hi) = (colon + 1, value_end(text, colon + 1, hi));
         if let Some(n) = index {
-            // Skip to the n-th element of the list: count top-level entries after `[`.
-            let open = text[pos..].find('[')? + pos;
-            let start = nth_element(text, open + 1, n)?;
-            pos = start;
+            // Skip to the n-th element: of the list, or of the tuple when there is no list.
+            let window = &text[lo..hi];
+            let open = window.find('[').or_else(|| window.find('('))? + lo;
+            let start = nth_element(&text[..hi], open + 1, n)?;
             found = Some(start);
+            (lo, hi) = (start, value_end(text, start, hi));
         }
     }
     found.map(|off| byte_location(text.as_bytes(), off))
+}
+
+/// The end of the value that starts at `start`: the first `,` or closing bracket outside
+/// brackets, strings and comments, or `hi`.
+fn value_end(text: &str, start: usize, hi: usize) -> usize {
+    let bytes = &text.as_bytes()[..hi];
+    let mut depth = 0usize;
+    let mut i = start;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'"' => {
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+            }
+            b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'(' | b'[' | b'{' => depth += 1,
+            b')' | b']' | b'}' | b',' if depth == 0 => return i,
+            b')' | b']' | b'}' => depth -= 1,
+            _ => {}
+        }
+        i += 1;
+    }
+    hi
 }
 
 fn find_key(text: &str, key: &str) -> Option<usize> {
@@ -147,9 +182,20 @@ fn nth_element(text: &str, start: usize, n: usize) -> Option<usize> {
                 }
                 depth += 1;
             }
+            b'"' => {
+                if depth == 0 && elem_start.is_none() {
+                    elem_start = Some(i);
+                }
+                // Skip the string: brackets and commas in it are text.
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+            }
             b')' | b']' | b'}' => {
                 if depth == 0 {
-                    return None;
+                    // The end of the list: its last element, if that is the one asked for.
+                    return if count == n { elem_start } else { None };
                 }
                 depth -= 1;
             }
@@ -189,6 +235,48 @@ mod tests {
             Some(Location { line: 8, col: 29 })
         );
         assert_eq!(find_field(text, "robot.track"), None);
+    }
+
+    #[test]
+    fn fields_are_looked_for_inside_their_parent() {
+        // `robot` has no `start`: the person's must not be taken for it.
+        let text = "(\n  robot: (mass: 9.0),\n  human: (\n    start: (x: 1.0),\n  ),\n  world: (floor: (size: (1.0, \"),\", 3.0))),\n)";
+        assert_eq!(find_field(text, "robot.start"), None);
+        assert_eq!(
+            find_field(text, "human.start"),
+            Some(Location { line: 4, col: 5 })
+        );
+        // Tuples are indexed too, past strings holding brackets and commas.
+        assert_eq!(
+            find_field(text, "world.floor.size[2]"),
+            Some(Location { line: 6, col: 37 })
+        );
+    }
+
+    #[test]
+    fn recursion_limit_stops_deep_nesting() {
+        // The scene's types nest a few levels deep, so the parser rejects deep nesting by
+        // type first; the limit is the backstop for a schema that nests without end.
+        // (ron 0.12 does not count `Some(` against the limit when parsing untyped values;
+        // the scene's types take no nested options, see tests/fuzz_regressions.)
+        for open in ["[", "("] {
+            let err = options()
+                .from_str::<ron::Value>(&open.repeat(10_000))
+                .expect_err(open);
+            assert_eq!(
+                err.code,
+                ron::error::Error::ExceededRecursionLimit,
+                "{open}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let s = load_bytes(b"\xef\xbb\xbf(name: \"bom\")", Path::new("b.ron")).expect("BOM");
+        assert_eq!(s.name, "bom");
+        let err = load_bytes(b"\xef\xbb\xbf", Path::new("b.ron")).expect_err("only a BOM");
+        assert!(err.to_string().starts_with("b.ron:1:1: "), "{err}");
     }
 
     #[test]
