@@ -3,8 +3,11 @@ use super::*;
 use crate::scene::load_str;
 
 fn scene(obstacles: &str) -> SceneDef {
+    // The robot starts in a corner, clear of the obstacles under test: the validator rejects
+    // a robot that starts inside one.
     let text = format!(
-        r#"(name: "plot_test", world: (floor: (size: (12.0, 12.0))), obstacles: [{obstacles}])"#
+        r#"(name: "plot_test", world: (floor: (size: (12.0, 12.0))), obstacles: [{obstacles}],
+            robot: (start: (x: -5.0, y: -5.0)))"#
     );
     load_str(&text, Path::new("plot_test.ron")).expect("test scene")
 }
