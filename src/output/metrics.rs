@@ -1,10 +1,44 @@
-//! Run metrics: accumulated from ground truth at every control tick, written as
-//! `metrics.json` at the end of a run.
+//! Run metrics: accumulated from ground truth at every control tick, from every camera frame
+//! and from the follower's events, written as `metrics.json` at the end of a run.
+//!
+//! The sim loop feeds a [`MetricsAccumulator`]:
+//! - [`MetricsAccumulator::tick`] at every control tick (ground-truth poses, state, clearance);
+//! - [`MetricsAccumulator::camera_frame`] for every camera frame (ground-truth visibility of the
+//!   shirt, and whether the detector, or the oracle, found a target);
+//! - [`MetricsAccumulator::event`] for every [`FollowerEvent`] drained from the follower;
+//!
+//! then sets the run totals on [`MetricsAccumulator::m`] (`sim_seconds`, `collisions`, ...) and
+//! calls [`MetricsAccumulator::finish`], which closes the statistics and, when the scene has an
+//! `expect` section (given by [`MetricsAccumulator::with_expect`]), judges the run.
+//!
+//! ## When the robot counts as having lost the person
+//!
+//! The paper's notion is "the robot does not know where the person is", read off the
+//! controller's own state, not off ground truth:
+//! - a *loss* opens at the first entry into `Reacquire` or `Search` after the follower has
+//!   entered `Follow` at least once (the `Search` at the start of a run, before the person was
+//!   ever found, is not a loss: see `first_follow_t`);
+//! - it closes at the next entry into `Follow`; its length is a *reacquisition time*;
+//! - an `Avoid` entered while a loss is open (going round an obstacle on the way to the
+//!   last-seen position) is part of the loss; an `Avoid` entered from `Follow` is not a loss
+//!   (the follower still has a fresh estimate; if the target is gone when it leaves `Avoid`, it
+//!   enters `Reacquire` and the loss opens then);
+//! - a loss still open at the end of the run is *unrecovered*: its length so far is
+//!   `unrecovered_loss_seconds`, and it is not in `reacquire_seconds`;
+//! - `max_lost_seconds` is the longest loss, closed or open; 0 when the follower followed and
+//!   never lost the person, absent when it never followed.
+//!
+//! The scene criteria read these: `expect.max_lost_seconds` bounds `max_lost_seconds` (an open
+//! loss counts with its length so far); `expect.reacquire_within` bounds every reacquisition
+//! time and fails on an unrecovered loss, however short (it was never reacquired).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use serde::Serialize;
 
+use super::verdict::{self, Verdict};
+use crate::control::{FollowerEvent, State};
+use crate::scene::ExpectDef;
 use crate::world::ContactCounts;
 
 /// Robot contacts, as `metrics.json` reports them.
@@ -32,6 +66,59 @@ pub struct Following {
     pub min: f64,
     /// Time spent closer than 0.8 m, s.
     pub time_under_0_8: f64,
+}
+
+/// Camera-frame statistics: ground-truth visibility of the shirt against what the detector (or
+/// the oracle) reported, one count per camera frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Vision {
+    /// Camera frames taken.
+    pub frames: u64,
+    /// Frames in which ground truth says the shirt was visible.
+    pub visible: u64,
+    /// Frames in which a target was detected.
+    pub detected: u64,
+    /// Frames in which the shirt was visible and a target was detected.
+    pub visible_and_detected: u64,
+    /// Frames in which a target was detected while the shirt was not visible.
+    pub false_positives: u64,
+    /// `visible / frames` (0 without frames).
+    pub visible_fraction: f64,
+    /// `detected / frames` (0 without frames).
+    pub detected_fraction: f64,
+    /// `visible_and_detected / frames` (0 without frames).
+    pub visible_and_detected_fraction: f64,
+    /// The detection rate, `visible_and_detected / visible` (absent when the shirt was never
+    /// visible).
+    pub detected_when_visible: Option<f64>,
+    /// Time of the first frame with a detection, s.
+    pub first_detection_t: Option<f64>,
+}
+
+/// What the follower did, from its events. See the module docs for when a loss opens and
+/// closes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct FollowerStats {
+    /// Time of the first entry into `Follow`, s (absent when the follower never followed).
+    pub first_follow_t: Option<f64>,
+    /// Avoidance manoeuvres: entries into `Avoid` from another state.
+    pub avoid_count: u32,
+    /// Dummy points placed (a re-plan inside one manoeuvre places another).
+    pub dummy_points: u32,
+    /// Losses opened (closed and unrecovered).
+    pub losses: u32,
+    /// Length of each closed loss, from its opening to the next entry into `Follow`, s.
+    pub reacquire_seconds: Vec<f64>,
+    /// The longest of `reacquire_seconds` (absent when no loss closed).
+    pub max_reacquire_seconds: Option<f64>,
+    /// Length of the loss still open at the end of the run, s (absent when none is open).
+    pub unrecovered_loss_seconds: Option<f64>,
+    /// The longest loss, closed or open, s: 0 when the follower followed and never lost the
+    /// person, absent when it never followed.
+    pub max_lost_seconds: Option<f64>,
+    /// Every state the controller was in at a control tick or entered by an event, sorted
+    /// (a state entered and left within one tick is counted).
+    pub entered: BTreeSet<String>,
 }
 
 /// Everything `metrics.json` holds.
@@ -71,6 +158,14 @@ pub struct Metrics {
     pub min_clearance: Option<f64>,
     /// Time in each controller state, s.
     pub state_seconds: BTreeMap<String, f64>,
+    /// Camera-frame statistics.
+    pub vision: Vision,
+    /// What the follower did: avoidance manoeuvres, losses and reacquisitions.
+    pub follower: FollowerStats,
+    /// Per-stage timings or other figures the sim fills in (free-form; absent when not filled).
+    pub stages: Option<serde_json::Value>,
+    /// The judgement against the scene's `expect` section (absent when the scene has none).
+    pub verdict: Option<Verdict>,
 }
 
 /// Accumulates [`Metrics`] tick by tick.
@@ -83,6 +178,9 @@ pub struct MetricsAccumulator {
     sum_sq: f64,
     last_robot: Option<(f64, f64)>,
     last_t: Option<f64>,
+    /// When the open loss began, s.
+    loss_since: Option<f64>,
+    expect: Option<ExpectDef>,
 }
 
 impl MetricsAccumulator {
@@ -99,7 +197,16 @@ impl MetricsAccumulator {
         }
     }
 
-    /// Records one control tick of ground truth.
+    /// Sets the pass criteria that [`finish`](Self::finish) judges the run against (the
+    /// scene's `expect`; `None` leaves `verdict` absent).
+    pub fn with_expect(mut self, expect: Option<ExpectDef>) -> Self {
+        self.expect = expect;
+        self
+    }
+
+    /// Records one control tick of ground truth: time `t` (s), the robot's and the person's
+    /// positions (m, world frame; the person `None` when the scene has none), the controller's
+    /// state name, and the robot's gap to the nearest obstacle (m; `None` without obstacles).
     pub fn tick(
         &mut self,
         t: f64,
@@ -114,6 +221,9 @@ impl MetricsAccumulator {
             self.m.path_lengths.robot += (robot.0 - l.0).hypot(robot.1 - l.1);
         }
         *self.m.state_seconds.entry(state.to_string()).or_insert(0.0) += dt;
+        if !self.m.follower.entered.contains(state) {
+            self.m.follower.entered.insert(state.to_string());
+        }
         if let Some(h) = human {
             let d = (h.0 - robot.0).hypot(h.1 - robot.1);
             self.n += 1;
@@ -134,13 +244,284 @@ impl MetricsAccumulator {
         }
     }
 
-    /// Finishes the statistics.
+    /// Records one camera frame at time `t` (s): `visible` is ground truth (the shirt is in
+    /// view and not hidden), `detected` is whether the detector, or the oracle, reported a
+    /// target in this frame.
+    pub fn camera_frame(&mut self, t: f64, visible: bool, detected: bool) {
+        let v = &mut self.m.vision;
+        v.frames += 1;
+        v.visible += u64::from(visible);
+        v.detected += u64::from(detected);
+        v.visible_and_detected += u64::from(visible && detected);
+        v.false_positives += u64::from(detected && !visible);
+        if detected && v.first_detection_t.is_none() {
+            v.first_detection_t = Some(t);
+        }
+    }
+
+    /// Records one follower event: entries into `Avoid` count as manoeuvres, `DummyPoint`s
+    /// are counted, and state changes open and close losses (see the module docs).
+    pub fn event(&mut self, ev: &FollowerEvent) {
+        let f = &mut self.m.follower;
+        match ev {
+            FollowerEvent::DummyPoint { .. } => f.dummy_points += 1,
+            FollowerEvent::State { t, from, to, .. } => {
+                if !f.entered.contains(to.name()) {
+                    f.entered.insert(to.name().to_string());
+                }
+                match to {
+                    State::Avoid if *from != State::Avoid => f.avoid_count += 1,
+                    State::Follow => {
+                        f.first_follow_t.get_or_insert(*t);
+                        if let Some(since) = self.loss_since.take() {
+                            f.reacquire_seconds.push(t - since);
+                        }
+                    }
+                    State::Reacquire | State::Search
+                        if f.first_follow_t.is_some() && self.loss_since.is_none() =>
+                    {
+                        f.losses += 1;
+                        self.loss_since = Some(*t);
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+
+    /// Finishes the statistics and judges the run when criteria were set. Call it after
+    /// setting the run totals on [`m`](Self::m) (`sim_seconds`, `collisions`, `error`, ...):
+    /// the verdict reads them.
     pub fn finish(mut self) -> Metrics {
         if let Some(f) = self.m.following.as_mut() {
             let n = self.n.max(1) as f64;
             f.mean = self.sum / n;
             f.std = (self.sum_sq / n - f.mean * f.mean).max(0.0).sqrt();
         }
+        let v = &mut self.m.vision;
+        let frames = v.frames.max(1) as f64;
+        v.visible_fraction = v.visible as f64 / frames;
+        v.detected_fraction = v.detected as f64 / frames;
+        v.visible_and_detected_fraction = v.visible_and_detected as f64 / frames;
+        v.detected_when_visible =
+            (v.visible > 0).then(|| v.visible_and_detected as f64 / v.visible as f64);
+        let end = self.last_t.unwrap_or(0.0).max(self.m.sim_seconds);
+        let f = &mut self.m.follower;
+        f.max_reacquire_seconds = f.reacquire_seconds.iter().copied().reduce(f64::max);
+        f.unrecovered_loss_seconds = self.loss_since.map(|since| (end - since).max(0.0));
+        f.max_lost_seconds = f.first_follow_t.map(|_| {
+            f.reacquire_seconds
+                .iter()
+                .copied()
+                .chain(f.unrecovered_loss_seconds)
+                .fold(0.0, f64::max)
+        });
+        if let Some(e) = &self.expect {
+            self.m.verdict = Some(verdict::judge(e, &self.m));
+        }
         self.m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn st(t: f64, from: State, to: State) -> FollowerEvent {
+        FollowerEvent::State {
+            t,
+            from,
+            to,
+            reason: "test".into(),
+        }
+    }
+
+    /// Feeds events and finishes at `end` s.
+    fn run(events: &[FollowerEvent], end: f64) -> Metrics {
+        let mut a = MetricsAccumulator::new("t", 1, "oracle");
+        a.tick(0.0, (0.0, 0.0), None, "Search", None);
+        for e in events {
+            a.event(e);
+        }
+        a.tick(end, (0.0, 0.0), None, "Search", None);
+        a.m.sim_seconds = end;
+        a.finish()
+    }
+
+    #[test]
+    fn reacquisition_times_from_events() {
+        use State::*;
+        let m = run(
+            &[
+                st(1.0, Search, Follow),
+                // avoiding from Follow is not a loss
+                st(3.0, Follow, Avoid),
+                FollowerEvent::DummyPoint {
+                    t: 3.0,
+                    x: 1.0,
+                    y: 0.5,
+                },
+                FollowerEvent::DummyPoint {
+                    t: 3.5,
+                    x: 1.2,
+                    y: 0.6,
+                },
+                st(4.0, Avoid, Follow),
+                // a loss with an avoidance inside it: 5.0 .. 8.5
+                st(5.0, Follow, Reacquire),
+                st(6.0, Reacquire, Avoid),
+                st(7.0, Avoid, Reacquire),
+                st(8.5, Reacquire, Follow),
+                // an open loss: Reacquire then Search, never found again by 12.0
+                st(10.0, Follow, Reacquire),
+                st(11.0, Reacquire, Search),
+            ],
+            12.0,
+        );
+        let f = &m.follower;
+        assert_eq!(f.first_follow_t, Some(1.0));
+        assert_eq!(f.avoid_count, 2);
+        assert_eq!(f.dummy_points, 2);
+        assert_eq!(f.losses, 2);
+        assert_eq!(f.reacquire_seconds, vec![3.5]);
+        assert_eq!(f.max_reacquire_seconds, Some(3.5));
+        assert_eq!(f.unrecovered_loss_seconds, Some(2.0));
+        assert_eq!(f.max_lost_seconds, Some(3.5));
+        let entered: Vec<&str> = f.entered.iter().map(String::as_str).collect();
+        assert_eq!(entered, ["Avoid", "Follow", "Reacquire", "Search"]);
+    }
+
+    #[test]
+    fn an_open_loss_longer_than_any_closed_one_is_the_max() {
+        use State::*;
+        let m = run(
+            &[
+                st(1.0, Search, Follow),
+                st(2.0, Follow, Reacquire),
+                st(2.5, Reacquire, Follow),
+                st(3.0, Follow, Reacquire),
+            ],
+            10.0,
+        );
+        assert_eq!(m.follower.reacquire_seconds, vec![0.5]);
+        assert_eq!(m.follower.unrecovered_loss_seconds, Some(7.0));
+        assert_eq!(m.follower.max_lost_seconds, Some(7.0));
+    }
+
+    #[test]
+    fn the_first_search_is_not_a_loss() {
+        use State::*;
+        // never followed: no loss, no lost time
+        let m = run(&[], 5.0);
+        assert_eq!(m.follower.first_follow_t, None);
+        assert_eq!(m.follower.losses, 0);
+        assert_eq!(m.follower.max_lost_seconds, None);
+        // found at 4 s after searching from the start: followed, never lost
+        let m = run(&[st(4.0, Search, Follow)], 5.0);
+        assert_eq!(m.follower.first_follow_t, Some(4.0));
+        assert_eq!(m.follower.losses, 0);
+        assert_eq!(m.follower.unrecovered_loss_seconds, None);
+        assert_eq!(m.follower.max_lost_seconds, Some(0.0));
+    }
+
+    #[test]
+    fn a_state_entered_for_no_time_counts_as_entered() {
+        let mut a = MetricsAccumulator::new("t", 1, "oracle");
+        a.tick(0.0, (0.0, 0.0), None, "Search", None);
+        a.event(&st(0.1, State::Search, State::Follow));
+        a.event(&st(0.1, State::Follow, State::Avoid));
+        a.event(&st(0.1, State::Avoid, State::Follow));
+        a.tick(0.2, (0.0, 0.0), None, "Follow", None);
+        let m = a.finish();
+        assert!(m.follower.entered.contains("Avoid"));
+        assert!(!m.state_seconds.contains_key("Avoid"));
+        assert_eq!(m.follower.avoid_count, 1);
+    }
+
+    #[test]
+    fn vision_fractions() {
+        let mut a = MetricsAccumulator::new("t", 1, "camera");
+        // 10 frames: visible in 6, detected in 5 of those, 1 false positive, 3 empty
+        let frames = [
+            (true, true),
+            (true, true),
+            (true, false),
+            (true, true),
+            (true, true),
+            (true, true),
+            (false, true),
+            (false, false),
+            (false, false),
+            (false, false),
+        ];
+        for (i, (vis, det)) in frames.into_iter().enumerate() {
+            a.camera_frame(i as f64 / 15.0, vis, det);
+        }
+        let v = a.finish().vision;
+        assert_eq!(
+            (v.frames, v.visible, v.detected, v.visible_and_detected),
+            (10, 6, 6, 5)
+        );
+        assert_eq!(v.false_positives, 1);
+        assert!((v.visible_fraction - 0.6).abs() < 1e-12);
+        assert!((v.detected_fraction - 0.6).abs() < 1e-12);
+        assert!((v.visible_and_detected_fraction - 0.5).abs() < 1e-12);
+        assert!((v.detected_when_visible.unwrap() - 5.0 / 6.0).abs() < 1e-12);
+        assert_eq!(v.first_detection_t, Some(0.0));
+    }
+
+    #[test]
+    fn vision_without_frames_or_visibility() {
+        let v = MetricsAccumulator::new("t", 1, "camera").finish().vision;
+        assert_eq!(v.frames, 0);
+        assert_eq!(v.visible_fraction, 0.0);
+        assert_eq!(v.detected_when_visible, None);
+        let mut a = MetricsAccumulator::new("t", 1, "camera");
+        a.camera_frame(0.0, false, false);
+        a.camera_frame(0.1, false, true);
+        let v = a.finish().vision;
+        assert_eq!(v.detected_when_visible, None);
+        assert_eq!(v.false_positives, 1);
+        assert_eq!(v.first_detection_t, Some(0.1));
+    }
+
+    #[test]
+    fn finish_judges_only_with_expect() {
+        let a = MetricsAccumulator::new("t", 1, "oracle");
+        assert_eq!(a.clone().finish().verdict, None);
+        let expect = ExpectDef {
+            max_collisions: Some(0),
+            ..ExpectDef::default()
+        };
+        let mut a = a.with_expect(Some(expect));
+        a.m.collisions.obstacles = 2;
+        let v = a.finish().verdict.expect("judged");
+        assert_eq!(v.failed_names(), ["max_collisions"]);
+    }
+
+    #[test]
+    fn metrics_json_has_the_reported_fields() {
+        let m = serde_json::to_value(run(&[], 1.0)).unwrap();
+        for key in [
+            "sim_seconds",
+            "wall_seconds",
+            "real_time_factor",
+            "collisions",
+            "path_lengths",
+            "following",
+            "final_distance",
+            "min_clearance",
+            "state_seconds",
+            "vision",
+            "follower",
+            "stages",
+            "verdict",
+        ] {
+            assert!(m.get(key).is_some(), "metrics.json lacks {key}");
+        }
+        for key in ["avoid_count", "reacquire_seconds", "max_lost_seconds"] {
+            assert!(m["follower"].get(key).is_some(), "follower lacks {key}");
+        }
+        assert!(m["vision"].get("detected_when_visible").is_some());
     }
 }

@@ -6,6 +6,7 @@ pub mod frames;
 pub mod log;
 pub mod metrics;
 pub mod plot;
+pub mod verdict;
 
 pub use frames::{FrameWriter, FramesWritten, Stream};
 pub use log::{AtomicFile, write_atomic};
