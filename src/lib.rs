@@ -9,6 +9,7 @@ pub mod render;
 pub mod scene;
 pub mod sensors;
 pub mod sim;
+pub mod suite;
 pub mod vision;
 pub mod world;
 
