@@ -147,6 +147,14 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
             metrics.collisions.human,
             out.display()
         );
+        if let Some(v) = &metrics.verdict {
+            let failed = v.failed_names();
+            if failed.is_empty() {
+                println!("verdict: {}", v.outcome.name());
+            } else {
+                println!("verdict: {} ({})", v.outcome.name(), failed.join(", "));
+            }
+        }
         if metrics.interrupted {
             println!(
                 "interrupted: the files hold the run up to {:.2} s",
@@ -288,10 +296,64 @@ fn eval_vision(
     Ok(ExitCode::SUCCESS)
 }
 
-fn suite(_args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
-    Err(followbot::Error::Arg {
-        arg: "suite",
-        message: "not built yet".into(),
+fn suite(args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
+    use followbot::suite::{self, SuiteRow};
+    let files = suite::scene_files(&args.scenes)?;
+    let stop = stop_flag();
+    let mut rows = Vec::new();
+    for path in &files {
+        if stop.load(Ordering::SeqCst) {
+            break;
+        }
+        let started = std::time::Instant::now();
+        let scene = match scene::load_file(path) {
+            Ok(s) if s.expect.is_none() => {
+                if !args.quiet {
+                    eprintln!("{}: skipped (no expect section)", path.display());
+                }
+                continue;
+            }
+            Ok(s) => s,
+            Err(e) => {
+                rows.push(SuiteRow::errored(path, &e, 0.0));
+                continue;
+            }
+        };
+        if !args.quiet {
+            eprintln!("{}: running {} ...", path.display(), scene.name);
+        }
+        let opts = RunOptions {
+            out: Some(args.out.join(&scene.name)),
+            vision: args.vision.map(vision_source),
+            backend: backend(args.backend),
+            ..RunOptions::default()
+        };
+        let result = Sim::new(scene, &opts).and_then(|sim| sim.run(&stop, |_, _| {}));
+        rows.push(match result {
+            Ok(m) => SuiteRow::ran(path, m),
+            Err(e) => SuiteRow::errored(path, &e, started.elapsed().as_secs_f64()),
+        });
+    }
+    if rows.is_empty() {
+        return Err(followbot::Error::Arg {
+            arg: "SCENE",
+            message: "no scene with an `expect` section to run".into(),
+        });
+    }
+    print!("{}", suite::table(&rows));
+    followbot::output::log::create_dir(&args.out)?;
+    suite::write_summary(&args.out, &rows)?;
+    println!(
+        "summary: {}, {}",
+        args.out.join("summary.json").display(),
+        args.out.join("summary.md").display()
+    );
+    Ok(if stop.load(Ordering::SeqCst) {
+        ExitCode::from(EXIT_INTERRUPTED)
+    } else if suite::all_passed(&rows) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_FAILURE)
     })
 }
 

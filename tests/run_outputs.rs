@@ -211,3 +211,60 @@ fn bad_pose_is_an_input_error() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("X,Y,YAW_DEG"));
 }
+
+/// `suite` judges each scene with an `expect`, skips those without, reports a scene whose
+/// criteria cannot be met as a failure (exit 1), and writes both summaries.
+#[test]
+fn suite_reports_an_unmeetable_expect_as_a_failure() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let scenes = tmp.path().join("scenes");
+    std::fs::create_dir(&scenes).expect("mkdir");
+    let base = followbot::scene::DEFAULT_SCENE.replace("duration: 40.0", "duration: 8.0");
+    let with = |name: &str, expect: &str| {
+        base.replace("name: \"default\"", &format!("name: \"{name}\""))
+            .replace(
+                "    follower: (),",
+                &format!("    follower: (),\n    expect: {expect},"),
+            )
+    };
+    std::fs::write(
+        scenes.join("a_good.ron"),
+        with("good", "(max_collisions: 0, must_enter: [\"Follow\"])"),
+    )
+    .expect("write");
+    std::fs::write(
+        scenes.join("b_impossible.ron"),
+        with("impossible", "(final_distance: (5.0, 6.0))"),
+    )
+    .expect("write");
+    std::fs::write(scenes.join("c_no_expect.ron"), &base).expect("write");
+    let out = tmp.path().join("suite");
+    let o = Command::new(env!("CARGO_BIN_EXE_followbot"))
+        .args(["suite", "--quiet", "--vision", "oracle", "--out"])
+        .arg(&out)
+        .arg(&scenes)
+        .output()
+        .expect("run followbot");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("good") && stdout.contains("impossible"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("c_no_expect"), "{stdout}");
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("summary.json")).expect("summary.json"),
+    )
+    .expect("JSON");
+    assert_eq!(summary["all_passed"], false, "{summary}");
+    let md = std::fs::read_to_string(out.join("summary.md")).expect("summary.md");
+    assert!(md.contains("| impossible | fail |"), "{md}");
+    assert!(md.contains("final_distance"), "{md}");
+    assert!(md.contains("| good | pass |"), "{md}");
+    let m: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("impossible/metrics.json")).expect("metrics"),
+    )
+    .expect("JSON");
+    assert_eq!(m["verdict"]["outcome"], "fail");
+    assert_eq!(m["verdict"]["failed"][0]["criterion"], "final_distance");
+}

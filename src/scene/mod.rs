@@ -660,7 +660,9 @@ pub struct ExpectDef {
     pub final_distance: Option<[f64; 2]>,
     /// Follower states the run must enter (`Search`, `Follow`, `Avoid`, `Reacquire`).
     pub must_enter: Vec<String>,
-    /// Longest allowed stretch with the person visible to nobody's camera, s.
+    /// Longest allowed loss, s: from the follower's first entry into `Reacquire` or `Search`
+    /// after it has followed, to its next `Follow` (a loss still open at the end counts for
+    /// its length so far).
     pub max_lost_seconds: Option<f64>,
     /// Longest allowed time from losing the target to seeing it again, s.
     pub reacquire_within: Option<f64>,

@@ -240,7 +240,8 @@ impl Sim {
             VisionSource::Camera => "camera",
             VisionSource::Oracle => "oracle",
         };
-        let mut metrics = MetricsAccumulator::new(&scene.name, scene.sim.seed, source);
+        let mut metrics = MetricsAccumulator::new(&scene.name, scene.sim.seed, source)
+            .with_expect(scene.expect.clone());
         metrics.m.adapter = eyes.adapter();
         let start = &scene.robot.start;
         Ok(Sim {
@@ -544,7 +545,7 @@ impl Sim {
         let odom_world = self.odom_origin.compose(&self.odometry.pose());
         m.odometry_error = odom_world.distance_to(truth.x, truth.y);
         m.stages = self.stages.report();
-        let metrics = self.metrics.finish(self.scene.expect.as_ref());
+        let metrics = self.metrics.finish();
         let frames = match self.recorder.take() {
             Some(rec) => {
                 let human: Vec<(f64, f64)> = widen(&self.tracks.human.points);
