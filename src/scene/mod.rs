@@ -7,10 +7,11 @@
 //!
 //! [`load`] parses and validates a file; [`validate`] holds the range checks.
 
+mod footprint;
 pub mod load;
 pub mod validate;
 
-pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_file, load_str};
+pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};
 
 use serde::{Deserialize, Serialize};
 
@@ -669,7 +670,9 @@ pub struct ExpectDef {
     pub final_distance: Option<[f64; 2]>,
     /// Follower states the run must enter (`Search`, `Follow`, `Avoid`, `Reacquire`).
     pub must_enter: Vec<String>,
-    /// Longest allowed stretch with the person visible to nobody's camera, s.
+    /// Longest allowed loss, s: from the follower's first entry into `Reacquire` or `Search`
+    /// after it has followed, to its next `Follow` (a loss still open at the end counts for
+    /// its length so far).
     pub max_lost_seconds: Option<f64>,
     /// Longest allowed time from losing the target to seeing it again, s.
     pub reacquire_within: Option<f64>,
