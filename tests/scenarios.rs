@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use followbot::output::metrics::Metrics;
-use followbot::scene::{SceneDef, VisionSource, load_file};
+use followbot::scene::{SceneDef, VisionSource, load_file, load_str};
 use followbot::sim::{RunOptions, Sim};
 use serde_json::Value;
 
@@ -65,6 +65,15 @@ impl Run {
             self.m.min_clearance,
             self.m.state_seconds
         );
+        if let Some(v) = &self.m.verdict {
+            s.push_str(&format!("  verdict {}\n", v.outcome.name()));
+            for f in &v.failed {
+                s.push_str(&format!(
+                    "    failed {}: {} (value {}, bound {})\n",
+                    f.criterion, f.reason, f.value, f.bound
+                ));
+            }
+        }
         for (f, t, r, at) in self.transitions() {
             s.push_str(&format!("  {at:.2} s {f} -> {t}: {r}\n"));
         }
@@ -92,8 +101,9 @@ fn run(scene: SceneDef, vision: VisionSource) -> Run {
     Run { label, m, events }
 }
 
-/// Runs a shipped scene with both vision sources and checks what every scene must do: no
-/// contact, the `expect` bounds on clearance and final distance, every `must_enter` state.
+/// Runs a shipped scene with both vision sources and checks what every scene must do: a pass
+/// verdict against its own `expect`, and, checked here too so that a verdict bug cannot hide
+/// a failure, no contact, the bounds on clearance and final distance, every `must_enter` state.
 fn run_both(name: &str) -> Vec<Run> {
     let scene = load_file(&scene_path(name)).unwrap_or_else(|e| panic!("{e}"));
     let expect = scene
@@ -105,6 +115,11 @@ fn run_both(name: &str) -> Vec<Run> {
         .map(|v| {
             let r = run(scene.clone(), v);
             let story = r.story();
+            let verdict =
+                r.m.verdict
+                    .as_ref()
+                    .expect("a scene with expect gets a verdict");
+            assert!(verdict.passed(), "verdict fail\n{story}");
             let c = r.m.collisions;
             assert_eq!(c.obstacles + c.human, 0, "contact\n{story}");
             if let Some(min) = expect.min_clearance {
@@ -204,4 +219,22 @@ fn fig_12_lost_corner() {
             "{story}"
         );
     }
+}
+
+/// A deliberately impossible bound fails the verdict, and the failure names the criterion.
+#[test]
+fn an_impossible_final_distance_fails_the_verdict() {
+    let path = scene_path("follow_simple");
+    let text = std::fs::read_to_string(&path).expect("read the scene");
+    let old = "final_distance: (1.0, 1.5)";
+    assert!(
+        text.contains(old),
+        "the scene's bound moved: update this test"
+    );
+    let text = text.replace(old, "final_distance: (5.0, 6.0)");
+    let scene = load_str(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+    let r = run(scene, VisionSource::Oracle);
+    let v = r.m.verdict.as_ref().expect("a verdict");
+    assert!(!v.passed(), "{}", r.story());
+    assert_eq!(v.failed_names(), ["final_distance"], "{}", r.story());
 }

@@ -111,7 +111,7 @@ pub fn path_blocked(
     half_width: f64,
 ) -> Option<usize> {
     let len = to.0.hypot(to.1);
-    if !(len > 1e-9) {
+    if len.is_nan() || len <= 1e-9 {
         return None;
     }
     let (ux, uy) = (to.0 / len, to.1 / len);
@@ -345,13 +345,9 @@ mod tests {
     #[test]
     fn clusters_split_at_range_jumps_and_survive_dropouts() {
         let mut r = empty();
-        for i in 80..=100 {
-            r[i] = 0.4;
-        }
+        r[80..=100].fill(0.4);
         r[90] = f32::INFINITY; // a dropout inside the box
-        for i in 101..=110 {
-            r[i] = 2.0; // something far behind, next in scan order
-        }
+        r[101..=110].fill(2.0); // something far behind, next in scan order
         let all = returns(&scan(r), Pose2::default());
         let seed = blocking(&all, 0.5, 0.8).expect("the box blocks");
         let ob = Obstacle::around(&all, seed, 0.15).expect("seed exists");
@@ -366,8 +362,8 @@ mod tests {
     fn dummy_point_clears_every_return_of_the_obstacle() {
         // an oblique face: nearer on the right
         let mut r = empty();
-        for i in 70..=105 {
-            r[i] = 0.5 + 0.01 * (i - 70) as f32;
+        for (k, v) in r[70..=105].iter_mut().enumerate() {
+            *v = 0.5 + 0.01 * k as f32;
         }
         let all = returns(&scan(r), Pose2::default());
         let seed = blocking(&all, 0.6, 0.8).expect("blocks");
@@ -401,12 +397,8 @@ mod tests {
     #[test]
     fn with_no_goal_the_freer_side_wins() {
         let mut r = empty();
-        for i in 85..=95 {
-            r[i] = 0.4;
-        }
-        for i in 100..=130 {
-            r[i] = 0.8; // a wall on the left beyond the obstacle's edge
-        }
+        r[85..=95].fill(0.4);
+        r[100..=130].fill(0.8); // a wall on the left beyond the obstacle's edge
         let all = returns(&scan(r), Pose2::default());
         let seed = blocking(&all, 0.5, 0.8).expect("blocks");
         let ob = Obstacle::around(&all, seed, 0.15).expect("seed");
@@ -416,9 +408,7 @@ mod tests {
     #[test]
     fn person_returns_are_removed() {
         let mut r = empty();
-        for i in 85..=95 {
-            r[i] = 0.45;
-        }
+        r[85..=95].fill(0.45);
         let all = returns(&scan(r), Pose2::default());
         assert!(blocking(&all, 0.5, 0.8).is_some());
         let rest = without_person(&all, Some((0.45, 0.0)), 0.5);
