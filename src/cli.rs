@@ -119,6 +119,10 @@ pub struct BenchArgs {
     /// wgpu backend.
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
     pub backend: BackendArg,
+    /// Internal: run one variant in this process and print its figures as one JSON line
+    /// (the bench runs each variant so, in a child process of its own).
+    #[arg(long, hide = true)]
+    pub variant: Option<String>,
 }
 
 /// Where the follower's detections come from.

@@ -295,9 +295,32 @@ fn suite(_args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
     })
 }
 
-fn bench(_args: cli::BenchArgs) -> followbot::Result<ExitCode> {
-    Err(followbot::Error::Arg {
-        arg: "bench",
-        message: "not built yet".into(),
-    })
+fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
+    use followbot::bench;
+    check_duration(args.duration)?;
+    let backend = backend(args.backend);
+    if let Some(name) = &args.variant {
+        let v = bench::Variant::parse(name)?;
+        let report = bench::run_variant(args.scene.as_deref(), v, args.duration, backend)?;
+        let line = serde_json::to_string(&report).map_err(|e| {
+            followbot::Error::io("encoding JSON for", "<stdout>", std::io::Error::other(e))
+        })?;
+        println!("{line}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    let exe = std::env::current_exe()
+        .map_err(|e| followbot::Error::io("finding the running program", "<self>", e))?;
+    let report = bench::run(&bench::BenchOptions {
+        scene: args.scene,
+        duration: args.duration,
+        quick: args.quick,
+        backend,
+        exe,
+    })?;
+    if args.json {
+        println!("{}", to_json(&report)?);
+    } else {
+        print!("{}", report.table());
+    }
+    Ok(ExitCode::SUCCESS)
 }

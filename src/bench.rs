@@ -1,0 +1,694 @@
+//! `followbot bench`: the standard workload (`scenes/bench_standard.ron`) timed end to end, and
+//! the variants that the performance targets of issue 8 compare against it.
+//!
+//! Each variant runs in its own child process (the current executable re-invoked with the
+//! hidden `--variant NAME` flag), because the peak resident memory the kernel reports
+//! (`VmHWM` in `/proc/self/status`) is process-wide and never goes down: measured in one
+//! process, every variant would report the largest peak so far. The child runs the workload
+//! with no output folder (or, for `frames`, a temporary one that is removed afterwards) and
+//! answers with one JSON line, a [`VariantReport`].
+//!
+//! Wall time counts the stepping and the close (frames still in flight, the PNG writer's queue
+//! drained), not the set-up (scene build, GPU adapter and pipelines), which is reported apart.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::render::Backend;
+use crate::scene::{BoxDef, MotionDef, OBSTACLE_GREEN, ObstacleDef, SceneDef, VisionSource};
+use crate::sim::stages::StageReport;
+use crate::sim::{FrameStreams, RunOptions, Sim};
+use crate::{Error, Result};
+
+/// The standard workload, built into the binary so that `followbot bench` runs anywhere.
+pub const STANDARD_SCENE: &str = include_str!("../scenes/bench_standard.ron");
+/// The name the standard workload's errors carry.
+pub const STANDARD_SCENE_PATH: &str = "scenes/bench_standard.ron";
+
+/// Targets of issue 8.
+pub mod targets {
+    /// Real-time factor of the standard workload, at least.
+    pub const RTF_STANDARD: f64 = 40.0;
+    /// Real-time factor with every camera frame written as a PNG, at least.
+    pub const RTF_FRAMES: f64 = 20.0;
+    /// Real-time factor with the oracle instead of the camera, at least.
+    pub const RTF_ORACLE: f64 = 300.0;
+    /// Peak resident memory of the standard workload, MB (10^6 bytes), at most.
+    pub const PEAK_MB: f64 = 300.0;
+    /// Peak memory of a 10x longer run over that of the standard one, at most.
+    pub const LONG_MEMORY_RATIO: f64 = 1.10;
+    /// Wall time with twice the obstacles over the standard's, at most.
+    pub const OBSTACLES_RATIO: f64 = 1.15;
+    /// Render-stage median at 640x480 over that at 320x240, at most.
+    pub const RENDER_RATIO: f64 = 2.5;
+}
+
+/// One configuration of the workload.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Variant {
+    /// The scene as it is: camera, detector, follower, no output.
+    Standard,
+    /// Every camera frame written as a PNG (to a temporary folder, with the run's logs).
+    Frames,
+    /// `--vision oracle`: ground truth instead of the camera; nothing rendered.
+    Oracle,
+    /// Twice the obstacles: the scene's, plus as many generated boxes in free space.
+    Obstacles2x,
+    /// The camera at 640x480 instead of the scene's resolution.
+    Camera640,
+    /// Ten times the duration (600 s for the standard scene), for memory growth.
+    Long,
+}
+
+impl Variant {
+    /// Every variant, in the order the bench runs them.
+    pub const ALL: [Variant; 6] = [
+        Variant::Standard,
+        Variant::Frames,
+        Variant::Oracle,
+        Variant::Obstacles2x,
+        Variant::Camera640,
+        Variant::Long,
+    ];
+
+    /// The variant's name, as `--variant` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Standard => "standard",
+            Variant::Frames => "frames",
+            Variant::Oracle => "oracle",
+            Variant::Obstacles2x => "obstacles_2x",
+            Variant::Camera640 => "camera_640",
+            Variant::Long => "long",
+        }
+    }
+
+    /// The variant named `s`.
+    pub fn parse(s: &str) -> Result<Variant> {
+        Variant::ALL
+            .into_iter()
+            .find(|v| v.name() == s)
+            .ok_or_else(|| Error::Arg {
+                arg: "--variant",
+                message: format!(
+                    "expected one of {}, got `{s}`",
+                    Variant::ALL.map(Variant::name).join(", ")
+                ),
+            })
+    }
+}
+
+/// What `followbot bench` was asked for.
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// Scene file; `None` is the built-in standard workload.
+    pub scene: Option<PathBuf>,
+    /// Replaces the scene's `sim.duration`, s (the long variant runs ten times this).
+    pub duration: Option<f64>,
+    /// Only the standard variant.
+    pub quick: bool,
+    /// The wgpu backend.
+    pub backend: Backend,
+    /// The program re-invoked for each variant: `std::env::current_exe()` of `followbot`.
+    pub exe: PathBuf,
+}
+
+/// One variant's figures.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct VariantReport {
+    /// The variant.
+    pub variant: Variant,
+    /// Simulated time, s.
+    pub sim_seconds: f64,
+    /// Wall time of the stepping and the close, s.
+    pub wall_seconds: f64,
+    /// Wall time of the set-up (world, GPU, pipelines), s.
+    pub setup_seconds: f64,
+    /// Simulated over wall time.
+    pub real_time_factor: f64,
+    /// Peak resident memory of the variant's process (`VmHWM`), MB (10^6 bytes); `None` where
+    /// `/proc/self/status` cannot be read.
+    pub peak_mb: Option<f64>,
+    /// The adapter, `name (backend)`; `None` when nothing was rendered.
+    pub adapter: Option<String>,
+    /// Obstacles in the scene.
+    pub obstacles: usize,
+    /// Camera resolution, px.
+    pub camera: [u32; 2],
+    /// Camera PNG frames written.
+    pub frames_written: u64,
+    /// Per-stage figures from the run's [`crate::sim::stages::StageTimes`].
+    pub stages: Vec<StageFigures>,
+}
+
+/// One stage's figures, as a variant's child process sends them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageFigures {
+    /// The stage's name: `physics`, `laser`, `render`, ...
+    pub stage: String,
+    /// Times it ran.
+    pub calls: u64,
+    /// Median time per call, µs (within 3.7 %).
+    pub median_us: Option<f64>,
+    /// Mean time per call, µs.
+    pub mean_us: Option<f64>,
+    /// Total time, s.
+    pub total_s: f64,
+}
+
+impl From<&StageReport> for StageFigures {
+    fn from(r: &StageReport) -> Self {
+        StageFigures {
+            stage: r.stage.to_string(),
+            calls: r.calls,
+            median_us: r.median_us,
+            mean_us: r.mean_us,
+            total_s: r.total_s,
+        }
+    }
+}
+
+impl VariantReport {
+    /// The median of `stage`, µs.
+    pub fn median_us(&self, stage: &str) -> Option<f64> {
+        self.stages
+            .iter()
+            .find(|s| s.stage == stage)
+            .and_then(|s| s.median_us)
+    }
+}
+
+/// One target and how the run did against it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Check {
+    /// What is measured.
+    pub what: String,
+    /// The figure.
+    pub value: f64,
+    /// The target, as text: `>= 40`.
+    pub target: String,
+    /// True when the figure meets the target.
+    pub pass: bool,
+}
+
+/// The machine the bench ran on.
+#[derive(Debug, Clone, Serialize)]
+pub struct Machine {
+    /// CPU model from `/proc/cpuinfo`.
+    pub cpu: Option<String>,
+    /// Cores this process may use.
+    pub cores: usize,
+    /// The rendering adapter of the standard variant.
+    pub adapter: Option<String>,
+}
+
+/// Everything `followbot bench` reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// The scene's name.
+    pub scene: String,
+    /// The machine.
+    pub machine: Machine,
+    /// Each variant's figures, in the order run.
+    pub variants: Vec<VariantReport>,
+    /// The targets, pass or miss.
+    pub checks: Vec<Check>,
+}
+
+/// Loads the bench scene: the file, or the built-in standard workload.
+pub fn load_scene(path: Option<&Path>) -> Result<SceneDef> {
+    match path {
+        Some(p) => crate::scene::load_file(p),
+        None => crate::scene::load_str(STANDARD_SCENE, Path::new(STANDARD_SCENE_PATH)),
+    }
+}
+
+/// Runs every variant (only the standard one with `quick`), each in a child process, and
+/// judges the targets.
+pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
+    let scene = load_scene(opts.scene.as_deref())?;
+    let variants: &[Variant] = if opts.quick {
+        &[Variant::Standard]
+    } else {
+        &Variant::ALL
+    };
+    let mut reports = Vec::new();
+    for &v in variants {
+        reports.push(run_child(opts, v)?);
+    }
+    let checks = judge(&reports);
+    Ok(BenchReport {
+        scene: scene.name,
+        machine: Machine {
+            cpu: cpu_model(),
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            adapter: reports.first().and_then(|r| r.adapter.clone()),
+        },
+        variants: reports,
+        checks,
+    })
+}
+
+/// Re-invokes `opts.exe bench [SCENE] --variant NAME ...` and reads its one-line JSON answer.
+fn run_child(opts: &BenchOptions, v: Variant) -> Result<VariantReport> {
+    let mut cmd = Command::new(&opts.exe);
+    cmd.arg("bench");
+    if let Some(s) = &opts.scene {
+        cmd.arg(s);
+    }
+    cmd.args([
+        "--variant",
+        v.name(),
+        "--backend",
+        &opts.backend.to_string(),
+    ]);
+    if let Some(d) = opts.duration {
+        cmd.args(["--duration", &d.to_string()]);
+    }
+    let child_error = |message: String| {
+        Error::io(
+            "running the bench variant with",
+            &opts.exe,
+            std::io::Error::other(message),
+        )
+    };
+    let out = cmd
+        .output()
+        .map_err(|e| child_error(format!("{}: {e}", v.name())))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(child_error(format!(
+            "{} exited with {}: {}",
+            v.name(),
+            out.status,
+            err.trim()
+        )));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text
+        .lines()
+        .rev()
+        .find(|l| l.starts_with('{'))
+        .unwrap_or("");
+    serde_json::from_str(line)
+        .map_err(|e| child_error(format!("{}: unreadable answer `{line}`: {e}", v.name())))
+}
+
+/// The scene of variant `v`, and the run options for it.
+pub fn variant_setup(
+    mut scene: SceneDef,
+    v: Variant,
+    duration: Option<f64>,
+    backend: Backend,
+    frames_dir: Option<PathBuf>,
+) -> (SceneDef, RunOptions) {
+    if let Some(d) = duration {
+        scene.sim.duration = d;
+    }
+    let mut opts = RunOptions {
+        backend,
+        plot: false,
+        ..RunOptions::default()
+    };
+    match v {
+        Variant::Standard => {}
+        Variant::Frames => {
+            opts.out = frames_dir;
+            opts.frames = FrameStreams {
+                camera: true,
+                overview: false,
+            };
+        }
+        Variant::Oracle => opts.vision = Some(VisionSource::Oracle),
+        Variant::Obstacles2x => {
+            let n = scene.obstacles.len();
+            add_free_boxes(&mut scene, n.max(1));
+        }
+        Variant::Camera640 => {
+            scene.camera.width = 640;
+            scene.camera.height = 480;
+        }
+        Variant::Long => scene.sim.duration *= 10.0,
+    }
+    (scene, opts)
+}
+
+/// Runs variant `v` in this process (the child's side of [`run`]).
+pub fn run_variant(
+    scene_path: Option<&Path>,
+    v: Variant,
+    duration: Option<f64>,
+    backend: Backend,
+) -> Result<VariantReport> {
+    let scene = load_scene(scene_path)?;
+    let dir = (v == Variant::Frames)
+        .then(|| std::env::temp_dir().join(format!("followbot-bench-{}", std::process::id())));
+    let result = run_variant_in(scene, v, duration, backend, dir.clone());
+    if let Some(d) = &dir {
+        // Frames are the bench's by-product only; a failure to remove them is not the run's.
+        let _ = std::fs::remove_dir_all(d);
+    }
+    result
+}
+
+fn run_variant_in(
+    scene: SceneDef,
+    v: Variant,
+    duration: Option<f64>,
+    backend: Backend,
+    dir: Option<PathBuf>,
+) -> Result<VariantReport> {
+    let (scene, opts) = variant_setup(scene, v, duration, backend, dir);
+    crate::scene::validate::validate(&scene).map_err(|e| e.locate("", Path::new(v.name())))?;
+    let obstacles = scene.obstacles.len();
+    let camera = [scene.camera.width, scene.camera.height];
+    let t0 = Instant::now();
+    let mut sim = Sim::new(scene, &opts)?;
+    let setup_seconds = t0.elapsed().as_secs_f64();
+    let stop = AtomicBool::new(false);
+    let t0 = Instant::now();
+    let result = sim.run_steps(&stop, |_, _| {});
+    let (metrics, frames) = sim.close(result)?;
+    let wall_seconds = t0.elapsed().as_secs_f64();
+    Ok(VariantReport {
+        variant: v,
+        sim_seconds: metrics.sim_seconds,
+        wall_seconds,
+        setup_seconds,
+        real_time_factor: if wall_seconds > 0.0 {
+            metrics.sim_seconds / wall_seconds
+        } else {
+            0.0
+        },
+        peak_mb: peak_memory_mb(),
+        adapter: metrics.adapter,
+        obstacles,
+        camera,
+        frames_written: frames.camera,
+        stages: metrics.stages.iter().map(StageFigures::from).collect(),
+    })
+}
+
+/// Peak resident memory of this process, MB (10^6 bytes): `VmHWM` of `/proc/self/status`.
+pub fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0 / 1e6)
+}
+
+fn cpu_model() -> Option<String> {
+    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    info.lines()
+        .find(|l| l.starts_with("model name"))
+        .and_then(|l| l.split(':').nth(1))
+        .map(|s| s.trim().to_string())
+}
+
+/// Clearance of a generated box from the person's path and the start poses, m.
+const PATH_CLEARANCE: f64 = 1.5;
+/// Clearance of a generated box from every other obstacle's centre, m.
+const OBSTACLE_CLEARANCE: f64 = 1.0;
+/// Side of a generated box, m.
+const BOX_SIDE: f64 = 0.5;
+
+/// Adds `n` boxes (0.5 m, 1 m high) on free floor, deterministically: candidates on a 0.5 m
+/// grid, in a fixed scrambled order, kept when they stand at least [`PATH_CLEARANCE`] from the
+/// person's path and both start poses and [`OBSTACLE_CLEARANCE`] from every obstacle centre.
+/// Fewer than `n` are added when the floor has no more room.
+pub fn add_free_boxes(scene: &mut SceneDef, n: usize) {
+    let mut path: Vec<[f64; 2]> = vec![[scene.robot.start.x, scene.robot.start.y]];
+    if let Some(h) = &scene.human {
+        path.push([h.start.x, h.start.y]);
+        if let MotionDef::Path(wps) = &h.motion {
+            path.extend(wps.iter().map(|w| [w.x, w.y]));
+        }
+    }
+    let mut taken: Vec<[f64; 2]> = scene.obstacles.iter().map(obstacle_center).collect();
+    let [fx, fy] = scene.world.floor.size;
+    let step = 0.5;
+    let (nx, ny) = (
+        ((fx - 1.0) / step).floor() as i64,
+        ((fy - 1.0) / step).floor() as i64,
+    );
+    let total = (nx.max(0) * ny.max(0)) as u64;
+    // A stride coprime with the count visits every cell once, spread over the floor.
+    let stride = (0..)
+        .map(|k| total * 7 / 13 + k)
+        .find(|s| gcd(*s, total.max(1)) == 1)
+        .unwrap_or(1);
+    let mut added = 0;
+    for i in 0..total {
+        if added >= n {
+            break;
+        }
+        let cell = (i * stride) % total;
+        let (cx, cy) = ((cell % nx as u64) as f64, (cell / nx as u64) as f64);
+        let p = [-fx / 2.0 + 0.5 + cx * step, -fy / 2.0 + 0.5 + cy * step];
+        let near_path = if path.len() == 1 {
+            dist(p, path[0]) < PATH_CLEARANCE
+        } else {
+            path.windows(2)
+                .any(|s| segment_distance(p, s[0], s[1]) < PATH_CLEARANCE)
+                || dist(p, path[0]) < PATH_CLEARANCE
+        };
+        if near_path || taken.iter().any(|&q| dist(p, q) < OBSTACLE_CLEARANCE) {
+            continue;
+        }
+        taken.push(p);
+        scene.obstacles.push(ObstacleDef::Box(BoxDef {
+            center: p,
+            size: [BOX_SIDE, BOX_SIDE, 1.0],
+            yaw_deg: (added as f64 * 23.0) % 90.0,
+            color: OBSTACLE_GREEN,
+        }));
+        added += 1;
+    }
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
+
+fn obstacle_center(o: &ObstacleDef) -> [f64; 2] {
+    match o {
+        ObstacleDef::Box(b) => b.center,
+        ObstacleDef::Cylinder(c) => c.center,
+        ObstacleDef::Wall(w) => [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0],
+    }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    dist(p, [a[0] + t * dx, a[1] + t * dy])
+}
+
+/// The targets of issue 8 against the variants that ran.
+pub fn judge(reports: &[VariantReport]) -> Vec<Check> {
+    use targets::*;
+    let get = |v: Variant| reports.iter().find(|r| r.variant == v);
+    let mut checks = Vec::new();
+    let mut at_least = |what: &str, value: f64, min: f64| {
+        checks.push(Check {
+            what: what.into(),
+            value,
+            target: format!(">= {min}"),
+            pass: value >= min,
+        });
+    };
+    if let Some(s) = get(Variant::Standard) {
+        at_least(
+            "real-time factor, standard",
+            s.real_time_factor,
+            RTF_STANDARD,
+        );
+    }
+    if let Some(f) = get(Variant::Frames) {
+        at_least(
+            "real-time factor, PNG frames",
+            f.real_time_factor,
+            RTF_FRAMES,
+        );
+    }
+    if let Some(o) = get(Variant::Oracle) {
+        at_least("real-time factor, oracle", o.real_time_factor, RTF_ORACLE);
+    }
+    let mut at_most = |what: &str, value: f64, max: f64| {
+        checks.push(Check {
+            what: what.into(),
+            value,
+            target: format!("<= {max}"),
+            pass: value <= max,
+        });
+    };
+    let std = get(Variant::Standard);
+    if let Some(m) = std.and_then(|s| s.peak_mb) {
+        at_most("peak memory, standard, MB", m, PEAK_MB);
+    }
+    if let (Some(a), Some(b)) = (std.and_then(|s| s.peak_mb), get(Variant::Long)) {
+        if let Some(l) = b.peak_mb {
+            at_most(
+                "peak memory, 10x duration / standard",
+                l / a,
+                LONG_MEMORY_RATIO,
+            );
+        }
+    }
+    if let (Some(s), Some(o)) = (std, get(Variant::Obstacles2x)) {
+        at_most(
+            "wall time, 2x obstacles / standard",
+            o.wall_seconds / s.wall_seconds,
+            OBSTACLES_RATIO,
+        );
+    }
+    if let (Some(s), Some(c)) = (std, get(Variant::Camera640)) {
+        if let (Some(a), Some(b)) = (s.median_us("render"), c.median_us("render")) {
+            at_most("render median, 640x480 / 320x240", b / a, RENDER_RATIO);
+        }
+    }
+    checks
+}
+
+impl BenchReport {
+    /// The report as a plain-text table: one row per variant, the stage medians, the targets.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "scene: {}", self.scene);
+        let _ = writeln!(
+            s,
+            "machine: {} cores, {}; adapter: {}",
+            self.machine.cores,
+            self.machine.cpu.as_deref().unwrap_or("unknown CPU"),
+            self.machine.adapter.as_deref().unwrap_or("none")
+        );
+        let _ = writeln!(s);
+        let stages = [
+            "physics", "laser", "render", "readback", "detect", "control", "record",
+        ];
+        let _ = write!(
+            s,
+            "{:<13} {:>5} {:>7} {:>7} {:>7} {:>7} {:>8}",
+            "variant", "obst", "camera", "sim s", "wall s", "RTF", "peak MB"
+        );
+        for st in stages {
+            let _ = write!(s, " {:>9}", st);
+        }
+        let _ = writeln!(s);
+        for r in &self.variants {
+            let _ = write!(
+                s,
+                "{:<13} {:>5} {:>7} {:>7.1} {:>7.2} {:>7.1} {:>8}",
+                r.variant.name(),
+                r.obstacles,
+                format!("{}x{}", r.camera[0], r.camera[1]),
+                r.sim_seconds,
+                r.wall_seconds,
+                r.real_time_factor,
+                r.peak_mb.map_or("-".into(), |m| format!("{m:.1}"))
+            );
+            for st in stages {
+                let m = r.median_us(st).map_or("-".into(), |m| format!("{m:.1}"));
+                let _ = write!(s, " {:>9}", m);
+            }
+            let _ = writeln!(s);
+        }
+        let _ = writeln!(s, "(stage columns: median per call, µs)");
+        let _ = writeln!(s);
+        for c in &self.checks {
+            let _ = writeln!(
+                s,
+                "{:<40} {:>9.2}  target {:<7} {}",
+                c.what,
+                c.value,
+                c.target,
+                if c.pass { "pass" } else { "MISS" }
+            );
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn variants_round_trip_their_names() {
+        for v in Variant::ALL {
+            assert_eq!(Variant::parse(v.name()).expect("parses"), v);
+        }
+        assert!(Variant::parse("nope").is_err());
+    }
+
+    #[test]
+    fn generated_boxes_keep_off_the_path() {
+        let mut scene = load_scene(None).expect("standard scene");
+        let before = scene.obstacles.len();
+        add_free_boxes(&mut scene, before);
+        assert_eq!(scene.obstacles.len(), 2 * before);
+        let h = scene.human.as_ref().expect("person");
+        let MotionDef::Path(wps) = &h.motion else {
+            panic!("the standard person walks a path")
+        };
+        for o in &scene.obstacles[before..] {
+            let p = obstacle_center(o);
+            for w in wps.windows(2) {
+                let d = segment_distance(p, [w[0].x, w[0].y], [w[1].x, w[1].y]);
+                assert!(d >= PATH_CLEARANCE, "{p:?} is {d} m from the path");
+            }
+        }
+        crate::scene::validate::validate(&scene).expect("the generated scene validates");
+    }
+
+    #[test]
+    fn judge_compares_against_the_standard() {
+        let mk = |variant, wall: f64, peak: f64, render: f64| VariantReport {
+            variant,
+            sim_seconds: 60.0,
+            wall_seconds: wall,
+            setup_seconds: 0.1,
+            real_time_factor: 60.0 / wall,
+            peak_mb: Some(peak),
+            adapter: None,
+            obstacles: 40,
+            camera: [320, 240],
+            frames_written: 0,
+            stages: vec![StageFigures {
+                stage: "render".into(),
+                calls: 1,
+                median_us: Some(render),
+                mean_us: Some(render),
+                total_s: 0.0,
+            }],
+        };
+        let checks = judge(&[
+            mk(Variant::Standard, 1.0, 100.0, 100.0),
+            mk(Variant::Long, 10.0, 120.0, 100.0),
+            mk(Variant::Obstacles2x, 1.1, 100.0, 100.0),
+            mk(Variant::Camera640, 2.0, 100.0, 300.0),
+        ]);
+        let pass: Vec<(String, bool)> = checks.iter().map(|c| (c.what.clone(), c.pass)).collect();
+        assert_eq!(pass.len(), 5, "{pass:?}");
+        assert!(pass[0].1, "60x >= 40x");
+        assert!(pass[1].1, "100 MB");
+        assert!(!pass[2].1, "1.2 > 1.1");
+        assert!(pass[3].1, "1.1 <= 1.15");
+        assert!(!pass[4].1, "3 > 2.5");
+    }
+}
