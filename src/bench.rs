@@ -130,6 +130,10 @@ pub struct VariantReport {
     pub wall_seconds: f64,
     /// Wall time of the set-up (world, GPU, pipelines), s.
     pub setup_seconds: f64,
+    /// CPU time of the whole process (every thread: the renderer's too) over the stepping
+    /// and the close, s, at the kernel's 10 ms tick; less sensitive than wall time to other
+    /// work on the machine. `None` where `/proc/self/stat` cannot be read.
+    pub cpu_seconds: Option<f64>,
     /// Simulated over wall time.
     pub real_time_factor: f64,
     /// Peak resident memory of the variant's process (`VmHWM`), MB (10^6 bytes); `None` where
@@ -373,14 +377,17 @@ fn run_variant_in(
     let setup_seconds = t0.elapsed().as_secs_f64();
     let stop = AtomicBool::new(false);
     let t0 = Instant::now();
+    let cpu0 = cpu_time();
     let result = sim.run_steps(&stop, |_, _| {});
     let (metrics, frames) = sim.close(result)?;
     let wall_seconds = t0.elapsed().as_secs_f64();
+    let cpu_seconds = cpu0.zip(cpu_time()).map(|(a, b)| b - a);
     Ok(VariantReport {
         variant: v,
         sim_seconds: metrics.sim_seconds,
         wall_seconds,
         setup_seconds,
+        cpu_seconds,
         real_time_factor: if wall_seconds > 0.0 {
             metrics.sim_seconds / wall_seconds
         } else {
@@ -401,6 +408,18 @@ pub fn peak_memory_mb() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024.0 / 1e6)
+}
+
+/// User plus system CPU time of this process so far, s: fields 14 and 15 of
+/// `/proc/self/stat`, in the kernel's user-visible ticks (100 a second on Linux).
+pub fn cpu_time() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name (field 2) may hold spaces: count from the closing parenthesis.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let mut f = rest.split_whitespace().skip(11);
+    let utime: f64 = f.next()?.parse().ok()?;
+    let stime: f64 = f.next()?.parse().ok()?;
+    Some((utime + stime) / 100.0)
 }
 
 fn cpu_model() -> Option<String> {
@@ -541,14 +560,15 @@ pub fn judge(reports: &[VariantReport]) -> Vec<Check> {
     if let Some(m) = std.and_then(|s| s.peak_mb) {
         at_most("peak memory, standard, MB", m, PEAK_MB);
     }
-    if let (Some(a), Some(b)) = (std.and_then(|s| s.peak_mb), get(Variant::Long)) {
-        if let Some(l) = b.peak_mb {
-            at_most(
-                "peak memory, 10x duration / standard",
-                l / a,
-                LONG_MEMORY_RATIO,
-            );
-        }
+    if let (Some(a), Some(l)) = (
+        std.and_then(|s| s.peak_mb),
+        get(Variant::Long).and_then(|l| l.peak_mb),
+    ) {
+        at_most(
+            "peak memory, 10x duration / standard",
+            l / a,
+            LONG_MEMORY_RATIO,
+        );
     }
     if let (Some(s), Some(o)) = (std, get(Variant::Obstacles2x)) {
         at_most(
@@ -557,10 +577,9 @@ pub fn judge(reports: &[VariantReport]) -> Vec<Check> {
             OBSTACLES_RATIO,
         );
     }
-    if let (Some(s), Some(c)) = (std, get(Variant::Camera640)) {
-        if let (Some(a), Some(b)) = (s.median_us("render"), c.median_us("render")) {
-            at_most("render median, 640x480 / 320x240", b / a, RENDER_RATIO);
-        }
+    let render = |v: Option<&VariantReport>| v.and_then(|r| r.median_us("render"));
+    if let (Some(a), Some(b)) = (render(std), render(get(Variant::Camera640))) {
+        at_most("render median, 640x480 / 320x240", b / a, RENDER_RATIO);
     }
     checks
 }
@@ -583,8 +602,8 @@ impl BenchReport {
         ];
         let _ = write!(
             s,
-            "{:<13} {:>5} {:>7} {:>7} {:>7} {:>7} {:>8}",
-            "variant", "obst", "camera", "sim s", "wall s", "RTF", "peak MB"
+            "{:<13} {:>5} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8}",
+            "variant", "obst", "camera", "sim s", "wall s", "cpu s", "RTF", "peak MB"
         );
         for st in stages {
             let _ = write!(s, " {:>9}", st);
@@ -593,12 +612,13 @@ impl BenchReport {
         for r in &self.variants {
             let _ = write!(
                 s,
-                "{:<13} {:>5} {:>7} {:>7.1} {:>7.2} {:>7.1} {:>8}",
+                "{:<13} {:>5} {:>7} {:>7.1} {:>7.2} {:>6} {:>7.1} {:>8}",
                 r.variant.name(),
                 r.obstacles,
                 format!("{}x{}", r.camera[0], r.camera[1]),
                 r.sim_seconds,
                 r.wall_seconds,
+                r.cpu_seconds.map_or("-".into(), |c| format!("{c:.2}")),
                 r.real_time_factor,
                 r.peak_mb.map_or("-".into(), |m| format!("{m:.1}"))
             );
@@ -663,6 +683,7 @@ mod tests {
             sim_seconds: 60.0,
             wall_seconds: wall,
             setup_seconds: 0.1,
+            cpu_seconds: None,
             real_time_factor: 60.0 / wall,
             peak_mb: Some(peak),
             adapter: None,

@@ -121,6 +121,11 @@ impl Camera {
         self.target.read(gpu)
     }
 
+    /// As [`Camera::read`], into `frame`, reusing its buffers (no allocation per frame).
+    pub fn read_into(&mut self, gpu: &Gpu, frame: &mut Frame) -> Result<()> {
+        self.target.read_into(gpu, frame)
+    }
+
     /// Frames submitted and not yet read.
     pub fn in_flight(&self) -> usize {
         self.target.in_flight()

@@ -572,6 +572,20 @@ impl Target {
 
     /// Waits for the oldest submitted frame and reads it back.
     pub fn read(&mut self, gpu: &Gpu) -> Result<Frame> {
+        let mut frame = Frame {
+            time: 0.0,
+            intrinsics: self.intrinsics,
+            rgb: Vec::new(),
+            depth: Vec::new(),
+        };
+        self.read_into(gpu, &mut frame)?;
+        Ok(frame)
+    }
+
+    /// As [`Target::read`], into `frame`, whose buffers are reused: no allocation once they
+    /// have the frame's size (a fresh 537 kB pair a frame at 320x240 cost more in page faults
+    /// than the copy itself). `frame.depth` is left empty when the frame has no depth.
+    pub fn read_into(&mut self, gpu: &Gpu, frame: &mut Frame) -> Result<()> {
         let Some(i) = self.pending.pop_front() else {
             return Err(Error::Gpu("read() with no frame submitted".into()));
         };
@@ -610,44 +624,61 @@ impl Target {
             k.height as usize,
             self.padded_row as usize,
         );
-        let mut rgb = vec![0u8; w * h * 3];
+        frame.time = time;
+        frame.intrinsics = k;
+        frame.rgb.resize(w * h * 3, 0);
         {
             let view = slot
                 .color
                 .get_mapped_range(..)
                 .map_err(|e| Error::Gpu(format!("reading the colour readback: {e}")))?;
             // Strip the row padding and the alpha channel.
-            for (y, out) in rgb.chunks_exact_mut(w * 3).enumerate() {
-                let src = &view[y * row..y * row + w * 4];
-                for (o, i) in out.chunks_exact_mut(3).zip(src.chunks_exact(4)) {
-                    o.copy_from_slice(&i[..3]);
-                }
+            for (out, src) in frame
+                .rgb
+                .chunks_exact_mut(w * 3)
+                .zip(view.chunks(row).take(h))
+            {
+                strip_alpha(&src[..w * 4], out);
             }
         }
         slot.color.unmap();
-        let mut depth = Vec::new();
+        frame.depth.clear();
         if with_depth {
-            depth.resize(w * h, 0.0f32);
+            frame.depth.resize(w * h, 0.0f32);
             {
                 let view = slot
                     .depth
                     .get_mapped_range(..)
                     .map_err(|e| Error::Gpu(format!("reading the depth readback: {e}")))?;
-                for (y, out) in depth.chunks_exact_mut(w).enumerate() {
-                    let src = &view[y * row..y * row + w * 4];
-                    for (o, b) in out.iter_mut().zip(src.chunks_exact(4)) {
-                        *o = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-                    }
+                // The texels are f32 bit patterns in the machine's byte order (a GPU copy
+                // is native-endian): a byte copy per row, no per-pixel conversion.
+                let out: &mut [u8] = bytemuck::cast_slice_mut(&mut frame.depth);
+                for (o, src) in out.chunks_exact_mut(w * 4).zip(view.chunks(row).take(h)) {
+                    o.copy_from_slice(&src[..w * 4]);
                 }
             }
             slot.depth.unmap();
         }
-        gpu.check()?;
-        Ok(Frame {
-            time,
-            intrinsics: k,
-            rgb,
-            depth,
-        })
+        gpu.check()
+    }
+}
+
+/// Copies RGBA8 pixels to RGB8, dropping alpha: `src` is `4 n` bytes, `out` is `3 n`.
+fn strip_alpha(src: &[u8], out: &mut [u8]) {
+    // Four pixels at a time (16 bytes in, 12 out) lets the compiler keep to whole words.
+    let mut o = out.chunks_exact_mut(12);
+    let mut i = src.chunks_exact(16);
+    for (o, i) in (&mut o).zip(&mut i) {
+        o[0..3].copy_from_slice(&i[0..3]);
+        o[3..6].copy_from_slice(&i[4..7]);
+        o[6..9].copy_from_slice(&i[8..11]);
+        o[9..12].copy_from_slice(&i[12..15]);
+    }
+    for (o, i) in o
+        .into_remainder()
+        .chunks_exact_mut(3)
+        .zip(i.remainder().chunks_exact(4))
+    {
+        o.copy_from_slice(&i[..3]);
     }
 }

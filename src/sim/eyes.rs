@@ -62,6 +62,8 @@ pub struct Eyes {
     overview: Option<Overview>,
     detector: Detector,
     pending: VecDeque<Pending>,
+    /// Frames already detected, kept for their buffers: the next readback reuses one.
+    spare: Vec<Frame>,
 }
 
 /// Most frames in flight on the GPU (the camera's readback slots).
@@ -102,12 +104,13 @@ impl Eyes {
                 scene.camera.height,
                 scene.camera.hfov_deg,
             ),
-            mount: scene.camera.mount.clone(),
+            mount: scene.camera.mount,
             gpu,
             camera,
             overview,
             detector: Detector::new(&scene.vision, &scene.camera),
             pending: VecDeque::with_capacity(MAX_IN_FLIGHT + 1),
+            spare: Vec::new(),
         })
     }
 
@@ -166,7 +169,19 @@ impl Eyes {
             return Ok(None);
         };
         let frame = match (&self.gpu, self.camera.as_mut(), p.rendered) {
-            (Some(gpu), Some(cam), true) => Some(cam.read(gpu)?),
+            (Some(gpu), Some(cam), true) => {
+                let mut f = match self.spare.pop() {
+                    Some(f) => f,
+                    None => Frame {
+                        time: p.t,
+                        intrinsics: cam.intrinsics(),
+                        rgb: Vec::new(),
+                        depth: Vec::new(),
+                    },
+                };
+                cam.read_into(gpu, &mut f)?;
+                Some(f)
+            }
             _ => None,
         };
         Ok(Some(Captured { p, frame }))
@@ -181,11 +196,22 @@ impl Eyes {
             (VisionSource::Camera, None) => None,
             (VisionSource::Oracle, _) => p.truth.as_ref().and_then(oracle_detection),
         };
+        // A frame not to be written goes back to the pool; a written one leaves with its
+        // buffers (the PNG writer owns them from then on).
+        let frame = match frame {
+            Some(f) if !p.save => {
+                if self.spare.len() < MAX_IN_FLIGHT {
+                    self.spare.push(f);
+                }
+                None
+            }
+            other => other,
+        };
         Seen {
             t: p.t,
             detection,
             truth: p.truth,
-            frame: frame.filter(|_| p.save),
+            frame,
         }
     }
 
