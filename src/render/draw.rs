@@ -302,20 +302,12 @@ impl Painter {
         }
     }
 
-    /// Records the draws: the static world in one call, the paths in one, each unit shape's
-    /// instances in one.
+    /// Records the draws: each unit shape's instances in one call, the static world in one,
+    /// the paths in one. Nearest first: the robot's and the person's bodies fill much of the
+    /// robot camera's view, and what they hide then fails the early depth test unshaded.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, with_depth: bool) {
         pass.set_pipeline(if with_depth { &self.rgbd } else { &self.rgb });
         pass.set_vertex_buffer(1, self.instances.slice(..));
-        pass.set_vertex_buffer(0, self.static_vb.slice(..));
-        pass.set_index_buffer(self.static_ib.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..self.static_count, 0, 0..1);
-        if let (Some(b), n) = (&self.path_vb, self.path_count)
-            && n > 0
-        {
-            pass.set_vertex_buffer(0, b.slice(..));
-            pass.draw(0..n, 1..2);
-        }
         pass.set_vertex_buffer(0, self.shape_vb.slice(..));
         pass.set_index_buffer(self.shape_ib.slice(..), wgpu::IndexFormat::Uint32);
         let mut first = 2u32;
@@ -325,6 +317,15 @@ impl Painter {
                 pass.draw_indexed(range.clone(), 0, first..end);
             }
             first += n;
+        }
+        pass.set_vertex_buffer(0, self.static_vb.slice(..));
+        pass.set_index_buffer(self.static_ib.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..self.static_count, 0, 0..1);
+        if let (Some(b), n) = (&self.path_vb, self.path_count)
+            && n > 0
+        {
+            pass.set_vertex_buffer(0, b.slice(..));
+            pass.draw(0..n, 1..2);
         }
     }
 }

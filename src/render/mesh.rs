@@ -233,14 +233,20 @@ pub fn obstacle(o: &ObstacleDef) -> MeshData {
 pub fn static_scene(scene: &SceneDef) -> MeshData {
     let f = &scene.world.floor;
     let t = FLOOR_THICKNESS as f32;
-    let mut m = cuboid(
-        Vec3::new(f.size[0] as f32 / 2.0, f.size[1] as f32 / 2.0, t / 2.0),
-        f.color,
-    )
-    .transformed(Mat4::from_translation(Vec3::new(0.0, 0.0, -t / 2.0)));
+    let mut m = MeshData::default();
     for o in &scene.obstacles {
         m.append(&obstacle(o));
     }
+    // The floor last: the obstacles' fragments are in the z-buffer first, so the floor's
+    // behind them fail the early depth test instead of being shaded and then overwritten
+    // (a software rasteriser pays for every shaded fragment).
+    m.append(
+        &cuboid(
+            Vec3::new(f.size[0] as f32 / 2.0, f.size[1] as f32 / 2.0, t / 2.0),
+            f.color,
+        )
+        .transformed(Mat4::from_translation(Vec3::new(0.0, 0.0, -t / 2.0))),
+    );
     m
 }
 
