@@ -62,7 +62,8 @@ pub enum Variant {
     Obstacles2x,
     /// The camera at 640x480 instead of the scene's resolution.
     Camera640,
-    /// Ten times the duration (600 s for the standard scene), for memory growth.
+    /// Ten times the duration (600 s for the standard scene), the person's path walked ten
+    /// times over, for memory growth.
     Long,
 }
 
@@ -338,7 +339,19 @@ pub fn variant_setup(
             scene.camera.width = 640;
             scene.camera.height = 480;
         }
-        Variant::Long => scene.sim.duration *= 10.0,
+        Variant::Long => {
+            scene.sim.duration *= 10.0;
+            // Walk the path ten times over, so that the person (and the robot) keep moving
+            // for the whole run: the paths kept for the plot grow with distance walked.
+            if let Some(h) = scene.human.as_mut()
+                && let MotionDef::Path(wps) = &mut h.motion
+            {
+                let once = wps.clone();
+                for _ in 1..10 {
+                    wps.extend_from_slice(&once);
+                }
+            }
+        }
     }
     (scene, opts)
 }
