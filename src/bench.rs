@@ -590,9 +590,17 @@ pub fn judge(reports: &[VariantReport]) -> Vec<Check> {
             OBSTACLES_RATIO,
         );
     }
-    let render = |v: Option<&VariantReport>| v.and_then(|r| r.median_us("render"));
-    if let (Some(a), Some(b)) = (render(std), render(get(Variant::Camera640))) {
-        at_most("render median, 640x480 / 320x240", b / a, RENDER_RATIO);
+    // A frame's GPU work lands in `render` where the backend runs it at submit (GL on
+    // llvmpipe) and in `readback` where it runs it asynchronously (Vulkan on lavapipe): the
+    // target is judged on the two together, and the render stage alone is shown beside it.
+    let cam = std.zip(get(Variant::Camera640));
+    let ratio =
+        |f: &dyn Fn(&VariantReport) -> Option<f64>| cam.and_then(|(s, c)| Some(f(c)? / f(s)?));
+    if let Some(r) = ratio(&|r| Some(r.median_us("render")? + r.median_us("readback")?)) {
+        at_most("render+readback median, 640x480 / 320x240", r, RENDER_RATIO);
+    }
+    if let Some(r) = ratio(&|r| r.median_us("render")) {
+        at_most("render median alone, 640x480 / 320x240", r, RENDER_RATIO);
     }
     checks
 }
@@ -646,7 +654,7 @@ impl BenchReport {
         for c in &self.checks {
             let _ = writeln!(
                 s,
-                "{:<40} {:>9.2}  target {:<7} {}",
+                "{:<44} {:>9.2}  target {:<7} {}",
                 c.what,
                 c.value,
                 c.target,
@@ -703,13 +711,16 @@ mod tests {
             obstacles: 40,
             camera: [320, 240],
             frames_written: 0,
-            stages: vec![StageFigures {
-                stage: "render".into(),
-                calls: 1,
-                median_us: Some(render),
-                mean_us: Some(render),
-                total_s: 0.0,
-            }],
+            stages: [("render", render), ("readback", 0.0)]
+                .into_iter()
+                .map(|(stage, us)| StageFigures {
+                    stage: stage.into(),
+                    calls: 1,
+                    median_us: Some(us),
+                    mean_us: Some(us),
+                    total_s: 0.0,
+                })
+                .collect(),
         };
         let checks = judge(&[
             mk(Variant::Standard, 1.0, 100.0, 100.0),
@@ -718,11 +729,12 @@ mod tests {
             mk(Variant::Camera640, 2.0, 100.0, 300.0),
         ]);
         let pass: Vec<(String, bool)> = checks.iter().map(|c| (c.what.clone(), c.pass)).collect();
-        assert_eq!(pass.len(), 5, "{pass:?}");
+        assert_eq!(pass.len(), 6, "{pass:?}");
         assert!(pass[0].1, "60x >= 40x");
         assert!(pass[1].1, "100 MB");
         assert!(!pass[2].1, "1.2 > 1.1");
         assert!(pass[3].1, "1.1 <= 1.15");
         assert!(!pass[4].1, "3 > 2.5");
+        assert!(!pass[5].1, "3 > 2.5");
     }
 }
