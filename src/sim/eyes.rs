@@ -66,6 +66,8 @@ pub struct Eyes {
     reads: u64,
     /// Test hook: reading back this frame (0-based) fails as a lost device would.
     pub readback_fails_at: Option<u64>,
+    /// Frames already detected, kept for their buffers: the next readback reuses one.
+    spare: Vec<Frame>,
 }
 
 /// Most frames in flight on the GPU (the camera's readback slots).
@@ -114,6 +116,7 @@ impl Eyes {
             pending: VecDeque::with_capacity(MAX_IN_FLIGHT + 1),
             reads: 0,
             readback_fails_at: None,
+            spare: Vec::new(),
         })
     }
 
@@ -181,7 +184,17 @@ impl Eyes {
                     )));
                 }
                 self.reads += 1;
-                Some(cam.read(gpu)?)
+                let mut f = match self.spare.pop() {
+                    Some(f) => f,
+                    None => Frame {
+                        time: p.t,
+                        intrinsics: cam.intrinsics(),
+                        rgb: Vec::new(),
+                        depth: Vec::new(),
+                    },
+                };
+                cam.read_into(gpu, &mut f)?;
+                Some(f)
             }
             _ => None,
         };
@@ -197,11 +210,22 @@ impl Eyes {
             (VisionSource::Camera, None) => None,
             (VisionSource::Oracle, _) => p.truth.as_ref().and_then(oracle_detection),
         };
+        // A frame not to be written goes back to the pool; a written one leaves with its
+        // buffers (the PNG writer owns them from then on).
+        let frame = match frame {
+            Some(f) if !p.save => {
+                if self.spare.len() < MAX_IN_FLIGHT {
+                    self.spare.push(f);
+                }
+                None
+            }
+            other => other,
+        };
         Seen {
             t: p.t,
             detection,
             truth: p.truth,
-            frame: frame.filter(|_| p.save),
+            frame,
         }
     }
 
