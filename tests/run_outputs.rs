@@ -238,6 +238,15 @@ fn suite_reports_an_unmeetable_expect_as_a_failure() {
     )
     .expect("write");
     std::fs::write(scenes.join("c_no_expect.ron"), &base).expect("write");
+    // A broken controller setting: a follow distance under the obstacle range.
+    std::fs::write(
+        scenes.join("d_broken.ron"),
+        with("broken", "(max_collisions: 0)").replace(
+            "    follower: (),",
+            "    follower: (follow_distance: 0.2, obstacle_range: 0.5),",
+        ),
+    )
+    .expect("write");
     let out = tmp.path().join("suite");
     let o = Command::new(env!("CARGO_BIN_EXE_followbot"))
         .args(["suite", "--quiet", "--vision", "oracle", "--out"])
@@ -261,6 +270,9 @@ fn suite_reports_an_unmeetable_expect_as_a_failure() {
     assert!(md.contains("| impossible | fail |"), "{md}");
     assert!(md.contains("final_distance"), "{md}");
     assert!(md.contains("| good | pass |"), "{md}");
+    // The broken scene is reported, by file name, as an error that names the setting.
+    assert!(md.contains("| d_broken | error |"), "{md}");
+    assert!(md.contains("follower.obstacle_range"), "{md}");
     let m: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(out.join("impossible/metrics.json")).expect("metrics"),
     )
