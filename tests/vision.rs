@@ -98,3 +98,32 @@ fn eval_vision_on_the_default_scene() {
     assert!(median <= 1.5, "median centroid error {median} px");
     assert_eq!(r["false_positives"].as_u64(), Some(0));
 }
+
+/// A second red object in view (the paper assumed one): both blobs are reported, and the
+/// target is the larger, the person's shirt (the tracking rule for comparable blobs is tested
+/// on synthetic frames in src/vision/detector_tests.rs).
+#[test]
+fn red_distractor_is_reported_and_the_shirt_stays_the_target() {
+    let s = person_at(
+        2.0,
+        0.0,
+        "Box(center: (2.0, -1.8), size: (0.2, 0.2, 0.6), color: (0.8, 0.03, 0.03))",
+    );
+    let view =
+        render_at_pose(&s, Pose2::new(0.0, 0.0, 0.0), Which::Robot, Backend::Auto).expect("render");
+    let truth = view.truth.expect("the scene has a person");
+    let mut det = Detector::new(&s.vision, &s.camera);
+    let d = det.detect(&view.frame).expect("a target");
+    assert_eq!(det.blobs().len(), 2, "shirt and red box: {:?}", det.blobs());
+    let (tx, ty) = (truth.cx, truth.cy);
+    assert!(
+        (d.cx - tx).hypot(d.cy - ty) < 3.0,
+        "target at ({:.1}, {:.1}), shirt at ({tx:.1}, {ty:.1})",
+        d.cx,
+        d.cy
+    );
+    // The box is on the right (negative bearing) and smaller than the shirt.
+    let index = det.target_index().expect("target index");
+    let other = det.blobs()[1 - index];
+    assert!(other.cx > d.cx && other.pixels < d.pixels, "{other:?}");
+}
