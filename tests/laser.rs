@@ -10,6 +10,10 @@ use followbot::scene::{SceneDef, load_str};
 use followbot::sensors::laser::{Laser, LaserScan, scan_at_pose, scan_report};
 use followbot::world::World;
 
+#[path = "common/laser_scenes.rs"]
+mod laser_scenes;
+use laser_scenes::forty_boxes;
+
 /// The default laser's forward offset on the robot, m.
 const MOUNT_X: f64 = 0.17;
 /// One millimetre, the tolerance the issue asks for.
@@ -317,38 +321,6 @@ fn dropout_rate_is_near_the_setting() {
     let rate = dropped as f64 / total as f64;
     // Binomial sd at p = 0.1 over ~6500 rays is 0.0037: allow about 4 sd.
     assert!((rate - 0.1).abs() < 0.015, "dropout rate {rate}");
-}
-
-/// 40 boxes of assorted sizes on the 20 m x 20 m floor, placed by a fixed generator, with the
-/// squares around (0, 0) and (5, 0) kept clear; a few boxes sit exactly on the axes.
-fn forty_boxes() -> String {
-    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
-    let mut next = move || {
-        // xorshift64*: a fixed sequence, no dependency on a crate's generator.
-        state ^= state >> 12;
-        state ^= state << 25;
-        state ^= state >> 27;
-        (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut boxes = Vec::new();
-    while boxes.len() < 40 {
-        let k = boxes.len();
-        let (mut x, mut y) = (-9.0 + 18.0 * next(), -9.0 + 18.0 * next());
-        // Every fifth box on an axis.
-        if k % 5 == 0 {
-            if k % 10 == 0 { y = 0.0 } else { x = 0.0 }
-        }
-        let (sx, sy, sz) = (0.2 + 1.3 * next(), 0.2 + 1.3 * next(), 0.5 + next());
-        let yaw = if k % 2 == 0 { 0.0 } else { 180.0 * next() };
-        let clear = |cx: f64, cy: f64| (x - cx).abs().max((y - cy).abs()) < 1.5;
-        if clear(0.0, 0.0) || clear(5.0, 0.0) {
-            continue;
-        }
-        boxes.push(format!(
-            "Box(center: ({x}, {y}), size: ({sx}, {sy}, {sz}), yaw_deg: {yaw})"
-        ));
-    }
-    format!(r#"(name: "forty", obstacles: [{}])"#, boxes.join(", "))
 }
 
 #[test]
