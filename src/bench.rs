@@ -444,9 +444,9 @@ fn cpu_model() -> Option<String> {
 }
 
 /// Clearance of a generated box from the person's path and the start poses, m.
-const PATH_CLEARANCE: f64 = 1.5;
+pub const PATH_CLEARANCE: f64 = 1.5;
 /// Clearance of a generated box from every other obstacle's centre, m.
-const OBSTACLE_CLEARANCE: f64 = 1.0;
+pub const OBSTACLE_CLEARANCE: f64 = 1.0;
 /// Side of a generated box, m.
 const BOX_SIDE: f64 = 0.5;
 

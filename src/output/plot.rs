@@ -1,5 +1,5 @@
 //! The `trajectory.png` plot of a run: a top-down view like the paper's Fig. 11, drawn in pure
-//! Rust into an RGB image with the embedded bitmap font ([`super::font`]), so no system fonts.
+//! Rust into an RGB image with the embedded bitmap font (`output::font`), so no system fonts.
 //!
 //! What it shows: the obstacles filled in their scene colour; the person's path in red and the
 //! robot's in pink, 2 px wide, each starting at a circle and ending at a square; dummy points as
