@@ -1,6 +1,7 @@
 //! Render plus readback of the robot camera in a 40-box scene:
 //! `cargo bench --bench render -- --warm-up-time 1 --measurement-time 3`.
-//! The adapter is printed first; pick it with `WGPU_BACKEND=gl|vulkan`.
+//! The adapter is printed first; pick it with `WGPU_BACKEND=gl|vulkan`. 640x480 RGB without depth
+//! is there to split the per-pixel cost: on llvmpipe depth adds about a tenth.
 
 use std::path::Path;
 
@@ -34,7 +35,12 @@ fn bench(c: &mut Criterion) {
         Err(e) => panic!("{e}"),
     };
     eprintln!("adapter: {} ({})", gpu.adapter_name(), gpu.backend_name());
-    for (w, h, depth) in [(320, 240, false), (320, 240, true), (640, 480, true)] {
+    for (w, h, depth) in [
+        (320, 240, false),
+        (320, 240, true),
+        (640, 480, false),
+        (640, 480, true),
+    ] {
         let s = forty_boxes(w, h);
         let world = World::build(&s).expect("world");
         let mut cam = Camera::new(&gpu, &s).expect("camera");
