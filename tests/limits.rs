@@ -329,3 +329,36 @@ fn person_must_not_start_inside_an_obstacle_or_the_robot() {
     );
     load(&scene("Cylinder(center: (5.0, 5.0))", 0.45)).expect("just ahead of the robot");
 }
+
+#[test]
+fn robot_and_person_must_stay_on_the_floor() {
+    let floor = "world: (floor: (size: (10.0, 6.0)))";
+    // The robot off the floor would fall.
+    let e = expect(
+        &format!("(name: \"l\", {floor}, robot: (start: (x: 5.5, y: 0.0)))"),
+        false,
+        "robot.start",
+        &["off the 10 x 6 m floor", "(5.5, 0)"],
+    );
+    assert!(e.starts_with("l.ron:1:"), "{e}");
+    // The person's start, and a waypoint past the floor's edge.
+    expect(
+        &format!("(name: \"l\", {floor}, human: (start: (x: 0.0, y: -3.5)))"),
+        false,
+        "human.start",
+        &["off the 10 x 6 m floor"],
+    );
+    expect(
+        &format!(
+            "(name: \"l\", {floor}, human: (start: (x: 2.0, y: 0.0), motion: Path([(x: 4.0, y: 0.0), (x: 4.0, y: 3.2)])))"
+        ),
+        false,
+        "human.motion[1]",
+        &["a waypoint at (4, 3.2)"],
+    );
+    // On the edge is still on the floor.
+    load(&format!(
+        "(name: \"l\", {floor}, human: (start: (x: 2.0, y: 0.0), motion: Path([(x: 5.0, y: 3.0)])))"
+    ))
+    .expect("a waypoint on the edge");
+}

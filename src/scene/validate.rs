@@ -244,6 +244,37 @@ fn starts_clear(s: &SceneDef) -> VResult {
     Ok(())
 }
 
+/// Checks that the robot starts, and the person starts and walks, on the floor (centred on the
+/// origin): off it the robot falls and the person walks on air.
+fn on_floor(s: &SceneDef) -> VResult {
+    let [sx, sy] = s.world.floor.size;
+    let inside = |x: f64, y: f64| x.abs() <= sx / 2.0 && y.abs() <= sy / 2.0;
+    let off = |what: &str, x: f64, y: f64| {
+        format!(
+            "puts {what} at ({x}, {y}), off the {sx} x {sy} m floor (x within ±{}, y within ±{}); make world.floor.size larger",
+            sx / 2.0,
+            sy / 2.0
+        )
+    };
+    let r = &s.robot.start;
+    if !inside(r.x, r.y) {
+        return fail("robot.start", off("the robot", r.x, r.y));
+    }
+    if let Some(h) = &s.human {
+        if !inside(h.start.x, h.start.y) {
+            return fail("human.start", off("the person", h.start.x, h.start.y));
+        }
+        if let MotionDef::Path(wps) = &h.motion {
+            for (i, w) in wps.iter().enumerate() {
+                if !inside(w.x, w.y) {
+                    return fail(&format!("human.motion[{i}]"), off("a waypoint", w.x, w.y));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 fn describe(o: &ObstacleDef) -> String {
     match o {
         ObstacleDef::Box(b) => format!("Box at ({}, {})", b.center[0], b.center[1]),
@@ -438,6 +469,7 @@ pub fn validate(s: &SceneDef) -> VResult {
         }
     }
 
+    on_floor(s)?;
     starts_clear(s)?;
 
     if let ControllerDef::Script(steps) = &s.controller {
