@@ -205,6 +205,7 @@ impl Gpu {
                 slot.get_or_insert_with(|| e.to_string());
             }
         }));
+        tracing::info!(adapter = %info.name, backend = ?info.backend, "GPU device opened");
         Ok(Gpu {
             instance,
             adapter,

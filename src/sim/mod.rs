@@ -244,6 +244,13 @@ impl Sim {
             .with_expect(scene.expect.clone());
         metrics.m.adapter = eyes.adapter();
         let start = &scene.robot.start;
+        tracing::info!(
+            scene = %scene.name,
+            steps = scene.total_steps(),
+            vision = source,
+            adapter = metrics.m.adapter.as_deref().unwrap_or("none"),
+            "run built"
+        );
         Ok(Sim {
             laser_every: scene.steps_per(scene.laser.rate_hz),
             camera_every: scene.steps_per(scene.camera.rate_hz),
@@ -439,6 +446,7 @@ impl Sim {
         }
         self.controller.take_events(&mut self.events);
         for ev in self.events.drain(..) {
+            tracing::debug!(?ev, "follower event");
             self.metrics.event(&ev);
             match &ev {
                 FollowerEvent::State { to, .. } if self.tracks.state_changes.len() < MAX_MARKS => {
@@ -512,6 +520,7 @@ impl Sim {
             result = self.see_all();
         }
         if let Err(e) = &result {
+            tracing::warn!(error = %e, t = self.world.time, "run ended by an error");
             self.metrics.m.error = Some(e.to_string());
         }
         let (metrics, frames) = self.finish()?;
