@@ -267,7 +267,7 @@ fn on_floor(s: &SceneDef) -> VResult {
         if let MotionDef::Path(wps) = &h.motion {
             for (i, w) in wps.iter().enumerate() {
                 if !inside(w.x, w.y) {
-                    return fail(&format!("human.motion[{i}]"), off("a waypoint", w.x, w.y));
+                    return fail(format!("human.motion[{i}]"), off("a waypoint", w.x, w.y));
                 }
             }
         }
