@@ -114,6 +114,9 @@ pub struct BenchOptions {
     pub duration: Option<f64>,
     /// Only the standard variant.
     pub quick: bool,
+    /// Runs of each variant (at least 1); the run with the median wall time is reported, so
+    /// that one busy moment of a shared machine does not decide a target.
+    pub repeat: usize,
     /// The wgpu backend.
     pub backend: Backend,
     /// The program re-invoked for each variant: `std::env::current_exe()` of `followbot`.
@@ -220,6 +223,8 @@ pub struct BenchReport {
     pub scene: String,
     /// The machine.
     pub machine: Machine,
+    /// Runs of each variant; each row is the one with the median wall time.
+    pub repeat: usize,
     /// Each variant's figures, in the order run.
     pub variants: Vec<VariantReport>,
     /// The targets, pass or miss.
@@ -243,9 +248,14 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     } else {
         &Variant::ALL
     };
+    let repeat = opts.repeat.max(1);
     let mut reports = Vec::new();
     for &v in variants {
-        reports.push(run_child(opts, v)?);
+        let mut runs = (0..repeat)
+            .map(|_| run_child(opts, v))
+            .collect::<Result<Vec<_>>>()?;
+        runs.sort_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds));
+        reports.push(runs.swap_remove(runs.len() / 2));
     }
     let checks = judge(&reports);
     Ok(BenchReport {
@@ -255,6 +265,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
             cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
             adapter: reports.first().and_then(|r| r.adapter.clone()),
         },
+        repeat,
         variants: reports,
         checks,
     })
@@ -616,6 +627,11 @@ impl BenchReport {
             self.machine.cores,
             self.machine.cpu.as_deref().unwrap_or("unknown CPU"),
             self.machine.adapter.as_deref().unwrap_or("none")
+        );
+        let _ = writeln!(
+            s,
+            "each row: the run with the median wall time of {} per variant",
+            self.repeat
         );
         let _ = writeln!(s);
         let stages = [

@@ -116,6 +116,9 @@ pub struct BenchArgs {
     /// Only the standard configuration (no frames, no oracle variant).
     #[arg(long)]
     pub quick: bool,
+    /// Runs of each variant; the one with the median wall time is reported.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=50))]
+    pub repeat: u64,
     /// wgpu backend.
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
     pub backend: BackendArg,

@@ -377,6 +377,7 @@ fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
         scene: args.scene,
         duration: args.duration,
         quick: args.quick,
+        repeat: args.repeat as usize,
         backend,
         exe,
     })?;
