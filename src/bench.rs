@@ -162,7 +162,7 @@ pub struct StageFigures {
     pub stage: String,
     /// Times it ran.
     pub calls: u64,
-    /// Median time per call, µs (within 3.7 %).
+    /// Median time per call, µs (within 0.9 %).
     pub median_us: Option<f64>,
     /// Mean time per call, µs.
     pub mean_us: Option<f64>,

@@ -3,7 +3,7 @@
 //!
 //! Every timer sits in [`super::Sim::tick`] and nowhere else: each stage starts a clock before
 //! it runs and adds the elapsed time after. Medians are read off the histogram: bins are
-//! 1/32 of a decade wide, so a median is within 3.7 % of the true sample median.
+//! 1/128 of a decade wide (1.8 %), so a median is within 0.9 % of the true sample median.
 
 use std::time::{Duration, Instant};
 
@@ -55,11 +55,11 @@ impl Stage {
 }
 
 /// Bins per decade.
-const PER_DECADE: f64 = 32.0;
+const PER_DECADE: f64 = 128.0;
 /// Smallest time binned, s (10 ns); anything shorter lands in bin 0.
 const FLOOR_S: f64 = 1e-8;
 /// Nine decades: 10 ns to 10 s.
-const BINS: usize = 9 * 32;
+const BINS: usize = 9 * 128;
 
 /// A log-spaced histogram of durations.
 #[derive(Debug, Clone)]
@@ -123,7 +123,7 @@ pub struct StageReport {
     pub stage: &'static str,
     /// Times it ran.
     pub calls: u64,
-    /// Median time per call, µs (within 3.7 %).
+    /// Median time per call, µs (within 0.9 %).
     pub median_us: Option<f64>,
     /// Mean time per call, µs.
     pub mean_us: Option<f64>,
@@ -175,7 +175,7 @@ mod tests {
         assert_eq!(laser.stage, "laser");
         assert_eq!(laser.calls, 5);
         let m = laser.median_us.expect("median");
-        assert!((m - 30.0).abs() / 30.0 < 0.04, "{m}");
+        assert!((m - 30.0).abs() / 30.0 < 0.01, "{m}");
         assert!((laser.mean_us.expect("mean") - 220.0).abs() < 1e-6);
         assert_eq!(r[0].calls, 0);
         assert_eq!(r[0].median_us, None);
