@@ -280,3 +280,49 @@ fn suite_reports_an_unmeetable_expect_as_a_failure() {
     assert_eq!(m["verdict"]["outcome"], "fail");
     assert_eq!(m["verdict"]["failed"][0]["criterion"], "final_distance");
 }
+
+/// A robot driven into a box: the contact is counted once in metrics.json and logged in
+/// events.jsonl with the obstacle's index and the robot's position.
+#[test]
+fn contacts_are_logged_as_events() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let scene = tmp.path().join("bump.ron");
+    std::fs::write(
+        &scene,
+        r#"(
+            name: "bump",
+            sim: (duration: 4.0),
+            obstacles: [
+                Cylinder(center: (-3.0, 3.0), radius: 0.3),
+                Box(center: (1.5, 0.0), size: (0.6, 2.0, 1.0)),
+            ],
+            controller: Script([(duration: 4.0, v: 0.5, w: 0.0)]),
+            vision: (source: Oracle),
+        )"#,
+    )
+    .expect("write");
+    let out = tmp.path().join("run");
+    followbot(&[
+        "run",
+        scene.to_str().expect("utf-8 path"),
+        "--out",
+        out.to_str().expect("utf-8 path"),
+        "--quiet",
+    ]);
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).expect("metrics"))
+            .expect("JSON");
+    assert_eq!(m["collisions"]["obstacles"], 1, "{}", m["collisions"]);
+    let contacts: Vec<serde_json::Value> = lines(&out.join("events.jsonl"))
+        .iter()
+        .map(|l| serde_json::from_str(l).expect("JSON line"))
+        .filter(|e: &serde_json::Value| e["event"] == "contact")
+        .collect();
+    assert_eq!(contacts.len(), 1, "{contacts:?}");
+    let c = &contacts[0];
+    assert_eq!(c["with"], "obstacle");
+    assert_eq!(c["obstacle"], 1);
+    // The box's near face is at x = 1.2; the chassis front is about 0.19 m ahead of the base.
+    let x = c["x"].as_f64().expect("x");
+    assert!((0.8..1.1).contains(&x), "contact at x = {x}");
+}

@@ -317,6 +317,15 @@ impl Sim {
         self.odometry
             .update(self.world.robot.wheel_angles(&self.world.physics));
         self.stages.add(Stage::Physics, t0);
+        // contacts the robot began this step, into events.jsonl
+        if !self.world.new_contacts.is_empty()
+            && let Some(rec) = self.recorder.as_mut()
+        {
+            let p = self.world.robot_pose();
+            for &kind in &self.world.new_contacts {
+                rec.contact(self.world.time, kind, p.x, p.y)?;
+            }
+        }
         let step = self.world.steps;
         // laser.scan(&world) at its rate
         if step.is_multiple_of(self.laser_every) {

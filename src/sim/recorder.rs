@@ -5,7 +5,7 @@
 //! | file | what |
 //! |---|---|
 //! | `trajectory.csv` | one row per control tick ([`TRAJECTORY_HEADER`]) |
-//! | `events.jsonl` | the follower's state changes and dummy points, one JSON object a line |
+//! | `events.jsonl` | the follower's state changes and dummy points, and the robot's contacts, one JSON object a line |
 //! | `vision.csv` | one row per camera frame: detection and ground truth ([`VISION_HEADER`]) |
 //! | `scans.jsonl` | with `--log scans`: every laser scan (LaserScan fields, `null` = no return) |
 //! | `frames/*.png` | with `--frames`: camera and overview PNG sequences |
@@ -25,10 +25,23 @@ use crate::output::plot::{PlotData, plot_trajectory, save_png};
 use crate::output::{AtomicFile, write_atomic};
 use crate::render::Frame;
 use crate::sensors::laser::{LaserScan, write_jsonl};
+use crate::world::ColliderKind;
 
 /// Header of `vision.csv`. Empty fields: no detection, or no ground truth.
 pub const VISION_HEADER: &str =
     "t,detected,cx,cy,pixels,bearing,range,gt_visible,gt_cx,gt_cy,gt_bearing,gt_range\n";
+
+/// A contact line of `events.jsonl`.
+#[derive(serde::Serialize)]
+struct ContactLine {
+    t: f64,
+    event: &'static str,
+    with: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    obstacle: Option<usize>,
+    x: f64,
+    y: f64,
+}
 
 /// Frames the PNG writer may hold before the simulation waits for it.
 const FRAME_QUEUE: usize = 8;
@@ -121,6 +134,30 @@ impl Recorder {
     pub fn event(&mut self, ev: &FollowerEvent) -> Result<()> {
         self.bytes.clear();
         serde_json::to_writer(&mut self.bytes, ev)
+            .map_err(|e| Error::io("encoding", self.dir.join("events.jsonl"), e.into()))?;
+        self.bytes.push(b'\n');
+        self.events.write_all(&self.bytes)
+    }
+
+    /// One `events.jsonl` line for a contact the robot began: `{"t", "event": "contact",
+    /// "with": "obstacle" | "person", "obstacle": index (obstacles only), "x", "y"}` (the
+    /// robot's ground-truth position).
+    pub fn contact(&mut self, t: f64, kind: ColliderKind, x: f64, y: f64) -> Result<()> {
+        let (with, obstacle) = match kind {
+            ColliderKind::Obstacle(i) => ("obstacle", Some(i)),
+            ColliderKind::Human => ("person", None),
+            _ => return Ok(()),
+        };
+        let line = ContactLine {
+            t,
+            event: "contact",
+            with,
+            obstacle,
+            x,
+            y,
+        };
+        self.bytes.clear();
+        serde_json::to_writer(&mut self.bytes, &line)
             .map_err(|e| Error::io("encoding", self.dir.join("events.jsonl"), e.into()))?;
         self.bytes.push(b'\n');
         self.events.write_all(&self.bytes)

@@ -137,6 +137,7 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
         time: 0.0,
         steps: 0,
         contacts: Default::default(),
+        new_contacts: Vec::new(),
         touching: Vec::new(),
         scratch: Vec::new(),
     };

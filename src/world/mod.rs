@@ -78,6 +78,8 @@ pub struct World {
     pub steps: u64,
     /// Contacts counted so far.
     pub contacts: ContactCounts,
+    /// What the robot began touching in the last step (obstacles and the person).
+    pub new_contacts: Vec<ColliderKind>,
     touching: Vec<ColliderHandle>,
     scratch: Vec<ColliderHandle>,
 }
@@ -243,6 +245,7 @@ impl World {
         self.scratch.sort_unstable_by_key(|h| h.into_raw_parts());
         self.scratch.dedup();
         // A touch counts when it begins: the collider was not touching the step before.
+        self.new_contacts.clear();
         for i in 0..self.scratch.len() {
             let other = self.scratch[i];
             if self
@@ -252,11 +255,13 @@ impl World {
             {
                 continue;
             }
-            match self.kind_of(other) {
+            let kind = self.kind_of(other);
+            match kind {
                 Some(ColliderKind::Obstacle(_)) => self.contacts.obstacles += 1,
                 Some(ColliderKind::Human) => self.contacts.human += 1,
-                _ => {}
+                _ => continue,
             }
+            self.new_contacts.extend(kind);
         }
         std::mem::swap(&mut self.touching, &mut self.scratch);
     }
