@@ -92,18 +92,28 @@ fn stop_flag() -> Arc<AtomicBool> {
     stop
 }
 
-fn progress_bar(quiet: bool, total: u64) -> Option<ProgressBar> {
-    if quiet || !std::io::stderr().is_terminal() {
-        return None;
+/// Calls `f` with a progress callback: a bar on a terminal (none when `quiet` or not a TTY),
+/// cleared when `f` returns.
+fn with_progress<T>(quiet: bool, total: u64, f: impl FnOnce(&mut dyn FnMut(u64, u64)) -> T) -> T {
+    let pb = (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let pb = ProgressBar::new(total);
+        pb.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps ({eta} left)",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        pb
+    });
+    let result = f(&mut |step, _| {
+        if let Some(pb) = &pb {
+            pb.set_position(step);
+        }
+    });
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
     }
-    let pb = ProgressBar::new(total);
-    pb.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps ({eta} left)",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    Some(pb)
+    result
 }
 
 fn run(args: RunArgs) -> followbot::Result<ExitCode> {
@@ -128,15 +138,8 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
     };
     let stop = stop_flag();
     let sim = Sim::new(scene, &opts)?;
-    let pb = progress_bar(args.quiet, sim.total_steps());
-    let metrics = sim.run(&stop, |step, _| {
-        if let Some(pb) = &pb {
-            pb.set_position(step);
-        }
-    })?;
-    if let Some(pb) = pb {
-        pb.finish_and_clear();
-    }
+    let total = sim.total_steps();
+    let metrics = with_progress(args.quiet, total, |p| sim.run(&stop, p))?;
     if !args.quiet {
         println!(
             "{}: {:.1} s simulated in {:.2} s ({:.1}x real time); collisions: {} obstacle, {} person; output in {}",
@@ -274,16 +277,8 @@ fn eval_vision(
     };
     let stop = stop_flag();
     let mut sim = Sim::new(scene, &opts)?;
-    let pb = progress_bar(json, sim.total_steps());
-    let result = sim.run_steps(&stop, |step, _| {
-        if let Some(pb) = &pb {
-            pb.set_position(step);
-        }
-    });
-    if let Some(pb) = pb {
-        pb.finish_and_clear();
-    }
-    result?;
+    let total = sim.total_steps();
+    with_progress(json, total, |p| sim.run_steps(&stop, p))?;
     sim.see_all()?;
     let report = followbot::vision::eval::evaluate(
         sim.frame_records(),

@@ -48,6 +48,21 @@ fn opts(dir: &Path, faults: FaultHooks) -> RunOptions {
     }
 }
 
+/// Runs the default scene with `faults` into `dir`; the run must fail (`why` says why).
+fn failed_run(dir: &Path, faults: FaultHooks, why: &str) -> followbot::Error {
+    Sim::new(default_scene(), &opts(dir, faults))
+        .expect("sim")
+        .run(&AtomicBool::new(false), |_, _| {})
+        .expect_err(why)
+}
+
+/// metrics.json records the run's error, containing `word`.
+fn assert_error_recorded(dir: &Path, word: &str) -> serde_json::Value {
+    let m = metrics(dir);
+    assert!(m["error"].as_str().is_some_and(|e| e.contains(word)), "{m}");
+    m
+}
+
 #[test]
 fn non_finite_physics_stops_the_run_naming_the_body() {
     let tmp = tempfile::tempdir().expect("tempdir");
@@ -70,13 +85,7 @@ fn non_finite_physics_stops_the_run_naming_the_body() {
     );
     let rows = assert_whole_trajectory(tmp.path());
     assert!(rows >= 30, "the first second is kept: {rows} rows");
-    let m = metrics(tmp.path());
-    assert!(
-        m["error"]
-            .as_str()
-            .is_some_and(|e| e.contains("robot chassis")),
-        "{m}"
-    );
+    assert_error_recorded(tmp.path(), "robot chassis");
     assert_no_temporary_files(tmp.path());
 }
 
@@ -87,10 +96,7 @@ fn device_loss_is_a_clear_error_and_the_outputs_stay_valid() {
         readback_fails_at: Some(20),
         ..FaultHooks::default()
     };
-    let err = Sim::new(default_scene(), &opts(tmp.path(), faults))
-        .expect("sim")
-        .run(&AtomicBool::new(false), |_, _| {})
-        .expect_err("the lost device must end the run");
+    let err = failed_run(tmp.path(), faults, "the lost device must end the run");
     assert!(matches!(err, followbot::Error::Gpu(_)), "{err:?}");
     assert!(err.to_string().contains("device lost"), "{err}");
     assert_whole_trajectory(tmp.path());
@@ -100,13 +106,7 @@ fn device_loss_is_a_clear_error_and_the_outputs_stay_valid() {
         1 + 20,
         "the 20 frames read before the loss"
     );
-    let m = metrics(tmp.path());
-    assert!(
-        m["error"]
-            .as_str()
-            .is_some_and(|e| e.contains("device lost")),
-        "{m}"
-    );
+    let m = assert_error_recorded(tmp.path(), "device lost");
     assert!(
         m["sim_seconds"]
             .as_f64()
@@ -123,19 +123,12 @@ fn full_disk_names_the_file_and_leaves_no_partial_files() {
         disk_bytes: Some(10_000),
         ..FaultHooks::default()
     };
-    let err = Sim::new(default_scene(), &opts(tmp.path(), faults))
-        .expect("sim")
-        .run(&AtomicBool::new(false), |_, _| {})
-        .expect_err("the full disk must end the run");
+    let err = failed_run(tmp.path(), faults, "the full disk must end the run");
     let msg = err.to_string();
     assert!(msg.contains("no space left"), "{msg}");
     assert!(msg.contains(&tmp.path().display().to_string()), "{msg}");
     assert_whole_trajectory(tmp.path());
-    let m = metrics(tmp.path());
-    assert!(
-        m["error"].as_str().is_some_and(|e| e.contains("no space")),
-        "{m}"
-    );
+    assert_error_recorded(tmp.path(), "no space");
     assert_no_temporary_files(tmp.path());
 }
 

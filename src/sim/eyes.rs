@@ -208,7 +208,10 @@ impl Eyes {
         let detection = match (self.source, &frame) {
             (VisionSource::Camera, Some(f)) => self.detector.detect(f),
             (VisionSource::Camera, None) => None,
-            (VisionSource::Oracle, _) => p.truth.as_ref().and_then(oracle_detection),
+            (VisionSource::Oracle, _) => p
+                .truth
+                .as_ref()
+                .and_then(|t| oracle_detection(t, &self.intrinsics)),
         };
         // A frame not to be written goes back to the pool; a written one leaves with its
         // buffers (the PNG writer owns them from then on).
@@ -243,8 +246,9 @@ impl Eyes {
     }
 }
 
-/// What the oracle reports for a frame: the truth, when the shirt is visible.
-pub fn oracle_detection(t: &ShirtTruth) -> Option<Detection> {
+/// What the oracle reports for a frame taken with intrinsics `k`: the truth, when the shirt is
+/// visible.
+pub fn oracle_detection(t: &ShirtTruth, k: &Intrinsics) -> Option<Detection> {
     if !t.visible {
         return None;
     }
@@ -254,7 +258,7 @@ pub fn oracle_detection(t: &ShirtTruth) -> Option<Detection> {
         cy: t.cy,
         pixels: px(t.area),
         bbox: [px(t.bbox[0]), px(t.bbox[1]), px(t.bbox[2]), px(t.bbox[3])],
-        rel_size: 0.0,
+        rel_size: t.area / (k.width as f64 * k.height as f64),
         bearing: t.bearing,
         range: t.range,
         x: t.x,

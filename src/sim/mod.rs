@@ -180,7 +180,7 @@ pub struct Sim {
     pub controller: Controller,
     /// The command in force.
     pub cmd: WheelCommand,
-    /// The latest laser scan (empty until the first).
+    /// The latest laser scan (no ranges until the first).
     pub scan: LaserScan,
     /// Time of the latest camera frame seen by the controller.
     pub frame_time: Option<f64>,
@@ -189,7 +189,6 @@ pub struct Sim {
     /// Per-stage timings.
     pub stages: StageTimes,
     eyes: Eyes,
-    has_scan: bool,
     laser_every: u64,
     camera_every: u64,
     control_every: u64,
@@ -267,7 +266,6 @@ impl Sim {
             detection: None,
             stages: StageTimes::default(),
             eyes,
-            has_scan: false,
             frames,
             frame_every: opts.frame_every.max(1),
             camera_frames: 0,
@@ -332,7 +330,6 @@ impl Sim {
             let t0 = Instant::now();
             self.laser
                 .scan_into(&self.world, self.world.time, &mut self.scan);
-            self.has_scan = true;
             self.stages.add(Stage::Laser, t0);
             if let Some(rec) = self.recorder.as_mut() {
                 let t0 = Instant::now();
@@ -355,7 +352,8 @@ impl Sim {
             let obs = Observation {
                 time: self.world.time,
                 odom: self.odometry.pose(),
-                scan: self.has_scan.then_some(&self.scan),
+                // No scan yet until the first fills the ranges.
+                scan: (!self.scan.ranges.is_empty()).then_some(&self.scan),
                 frame_time: self.frame_time,
                 detection: self.detection.as_ref(),
             };
