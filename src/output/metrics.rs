@@ -220,7 +220,13 @@ impl MetricsAccumulator {
         if let Some(l) = self.last_robot.replace(robot) {
             self.m.path_lengths.robot += (robot.0 - l.0).hypot(robot.1 - l.1);
         }
-        *self.m.state_seconds.entry(state.to_string()).or_insert(0.0) += dt;
+        // Looked up by &str first: no String is made per tick once the state is known.
+        match self.m.state_seconds.get_mut(state) {
+            Some(s) => *s += dt,
+            None => {
+                self.m.state_seconds.insert(state.to_string(), dt);
+            }
+        }
         if !self.m.follower.entered.contains(state) {
             self.m.follower.entered.insert(state.to_string());
         }
