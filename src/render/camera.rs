@@ -5,7 +5,8 @@
 //! [`Camera::submit`] encodes and submits the frame and starts mapping its readback buffers;
 //! [`Camera::read`] waits for the oldest submitted frame and copies it out. Two frames may be in
 //! flight (double buffering): submit n, submit n + 1, read n, ... [`Camera::render`] does both
-//! at once. Set [`Camera::read_depth`] to false for RGB only (no depth target, no depth copy).
+//! at once; [`Camera::read_with`] lends the frame where it lies instead of copying it out.
+//! Set [`Camera::read_depth`] to false for RGB only (no depth target, no depth copy).
 
 use glam::{Mat4, Vec3, Vec4};
 use rapier3d::prelude::Pose;
@@ -13,7 +14,7 @@ use serde::Serialize;
 
 use super::draw::{Globals, Painter, Target, projection};
 use super::gpu::Gpu;
-use super::{Frame, Intrinsics};
+use super::{Frame, FrameView, Intrinsics};
 use crate::Result;
 use crate::scene::{CameraDef, SceneDef};
 use crate::world::World;
@@ -124,6 +125,12 @@ impl Camera {
     /// As [`Camera::read`], into `frame`, reusing its buffers (no allocation per frame).
     pub fn read_into(&mut self, gpu: &Gpu, frame: &mut Frame) -> Result<()> {
         self.target.read_into(gpu, frame)
+    }
+
+    /// Waits for the oldest submitted frame and hands `f` a view of it where the GPU left it
+    /// (mapped readback buffers, RGBA8 and padded rows): nothing is copied unless `f` copies.
+    pub fn read_with<R>(&mut self, gpu: &Gpu, f: impl FnOnce(&FrameView<'_>) -> R) -> Result<R> {
+        self.target.read_with(gpu, f)
     }
 
     /// Frames submitted and not yet read.

@@ -12,7 +12,7 @@ use wgpu::util::DeviceExt;
 
 use super::gpu::Gpu;
 use super::mesh::{self, BodyLook, Instance, Vertex};
-use super::{Frame, Intrinsics};
+use super::{Frame, FrameView, Intrinsics};
 use crate::scene::SceneDef;
 use crate::world::World;
 use crate::{Error, Result};
@@ -589,6 +589,13 @@ impl Target {
     /// have the frame's size (a fresh 537 kB pair a frame at 320x240 cost more in page faults
     /// than the copy itself). `frame.depth` is left empty when the frame has no depth.
     pub fn read_into(&mut self, gpu: &Gpu, frame: &mut Frame) -> Result<()> {
+        self.read_with(gpu, |v| v.copy_into(frame))
+    }
+
+    /// Waits for the oldest submitted frame and hands `f` a view of it in the mapped readback
+    /// buffers (RGBA8 rows and depth rows, both padded to the copy alignment), then unmaps
+    /// them: a caller that only needs to look at the pixels copies nothing.
+    pub fn read_with<R>(&mut self, gpu: &Gpu, f: impl FnOnce(&FrameView<'_>) -> R) -> Result<R> {
         let Some(i) = self.pending.pop_front() else {
             return Err(Error::Gpu("read() with no frame submitted".into()));
         };
@@ -621,67 +628,36 @@ impl Target {
                 ))
             })?;
         }
-        let k = self.intrinsics;
-        let (w, h, row) = (
-            k.width as usize,
-            k.height as usize,
-            self.padded_row as usize,
-        );
-        frame.time = time;
-        frame.intrinsics = k;
-        frame.rgb.resize(w * h * 3, 0);
-        {
-            let view = slot
+        let out = {
+            let color = slot
                 .color
                 .get_mapped_range(..)
                 .map_err(|e| Error::Gpu(format!("reading the colour readback: {e}")))?;
-            // Strip the row padding and the alpha channel.
-            for (out, src) in frame
-                .rgb
-                .chunks_exact_mut(w * 3)
-                .zip(view.chunks(row).take(h))
-            {
-                strip_alpha(&src[..w * 4], out);
-            }
-        }
+            let depth = if with_depth {
+                Some(
+                    slot.depth
+                        .get_mapped_range(..)
+                        .map_err(|e| Error::Gpu(format!("reading the depth readback: {e}")))?,
+                )
+            } else {
+                None
+            };
+            let row = self.padded_row as usize;
+            f(&FrameView {
+                time,
+                intrinsics: self.intrinsics,
+                color: &color,
+                channels: 4,
+                color_stride: row,
+                depth: depth.as_deref().unwrap_or(&[]),
+                depth_stride: row,
+            })
+        };
         slot.color.unmap();
-        frame.depth.clear();
         if with_depth {
-            frame.depth.resize(w * h, 0.0f32);
-            {
-                let view = slot
-                    .depth
-                    .get_mapped_range(..)
-                    .map_err(|e| Error::Gpu(format!("reading the depth readback: {e}")))?;
-                // The texels are f32 bit patterns in the machine's byte order (a GPU copy
-                // is native-endian): a byte copy per row, no per-pixel conversion.
-                let out: &mut [u8] = bytemuck::cast_slice_mut(&mut frame.depth);
-                for (o, src) in out.chunks_exact_mut(w * 4).zip(view.chunks(row).take(h)) {
-                    o.copy_from_slice(&src[..w * 4]);
-                }
-            }
             slot.depth.unmap();
         }
-        gpu.check()
-    }
-}
-
-/// Copies RGBA8 pixels to RGB8, dropping alpha: `src` is `4 n` bytes, `out` is `3 n`.
-fn strip_alpha(src: &[u8], out: &mut [u8]) {
-    // Four pixels at a time (16 bytes in, 12 out) lets the compiler keep to whole words.
-    let mut o = out.chunks_exact_mut(12);
-    let mut i = src.chunks_exact(16);
-    for (o, i) in (&mut o).zip(&mut i) {
-        o[0..3].copy_from_slice(&i[0..3]);
-        o[3..6].copy_from_slice(&i[4..7]);
-        o[6..9].copy_from_slice(&i[8..11]);
-        o[9..12].copy_from_slice(&i[12..15]);
-    }
-    for (o, i) in o
-        .into_remainder()
-        .chunks_exact_mut(3)
-        .zip(i.remainder().chunks_exact(4))
-    {
-        o.copy_from_slice(&i[..3]);
+        gpu.check()?;
+        Ok(out)
     }
 }

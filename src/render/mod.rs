@@ -17,6 +17,6 @@ pub mod overview;
 
 pub use at_pose::{RenderedView, ViewJson, Which, render_at_pose, write_outputs};
 pub use camera::{Camera, ViewPose};
-pub use frame::{Frame, Intrinsics};
+pub use frame::{Frame, FrameView, Intrinsics};
 pub use gpu::{Backend, Gpu, GpuOptions};
 pub use overview::Overview;

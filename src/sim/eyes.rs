@@ -5,10 +5,12 @@
 //! that instant and, when the run renders, the frame is submitted to the GPU. It is read back
 //! and detected at the next control tick, so the GPU renders while the physics and the laser of
 //! the steps between run on (one to two physics steps of latency, as a real camera has; the
-//! detection carries the capture time). The oracle goes through the same queue, so both sources
-//! see the same latency.
+//! detection carries the capture time). The detector reads the readback buffers in place, so a
+//! frame is copied out of them only to be written as a PNG. The oracle goes through the same
+//! queue, so both sources see the same latency.
 
 use std::collections::VecDeque;
+use std::time::Instant;
 
 use crate::Result;
 use crate::render::{Backend, Camera, Frame, Gpu, Intrinsics, Overview};
@@ -31,12 +33,6 @@ struct Pending {
     rendered: bool,
     /// Write it to the camera PNG sequence.
     save: bool,
-}
-
-/// A frame read back and not yet detected.
-pub struct Captured {
-    p: Pending,
-    frame: Option<Frame>,
 }
 
 /// One frame as the controller and the logs get it.
@@ -66,8 +62,6 @@ pub struct Eyes {
     reads: u64,
     /// Test hook: reading back this frame (0-based) fails as a lost device would.
     pub readback_fails_at: Option<u64>,
-    /// Frames already detected, kept for their buffers: the next readback reuses one.
-    spare: Vec<Frame>,
 }
 
 /// Most frames in flight on the GPU (the camera's readback slots).
@@ -116,7 +110,6 @@ impl Eyes {
             pending: VecDeque::with_capacity(MAX_IN_FLIGHT + 1),
             reads: 0,
             readback_fails_at: None,
-            spare: Vec::new(),
         })
     }
 
@@ -169,12 +162,16 @@ impl Eyes {
         self.pending.front().is_some_and(|p| p.step < step)
     }
 
-    /// Reads back the oldest pending frame (waiting for the GPU if it was rendered).
-    pub fn read_one(&mut self) -> Result<Option<Captured>> {
+    /// Reads back and detects the oldest pending frame. The detector runs on the readback
+    /// buffers where the GPU left them; a frame is copied out only to be written as a PNG.
+    /// Returns the frame as seen and the instant its pixels were ready: what came before (the
+    /// wait for the GPU, the copy of a frame to be written) is readback, what follows detection.
+    pub fn see_one(&mut self) -> Result<Option<(Seen, Instant)>> {
         let Some(p) = self.pending.pop_front() else {
             return Ok(None);
         };
-        let frame = match (&self.gpu, self.camera.as_mut(), p.rendered) {
+        let camera_source = self.source == VisionSource::Camera;
+        let (detected, frame, ready) = match (&self.gpu, self.camera.as_mut(), p.rendered) {
             (Some(gpu), Some(cam), true) => {
                 if self.readback_fails_at == Some(self.reads) {
                     return Err(crate::Error::Gpu(format!(
@@ -184,52 +181,34 @@ impl Eyes {
                     )));
                 }
                 self.reads += 1;
-                let mut f = match self.spare.pop() {
-                    Some(f) => f,
-                    None => Frame {
-                        time: p.t,
-                        intrinsics: cam.intrinsics(),
-                        rgb: Vec::new(),
-                        depth: Vec::new(),
-                    },
-                };
-                cam.read_into(gpu, &mut f)?;
-                Some(f)
+                let detector = &mut self.detector;
+                cam.read_with(gpu, |view| {
+                    let frame = p.save.then(|| view.to_frame());
+                    let ready = Instant::now();
+                    let detected = if camera_source {
+                        detector.detect_view(view)
+                    } else {
+                        None
+                    };
+                    (detected, frame, ready)
+                })?
             }
-            _ => None,
+            _ => (None, None, Instant::now()),
         };
-        Ok(Some(Captured { p, frame }))
-    }
-
-    /// Detects the target in a frame read back: the detector on the pixels, or the oracle on
-    /// the label.
-    pub fn detect(&mut self, c: Captured) -> Seen {
-        let Captured { p, frame } = c;
-        let detection = match (self.source, &frame) {
-            (VisionSource::Camera, Some(f)) => self.detector.detect(f),
-            (VisionSource::Camera, None) => None,
-            (VisionSource::Oracle, _) => p
+        let detection = match self.source {
+            VisionSource::Camera => detected,
+            VisionSource::Oracle => p
                 .truth
                 .as_ref()
                 .and_then(|t| oracle_detection(t, &self.intrinsics)),
         };
-        // A frame not to be written goes back to the pool; a written one leaves with its
-        // buffers (the PNG writer owns them from then on).
-        let frame = match frame {
-            Some(f) if !p.save => {
-                if self.spare.len() < MAX_IN_FLIGHT {
-                    self.spare.push(f);
-                }
-                None
-            }
-            other => other,
-        };
-        Seen {
+        let seen = Seen {
             t: p.t,
             detection,
             truth: p.truth,
             frame,
-        }
+        };
+        Ok(Some((seen, ready)))
     }
 
     /// Renders an overview frame now, with the paths so far.

@@ -402,14 +402,13 @@ impl Sim {
     /// Reads back and detects the oldest frame in flight; false when there was none.
     fn see_next(&mut self) -> Result<bool> {
         let t0 = Instant::now();
-        let read = self.eyes.read_one()?;
-        self.stages.add(Stage::Readback, t0);
-        let Some(captured) = read else {
+        let Some((seen, ready)) = self.eyes.see_one()? else {
             return Ok(false);
         };
-        let t0 = Instant::now();
-        let seen = self.eyes.detect(captured);
-        self.stages.add(Stage::Detect, t0);
+        // The wait for the GPU (and a copy of a frame to be written) is readback; the
+        // detection on the mapped pixels after it is detect.
+        self.stages.add_span(Stage::Readback, t0, ready);
+        self.stages.add(Stage::Detect, ready);
         self.seen(seen)?;
         Ok(true)
     }

@@ -2,7 +2,9 @@
 //! stays flat however long the run (no sample list grows with duration).
 //!
 //! Every timer sits in [`super::Sim::tick`] and nowhere else: each stage starts a clock before
-//! it runs and adds the elapsed time after. Medians are read off the histogram: bins are
+//! it runs and adds the elapsed time after. The one split the tick cannot see is inside a
+//! frame's read: the eyes hand back the instant the pixels were ready, and the tick books the
+//! wait before it as readback and the detection after it as detect. Medians are read off the histogram: bins are
 //! 1/128 of a decade wide (1.8 %), so a median is within 0.9 % of the true sample median.
 
 use std::time::{Duration, Instant};
@@ -18,9 +20,9 @@ pub enum Stage {
     Laser,
     /// Encoding and submitting a camera frame (and the ground-truth label).
     Render,
-    /// Waiting for a frame's pixels and copying them out.
+    /// Waiting for a frame's pixels (and copying out a frame that is to be written).
     Readback,
-    /// The red-target detector (or the oracle) on one frame.
+    /// The red-target detector (or the oracle) on one frame, on the mapped readback.
     Detect,
     /// The controller's update.
     Control,
@@ -135,6 +137,11 @@ impl StageTimes {
     /// Adds the time since `start` to `stage`.
     pub fn add(&mut self, stage: Stage, start: Instant) {
         self.add_duration(stage, start.elapsed());
+    }
+
+    /// Adds the time from `start` to `end` to `stage` (zero if `end` is earlier).
+    pub fn add_span(&mut self, stage: Stage, start: Instant, end: Instant) {
+        self.add_duration(stage, end.saturating_duration_since(start));
     }
 
     /// Adds a duration to `stage`.

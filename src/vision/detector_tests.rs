@@ -257,3 +257,56 @@ fn kernels_give_identical_detections() {
     assert_eq!(a, b);
     assert_eq!(portable.blobs(), best.blobs());
 }
+
+/// The frame laid out as a camera readback: RGBA8 with a varying alpha byte, colour and depth
+/// rows padded to 1536 bytes (320 * 4 rounded up to 256).
+fn readback_layout(f: &Frame) -> (Vec<u8>, Vec<u8>) {
+    const ROW: usize = 1536;
+    let (mut color, mut depth) = (vec![0xA5u8; ROW * H], vec![0x5Au8; ROW * H]);
+    for v in 0..H {
+        for u in 0..W {
+            let k = v * W + u;
+            color[v * ROW + 4 * u..][..4].copy_from_slice(&[
+                f.rgb[3 * k],
+                f.rgb[3 * k + 1],
+                f.rgb[3 * k + 2],
+                (k % 251) as u8,
+            ]);
+            depth[v * ROW + 4 * u..][..4].copy_from_slice(&f.depth[k].to_ne_bytes());
+        }
+    }
+    (color, depth)
+}
+
+#[test]
+fn padded_rgba_readback_detects_as_the_frame() {
+    // Two blobs (target and distractor) and a hole of no depth inside the target.
+    let mut f = frame(2.0, |u, v| {
+        rect(100, 50, 139, 129)(u, v) || rect(250, 180, 262, 190)(u, v)
+    });
+    f.depth[60 * W + 110] = f32::INFINITY;
+    let (color, depth) = readback_layout(&f);
+    let view = FrameView {
+        time: 0.0,
+        intrinsics: intr(),
+        color: &color,
+        channels: 4,
+        color_stride: 1536,
+        depth: &depth,
+        depth_stride: 1536,
+    };
+    for kernel in [Kernel::Portable, Kernel::Avx2] {
+        let mut a = detector().with_kernel(kernel);
+        let mut b = detector().with_kernel(kernel);
+        let from_frame = a.detect(&f).unwrap();
+        let from_view = b.detect_view(&view).unwrap();
+        assert_eq!(from_frame, from_view, "{kernel:?}");
+        assert_eq!(a.blobs(), b.blobs(), "{kernel:?}");
+        assert_eq!(b.blobs().len(), 2);
+    }
+    // Without depth rows the target is found but no range given, as for a frame.
+    let no_depth = FrameView { depth: &[], ..view };
+    let mut d = detector();
+    assert_eq!(d.detect_view(&no_depth), None);
+    assert!(d.target_index().is_some());
+}

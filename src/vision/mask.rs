@@ -1,7 +1,8 @@
-//! The detector's hot loop: one row of RGB8 pixels thresholded into a bit mask, one bit a pixel
-//! (bit `u % 64` of word `u / 64` is column `u`). Two kernels give identical bits: a portable
-//! one and, on x86-64 CPUs that have it (checked at run time), an AVX2 one that deinterleaves 32
-//! pixels at a time with byte shuffles and tests them with saturating subtractions.
+//! The detector's hot loop: one row of RGB8 (or RGBA8) pixels thresholded into a bit mask, one
+//! bit a pixel (bit `u % 64` of word `u / 64` is column `u`). Two kernels give identical bits:
+//! a portable one and, on x86-64 CPUs that have it (checked at run time), an AVX2 one that
+//! deinterleaves 32 RGB pixels at a time with byte shuffles (RGBA needs none: 8 pixels fill a
+//! register) and tests them with saturating subtractions.
 
 use super::red::PixelRule;
 
@@ -76,6 +77,33 @@ pub(crate) fn threshold_row(kernel: Kernel, th: &Thresholds, rgb: &[u8], out: &m
             unsafe { avx2::row(&th.rule, rgb, out) }
         }
         _ => row_portable(th, rgb, out),
+    }
+}
+
+/// Thresholds one row of RGBA8 pixels (the alpha byte ignored): `rgba` holds `width * 4`
+/// bytes, `out` `words_per_row(width)` words. The same bits as [`threshold_row`] on the row's
+/// RGB bytes.
+pub(crate) fn threshold_row_rgba(kernel: Kernel, rule: &PixelRule, rgba: &[u8], out: &mut [u64]) {
+    debug_assert_eq!(out.len(), words_per_row(rgba.len() / 4));
+    match kernel {
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx2 if Kernel::Avx2.is_available() => {
+            // SAFETY: the CPU reports AVX2 (checked just above; the check is a cached load).
+            unsafe { avx2::row_rgba(rule, rgba, out) }
+        }
+        _ => row_rgba_portable(rule, rgba, out),
+    }
+}
+
+/// The portable RGBA kernel: the rule a pixel, 64 pixels to a word.
+fn row_rgba_portable(rule: &PixelRule, rgba: &[u8], out: &mut [u64]) {
+    out.fill(0);
+    for (w, chunk) in out.iter_mut().zip(rgba.chunks(256)) {
+        let mut bits = 0u64;
+        for (i, p) in chunk.chunks_exact(4).enumerate() {
+            bits |= (rule.is_red(p[0], p[1], p[2]) as u64) << i;
+        }
+        *w = bits;
     }
 }
 
@@ -268,11 +296,48 @@ mod avx2 {
             out[u / 64] |= (rule.is_red(p[0], p[1], p[2]) as u64) << (u % 64);
         }
     }
+
+    /// The AVX2 RGBA kernel: 8 pixels a 256-bit load. Per 32-bit lane (one pixel, R in its low
+    /// byte) the bounds are (r_min, 0, 0, 0) and (255, g_max, b_max, 255): the saturating
+    /// differences are all zero exactly where the pixel passes, whatever its alpha.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn row_rgba(rule: &PixelRule, rgba: &[u8], out: &mut [u64]) {
+        let width = rgba.len() / 4;
+        out.fill(0);
+        let lo = _mm256_set1_epi32(i32::from_le_bytes([rule.r_min, 0, 0, 0]));
+        let hi = _mm256_set1_epi32(i32::from_le_bytes([255, rule.g_max, rule.b_max, 255]));
+        let zero = _mm256_setzero_si256();
+        let blocks = width / 8;
+        for k in 0..blocks {
+            // SAFETY: block k reads bytes 32k .. 32k + 32, inside rgba since k < width / 8.
+            let v = unsafe { _mm256_loadu_si256(rgba.as_ptr().add(32 * k) as *const __m256i) };
+            let bad = _mm256_or_si256(_mm256_subs_epu8(lo, v), _mm256_subs_epu8(v, hi));
+            let pass = _mm256_cmpeq_epi32(bad, zero);
+            let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass)) as u32 as u64;
+            let u = 8 * k;
+            out[u / 64] |= bits << (u % 64);
+        }
+        for u in 8 * blocks..width {
+            let p = &rgba[4 * u..4 * u + 3];
+            out[u / 64] |= (rule.is_red(p[0], p[1], p[2]) as u64) << (u % 64);
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// RGB rows' pixels with a fourth byte that changes from pixel to pixel.
+    fn with_alpha(rgb: &[u8]) -> Vec<u8> {
+        rgb.chunks_exact(3)
+            .enumerate()
+            .flat_map(|(i, p)| [p[0], p[1], p[2], (i * 37) as u8])
+            .collect()
+    }
 
     fn rule() -> PixelRule {
         PixelRule {
@@ -340,6 +405,13 @@ mod tests {
                     threshold_row(Kernel::Portable, &th, &rgb, &mut a);
                     threshold_row(Kernel::Avx2, &th, &rgb, &mut b);
                     assert_eq!(a, b, "width {width}");
+                    // RGBA, both kernels: the same bits whatever the alpha byte holds.
+                    let rgba = with_alpha(&rgb);
+                    for kernel in [Kernel::Portable, Kernel::Avx2] {
+                        let mut c = vec![!0u64; n];
+                        threshold_row_rgba(kernel, &rule, &rgba, &mut c);
+                        assert_eq!(a, c, "width {width} rgba {kernel:?}");
+                    }
                     // And both agree with the rule applied pixel by pixel.
                     for (u, p) in rgb.chunks_exact(3).enumerate() {
                         let bit = (a[u / 64] >> (u % 64)) & 1 == 1;

@@ -41,7 +41,7 @@ pub mod target;
 
 use serde::Serialize;
 
-use crate::render::Frame;
+use crate::render::{Frame, FrameView};
 use crate::scene::{CameraDef, VisionDef};
 pub use mask::Kernel;
 pub use red::{Blob, Connectivity, PixelRule, TargetRule};
@@ -127,14 +127,15 @@ impl Detector {
 
     /// Finds the target in a frame: see the module docs for the rule and for when it is `None`.
     pub fn detect(&mut self, frame: &Frame) -> Option<Detection> {
+        self.detect_view(&frame.view())
+    }
+
+    /// As [`Detector::detect`], on a frame where it lies: an owned frame's view or a camera
+    /// readback still mapped (RGBA8, padded rows; see [`crate::render::Camera::read_with`]).
+    pub fn detect_view(&mut self, frame: &FrameView<'_>) -> Option<Detection> {
         let intr = frame.intrinsics;
-        let (w, h) = (intr.width as usize, intr.height as usize);
         self.target = None;
-        if frame.rgb.len() == w * h * 3 {
-            self.labeler.label(&frame.rgb, w, h);
-        } else {
-            self.labeler.label(&[], 0, 0);
-        }
+        self.labeler.label_view(frame);
         let blobs = self.labeler.blobs();
         self.target = red::choose_target(blobs, self.track, &self.target_rule);
         let Some(index) = self.target else {
@@ -148,13 +149,13 @@ impl Detector {
         self.track = Some((blob.cx, blob.cy));
         self.misses = 0;
 
-        if frame.depth.len() != w * h {
+        if !frame.has_depth() {
             return None;
         }
         self.distances.clear();
         self.rays.ray_distances(
             &intr,
-            &frame.depth,
+            |y| frame.depth_row(y),
             self.labeler.blob_runs(index),
             &mut self.distances,
         );

@@ -12,6 +12,7 @@
 use serde::Serialize;
 
 use super::mask::{self, Kernel};
+use crate::render::FrameView;
 use crate::scene::VisionDef;
 
 /// The per-pixel colour rule: a pixel is red when `r >= r_min && g <= g_max && b <= b_max`
@@ -261,11 +262,29 @@ impl Labeler {
     /// Finds the blobs of an RGB8 image, `width * height * 3` bytes, row 0 at the top. An image
     /// whose buffer is shorter than that gives no blobs.
     pub fn label(&mut self, rgb: &[u8], width: usize, height: usize) -> &[Blob] {
+        let stride = width * 3;
+        self.label_rows(width, height, 3, |y| rgb.get(y * stride..)?.get(..stride))
+    }
+
+    /// Finds the blobs of a frame's colour, RGB8 or RGBA8, padded rows or not. A view whose
+    /// buffer does not hold every row gives no blobs.
+    pub fn label_view(&mut self, v: &FrameView<'_>) -> &[Blob] {
+        self.label_rows(v.width(), v.height(), v.channels, |y| v.color_row(y))
+    }
+
+    /// The labelling: `row(y)` gives row y's `width * channels` bytes.
+    fn label_rows<'a>(
+        &mut self,
+        width: usize,
+        height: usize,
+        channels: usize,
+        row: impl Fn(usize) -> Option<&'a [u8]>,
+    ) -> &[Blob] {
         self.runs.clear();
         self.parent.clear();
         self.blobs.clear();
-        let stride = width * 3;
-        if width == 0 || height == 0 || rgb.len() < stride * height {
+        let whole = |y: usize| row(y).is_some_and(|r| r.len() == width * channels);
+        if width == 0 || height == 0 || !matches!(channels, 3 | 4) || !whole(height - 1) {
             return &self.blobs;
         }
         if self.thresholds.rule != self.rule {
@@ -275,8 +294,17 @@ impl Labeler {
         self.row_bits.resize(words, 0);
         let eight = (self.connectivity == Connectivity::Eight) as u32;
         let mut prev = 0..0;
-        for (y, row) in rgb.chunks_exact(stride).take(height).enumerate() {
-            mask::threshold_row(self.kernel, &self.thresholds, row, &mut self.row_bits);
+        for y in 0..height {
+            let Some(px) = row(y).filter(|r| r.len() == width * channels) else {
+                self.runs.clear();
+                self.parent.clear();
+                return &self.blobs;
+            };
+            if channels == 4 {
+                mask::threshold_row_rgba(self.kernel, &self.rule, px, &mut self.row_bits);
+            } else {
+                mask::threshold_row(self.kernel, &self.thresholds, px, &mut self.row_bits);
+            }
             let start = self.runs.len();
             push_runs(&self.row_bits, y as u32, width as u32, &mut self.runs);
             let cur = start..self.runs.len();

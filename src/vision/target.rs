@@ -132,20 +132,28 @@ impl RayTables {
     }
 
     /// Pushes onto `out` the ray distance (as `f32` bits) of every pixel in `runs` (row, x0,
-    /// x1 exclusive) with finite, positive depth. `depth` holds `width * height` values.
-    pub(crate) fn ray_distances(
+    /// x1 exclusive) with finite, positive depth. `depth_row(y)` gives row y's depth as
+    /// native-endian `f32` bytes, `width * 4` of them; a missing row adds nothing.
+    pub(crate) fn ray_distances<'a>(
         &mut self,
         intr: &Intrinsics,
-        depth: &[f32],
+        depth_row: impl Fn(usize) -> Option<&'a [u8]>,
         runs: impl Iterator<Item = (u32, u32, u32)>,
         out: &mut Vec<u32>,
     ) {
         self.update(intr);
-        let width = intr.width as usize;
         for (y, x0, x1) in runs {
             let rk = self.row[y as usize];
-            let line = &depth[y as usize * width..][x0 as usize..x1 as usize];
-            for (&z, &ck) in line.iter().zip(&self.col[x0 as usize..x1 as usize]) {
+            let Some(line) =
+                depth_row(y as usize).and_then(|r| r.get(4 * x0 as usize..4 * x1 as usize))
+            else {
+                continue;
+            };
+            for (z, &ck) in line
+                .chunks_exact(4)
+                .zip(&self.col[x0 as usize..x1 as usize])
+            {
+                let z = f32::from_ne_bytes([z[0], z[1], z[2], z[3]]);
                 if z.is_finite() && z > 0.0 {
                     out.push((z * (rk + ck).sqrt()).to_bits());
                 }
@@ -248,7 +256,9 @@ mod tests {
         depth[7 * 320 + 12] = f32::NAN;
         let mut t = RayTables::default();
         let mut out = Vec::new();
-        t.ray_distances(&i, &depth, [(7u32, 10u32, 14u32)].into_iter(), &mut out);
+        let bytes: &[u8] = bytemuck::cast_slice(&depth);
+        let row = |y: usize| bytes.get(y * 320 * 4..)?.get(..320 * 4);
+        t.ray_distances(&i, row, [(7u32, 10u32, 14u32)].into_iter(), &mut out);
         let out: Vec<f64> = out.iter().map(|b| f32::from_bits(*b) as f64).collect();
         assert_eq!(out.len(), 2);
         assert_relative_eq!(out[0], ray_distance(&i, 10, 7, 1.5), max_relative = 2e-7);
