@@ -1,7 +1,9 @@
 //! Render plus readback of the robot camera in a 40-box scene:
 //! `cargo bench --bench render -- --warm-up-time 1 --measurement-time 3`.
 //! The adapter is printed first; pick it with `WGPU_BACKEND=gl|vulkan`. 640x480 RGB without depth
-//! is there to split the per-pixel cost: on llvmpipe depth adds about a tenth.
+//! is there to split the per-pixel cost. Each size is timed three ways: rendered and copied
+//! out (`render`), double buffered, and "in place" (waited for and read in the mapped buffers,
+//! nothing copied: what a run that does not write frames pays).
 
 use std::path::Path;
 
@@ -62,6 +64,17 @@ fn bench(c: &mut Criterion) {
             })
         });
         cam.read(&gpu).expect("read");
+        // As a run reads it: waited for and looked at in the mapped buffers, nothing copied.
+        let name = format!(
+            "camera {w}x{h} {} in place",
+            if depth { "rgb+depth" } else { "rgb" }
+        );
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                cam.submit(&gpu, &world).expect("submit");
+                cam.read_with(&gpu, |v| v.color.len()).expect("read")
+            })
+        });
     }
 }
 

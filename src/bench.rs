@@ -239,8 +239,8 @@ pub fn load_scene(path: Option<&Path>) -> Result<SceneDef> {
     }
 }
 
-/// Runs every variant (only the standard one with `quick`), each in a child process, and
-/// judges the targets.
+/// Runs every variant (only the standard one with `quick`), each in a child process, `repeat`
+/// rounds of every variant once, and judges the targets on each variant's median run.
 pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let scene = load_scene(opts.scene.as_deref())?;
     let variants: &[Variant] = if opts.quick {
@@ -249,13 +249,19 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         &Variant::ALL
     };
     let repeat = opts.repeat.max(1);
+    // Round by round, every variant once a round: a machine that slows down or speeds up
+    // part-way (a shared host) shifts every variant alike, not the ones run last, so the
+    // ratios between variants stay fair.
+    let mut runs: Vec<Vec<VariantReport>> = variants.iter().map(|_| Vec::new()).collect();
+    for _ in 0..repeat {
+        for (&v, done) in variants.iter().zip(&mut runs) {
+            done.push(run_child(opts, v)?);
+        }
+    }
     let mut reports = Vec::new();
-    for &v in variants {
-        let mut runs = (0..repeat)
-            .map(|_| run_child(opts, v))
-            .collect::<Result<Vec<_>>>()?;
-        runs.sort_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds));
-        reports.push(runs.swap_remove(runs.len() / 2));
+    for mut r in runs {
+        r.sort_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds));
+        reports.push(r.swap_remove(r.len() / 2));
     }
     let checks = judge(&reports);
     Ok(BenchReport {
