@@ -2,10 +2,13 @@
 //! wall with a horizon, a person (red shirt, skin head, dark trousers) and a small red
 //! distractor, with the depth a renderer would give.
 //!
+//! Detection is timed on an RGB8 frame and on the camera's readback layout (RGBA8, rows padded
+//! to 256 bytes), which is what a run detects on.
+//!
 //! `cargo bench --bench vision -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use followbot::render::{Frame, Intrinsics};
+use followbot::render::{Frame, FrameView, Intrinsics};
 use followbot::scene::{CameraDef, VisionDef};
 use followbot::vision::red::Labeler;
 use followbot::vision::{Detector, Kernel, PixelRule};
@@ -69,6 +72,23 @@ fn scene_frame(w: usize, h: usize) -> Frame {
     }
 }
 
+/// The frame as the camera's readback holds it: RGBA8 (alpha 255) and f32 depth, both with
+/// rows padded to a multiple of 256 bytes. Returns colour, depth and the row length in bytes.
+fn readback_layout(f: &Frame) -> (Vec<u8>, Vec<u8>, usize) {
+    let (w, h) = (f.width() as usize, f.height() as usize);
+    let row = (w * 4).div_ceil(256) * 256;
+    let (mut color, mut depth) = (vec![0u8; row * h], vec![0u8; row * h]);
+    for v in 0..h {
+        for u in 0..w {
+            let k = v * w + u;
+            let p = &f.rgb[3 * k..3 * k + 3];
+            color[v * row + 4 * u..][..4].copy_from_slice(&[p[0], p[1], p[2], 255]);
+            depth[v * row + 4 * u..][..4].copy_from_slice(&f.depth[k].to_ne_bytes());
+        }
+    }
+    (color, depth, row)
+}
+
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("detect");
     for (w, h) in [(320usize, 240usize), (640, 480)] {
@@ -88,6 +108,28 @@ fn bench(c: &mut Criterion) {
             assert_eq!(d.blobs().len(), 2, "person and distractor");
             let id = BenchmarkId::new(format!("{kernel:?}"), format!("{w}x{h}"));
             group.bench_with_input(id, &frame, |b, f| b.iter(|| d.detect(black_box(f))));
+        }
+        // As a run detects: on the camera's readback layout, RGBA8 and rows padded to 256 bytes.
+        let (color, depth, row) = readback_layout(&frame);
+        let view = FrameView {
+            color: &color,
+            channels: 4,
+            color_stride: row,
+            depth: &depth,
+            depth_stride: row,
+            ..frame.view()
+        };
+        for kernel in [Kernel::Portable, Kernel::Avx2] {
+            if !kernel.is_available() {
+                continue;
+            }
+            let mut d = Detector::new(&VisionDef::default(), &camera).with_kernel(kernel);
+            assert_eq!(
+                d.detect_view(&view),
+                Detector::new(&VisionDef::default(), &camera).detect(&frame)
+            );
+            let id = BenchmarkId::new(format!("{kernel:?}_rgba_padded"), format!("{w}x{h}"));
+            group.bench_with_input(id, &view, |b, v| b.iter(|| d.detect_view(black_box(v))));
         }
         // Blobs only: the same frame without depth (no range, so no Detection).
         let mut d = Detector::new(&VisionDef::default(), &camera);

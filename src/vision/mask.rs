@@ -42,13 +42,16 @@ pub(crate) fn words_per_row(width: usize) -> usize {
     width.div_ceil(64)
 }
 
-/// A pixel rule laid out for the portable kernel: per byte of a 64-pixel (192-byte) chunk, the
-/// least and greatest value that passes (r: r_min..=255; g: 0..=g_max; b: 0..=b_max).
+/// A pixel rule laid out for the portable kernels: per byte of a 64-pixel chunk (192 bytes of
+/// RGB, 256 of RGBA), the least and greatest value that passes (r: r_min..=255; g: 0..=g_max;
+/// b: 0..=b_max; alpha: anything).
 #[derive(Debug, Clone)]
 pub(crate) struct Thresholds {
     pub(crate) rule: PixelRule,
     lo: [u8; 192],
     hi: [u8; 192],
+    rgba_lo: [u8; 256],
+    rgba_hi: [u8; 256],
 }
 
 impl Thresholds {
@@ -61,7 +64,22 @@ impl Thresholds {
                 _ => (0, rule.b_max),
             };
         }
-        Self { rule, lo, hi }
+        let (mut rgba_lo, mut rgba_hi) = ([0u8; 256], [255u8; 256]);
+        for j in 0..256 {
+            match j % 4 {
+                0 => rgba_lo[j] = rule.r_min,
+                1 => rgba_hi[j] = rule.g_max,
+                2 => rgba_hi[j] = rule.b_max,
+                _ => {}
+            }
+        }
+        Self {
+            rule,
+            lo,
+            hi,
+            rgba_lo,
+            rgba_hi,
+        }
     }
 }
 
@@ -83,27 +101,46 @@ pub(crate) fn threshold_row(kernel: Kernel, th: &Thresholds, rgb: &[u8], out: &m
 /// Thresholds one row of RGBA8 pixels (the alpha byte ignored): `rgba` holds `width * 4`
 /// bytes, `out` `words_per_row(width)` words. The same bits as [`threshold_row`] on the row's
 /// RGB bytes.
-pub(crate) fn threshold_row_rgba(kernel: Kernel, rule: &PixelRule, rgba: &[u8], out: &mut [u64]) {
+pub(crate) fn threshold_row_rgba(kernel: Kernel, th: &Thresholds, rgba: &[u8], out: &mut [u64]) {
     debug_assert_eq!(out.len(), words_per_row(rgba.len() / 4));
     match kernel {
         #[cfg(target_arch = "x86_64")]
         Kernel::Avx2 if Kernel::Avx2.is_available() => {
             // SAFETY: the CPU reports AVX2 (checked just above; the check is a cached load).
-            unsafe { avx2::row_rgba(rule, rgba, out) }
+            unsafe { avx2::row_rgba(&th.rule, rgba, out) }
         }
-        _ => row_rgba_portable(rule, rgba, out),
+        _ => row_rgba_portable(th, rgba, out),
     }
 }
 
-/// The portable RGBA kernel: the rule a pixel, 64 pixels to a word.
-fn row_rgba_portable(rule: &PixelRule, rgba: &[u8], out: &mut [u64]) {
+/// The portable RGBA kernel, 64 pixels (256 bytes) a step, in loops the compiler vectorises:
+/// every byte against its channel's bounds (the alpha byte always passes), a pixel passing when
+/// its four bytes all do, then eight verdict bytes at a time packed to bits by a multiplication.
+fn row_rgba_portable(th: &Thresholds, rgba: &[u8], out: &mut [u64]) {
     out.fill(0);
     for (w, chunk) in out.iter_mut().zip(rgba.chunks(256)) {
-        let mut bits = 0u64;
-        for (i, p) in chunk.chunks_exact(4).enumerate() {
-            bits |= (rule.is_red(p[0], p[1], p[2]) as u64) << i;
+        let mut pass = [0u8; 256];
+        for (p, (&x, (&lo, &hi))) in pass
+            .iter_mut()
+            .zip(chunk.iter().zip(th.rgba_lo.iter().zip(&th.rgba_hi)))
+        {
+            *p = ((x >= lo) & (x <= hi)) as u8;
         }
-        *w = bits;
+        let mut verdict = [0u8; 64];
+        for (v, q) in verdict.iter_mut().zip(pass.chunks_exact(4)) {
+            *v = (u32::from_le_bytes([q[0], q[1], q[2], q[3]]) == 0x0101_0101) as u8;
+        }
+        let mut bits = 0u64;
+        for (g, group) in verdict.chunks_exact(8).enumerate() {
+            bits |= pack8(le64(group)) << (8 * g);
+        }
+        // Pixels past a short last chunk compared zero bytes: clear their bits.
+        let n = chunk.len() / 4;
+        *w = if n < 64 {
+            bits & ((1u64 << n) - 1)
+        } else {
+            bits
+        };
     }
 }
 
@@ -409,7 +446,7 @@ mod tests {
                     let rgba = with_alpha(&rgb);
                     for kernel in [Kernel::Portable, Kernel::Avx2] {
                         let mut c = vec![!0u64; n];
-                        threshold_row_rgba(kernel, &rule, &rgba, &mut c);
+                        threshold_row_rgba(kernel, &th, &rgba, &mut c);
                         assert_eq!(a, c, "width {width} rgba {kernel:?}");
                     }
                     // And both agree with the rule applied pixel by pixel.

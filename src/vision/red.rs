@@ -301,7 +301,7 @@ impl Labeler {
                 return &self.blobs;
             };
             if channels == 4 {
-                mask::threshold_row_rgba(self.kernel, &self.rule, px, &mut self.row_bits);
+                mask::threshold_row_rgba(self.kernel, &self.thresholds, px, &mut self.row_bits);
             } else {
                 mask::threshold_row(self.kernel, &self.thresholds, px, &mut self.row_bits);
             }
