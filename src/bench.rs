@@ -240,7 +240,8 @@ pub fn load_scene(path: Option<&Path>) -> Result<SceneDef> {
 }
 
 /// Runs every variant (only the standard one with `quick`), each in a child process, `repeat`
-/// rounds of every variant once, and judges the targets on each variant's median run.
+/// rounds of every variant once, and judges the targets: absolute figures on each variant's
+/// median run, ratios between variants as the median of the rounds' ratios.
 pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let scene = load_scene(opts.scene.as_deref())?;
     let variants: &[Variant] = if opts.quick {
@@ -252,18 +253,16 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     // Round by round, every variant once a round: a machine that slows down or speeds up
     // part-way (a shared host) shifts every variant alike, not the ones run last, so the
     // ratios between variants stay fair.
-    let mut runs: Vec<Vec<VariantReport>> = variants.iter().map(|_| Vec::new()).collect();
+    let mut rounds = Vec::with_capacity(repeat);
     for _ in 0..repeat {
-        for (&v, done) in variants.iter().zip(&mut runs) {
-            done.push(run_child(opts, v)?);
-        }
+        let round = variants
+            .iter()
+            .map(|&v| run_child(opts, v))
+            .collect::<Result<Vec<_>>>()?;
+        rounds.push(round);
     }
-    let mut reports = Vec::new();
-    for mut r in runs {
-        r.sort_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds));
-        reports.push(r.swap_remove(r.len() / 2));
-    }
-    let checks = judge(&reports);
+    let checks = judge(&rounds);
+    let reports = median_rows(&rounds);
     Ok(BenchReport {
         scene: scene.name,
         machine: Machine {
@@ -549,9 +548,22 @@ fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// The targets of issue 8 against the variants that ran.
-pub fn judge(reports: &[VariantReport]) -> Vec<Check> {
+pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
     use targets::*;
-    let get = |v: Variant| reports.iter().find(|r| r.variant == v);
+    let rows = median_rows(rounds);
+    let get = |v: Variant| rows.iter().find(|r| r.variant == v);
+    // A ratio between two variants, taken within each round (runs next to each other, on the
+    // machine as it was then) and then the median over the rounds.
+    let paired = |num: Variant, den: Variant, f: &dyn Fn(&VariantReport) -> Option<f64>| {
+        let ratios = rounds
+            .iter()
+            .filter_map(|round| {
+                let find = |v: Variant| round.iter().find(|r| r.variant == v);
+                Some(f(find(num)?)? / f(find(den)?)?)
+            })
+            .collect();
+        median(ratios)
+    };
     let mut checks = Vec::new();
     let mut at_least = |what: &str, value: f64, min: f64| {
         checks.push(Check {
@@ -590,36 +602,57 @@ pub fn judge(reports: &[VariantReport]) -> Vec<Check> {
     if let Some(m) = std.and_then(|s| s.peak_mb) {
         at_most("peak memory, standard, MB", m, PEAK_MB);
     }
-    if let (Some(a), Some(l)) = (
-        std.and_then(|s| s.peak_mb),
-        get(Variant::Long).and_then(|l| l.peak_mb),
-    ) {
-        at_most(
-            "peak memory, 10x duration / standard",
-            l / a,
-            LONG_MEMORY_RATIO,
-        );
+    if let Some(r) = paired(Variant::Long, Variant::Standard, &|r| r.peak_mb) {
+        at_most("peak memory, 10x duration / standard", r, LONG_MEMORY_RATIO);
     }
-    if let (Some(s), Some(o)) = (std, get(Variant::Obstacles2x)) {
-        at_most(
-            "wall time, 2x obstacles / standard",
-            o.wall_seconds / s.wall_seconds,
-            OBSTACLES_RATIO,
-        );
+    if let Some(r) = paired(Variant::Obstacles2x, Variant::Standard, &|r| {
+        Some(r.wall_seconds)
+    }) {
+        at_most("wall time, 2x obstacles / standard", r, OBSTACLES_RATIO);
     }
     // A frame's GPU work lands in `render` where the backend runs it at submit (GL on
     // llvmpipe) and in `readback` where it runs it asynchronously (Vulkan on lavapipe): the
-    // target is judged on the two together, and the render stage alone is shown beside it.
-    let cam = std.zip(get(Variant::Camera640));
-    let ratio =
-        |f: &dyn Fn(&VariantReport) -> Option<f64>| cam.and_then(|(s, c)| Some(f(c)? / f(s)?));
-    if let Some(r) = ratio(&|r| Some(r.median_us("render")? + r.median_us("readback")?)) {
+    // target is judged on the two together; the render stage alone, and the whole camera
+    // path with the detection, are shown beside it.
+    let cam = |f: &dyn Fn(&VariantReport) -> Option<f64>| {
+        paired(Variant::Camera640, Variant::Standard, f)
+    };
+    if let Some(r) = cam(&|r| Some(r.median_us("render")? + r.median_us("readback")?)) {
         at_most("render+readback median, 640x480 / 320x240", r, RENDER_RATIO);
     }
-    if let Some(r) = ratio(&|r| r.median_us("render")) {
+    if let Some(r) = cam(&|r| r.median_us("render")) {
         at_most("render median alone, 640x480 / 320x240", r, RENDER_RATIO);
     }
+    if let Some(r) =
+        cam(&|r| Some(r.median_us("render")? + r.median_us("readback")? + r.median_us("detect")?))
+    {
+        at_most("render+readback+detect, 640x480 / 320x240", r, RENDER_RATIO);
+    }
     checks
+}
+
+/// The median of `values` (the upper middle one of an even count), `None` when empty.
+fn median(mut values: Vec<f64>) -> Option<f64> {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied()
+}
+
+/// Each variant's run with the median wall time over the rounds, in the first round's order.
+pub fn median_rows(rounds: &[Vec<VariantReport>]) -> Vec<VariantReport> {
+    let Some(first) = rounds.first() else {
+        return Vec::new();
+    };
+    first
+        .iter()
+        .filter_map(|r0| {
+            let mut runs: Vec<&VariantReport> = rounds
+                .iter()
+                .filter_map(|round| round.iter().find(|r| r.variant == r0.variant))
+                .collect();
+            runs.sort_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds));
+            runs.get(runs.len() / 2).map(|r| (*r).clone())
+        })
+        .collect()
 }
 
 impl BenchReport {
@@ -636,7 +669,8 @@ impl BenchReport {
         );
         let _ = writeln!(
             s,
-            "each row: the run with the median wall time of {} per variant",
+            "{} rounds of every variant; each row: the variant's run with the median wall time; \
+             ratios between variants: the median of the rounds' ratios",
             self.repeat
         );
         let _ = writeln!(s);
