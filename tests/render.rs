@@ -573,3 +573,70 @@ fn one_frame_at_a_pose_writes_three_files() {
             && (j["z"].as_f64().unwrap() - 0.5).abs() < 1e-6
     );
 }
+
+/// The camera draws obstacles nearest first (hidden ones then fail the early depth test
+/// unshaded); the order must not show in the image. Four boxes in a row ahead of the robot,
+/// each farther one taller and wider so that it shows above and beside the nearer ones, in
+/// scene order and reversed: the same bytes, and every box's colour in view.
+#[test]
+fn obstacle_order_does_not_change_the_image() {
+    let boxes: Vec<String> = (0..4)
+        .map(|i| {
+            let k = i as f64;
+            format!(
+                "Box(center: ({}, 0.0), size: (0.3, {}, {}), color: ({}, 0.3, {})),",
+                1.5 + k,
+                0.4 + 0.4 * k,
+                0.3 + 0.25 * k,
+                0.1 + 0.2 * k,
+                0.9 - 0.2 * k
+            )
+        })
+        .collect();
+    let text = |list: &[String]| {
+        format!(
+            "(name: \"row\", obstacles: [{}], human: None)",
+            list.concat()
+        )
+    };
+    let reversed: Vec<String> = boxes.iter().rev().cloned().collect();
+    let g = gpu();
+    let mut frames = Vec::new();
+    for t in [text(&boxes), text(&reversed)] {
+        let s = scene(&t);
+        let world = World::build(&s).unwrap();
+        let mut cam = Camera::new(g, &s).unwrap();
+        frames.push(cam.render(g, &world).unwrap());
+    }
+    assert!(
+        frames[0].rgb == frames[1].rgb,
+        "RGB differs with the obstacle order"
+    );
+    assert!(
+        frames[0]
+            .depth
+            .iter()
+            .zip(&frames[1].depth)
+            .all(|(a, b)| a.to_bits() == b.to_bits()),
+        "depth differs with the obstacle order"
+    );
+    // Each box shows: coloured pixels (green below red or blue; the floor and the sky are not)
+    // in each box's one-metre band of depth.
+    let f = &frames[0];
+    let mut seen = [false; 4];
+    for v in 0..f.height() as usize {
+        for u in 0..f.width() as usize {
+            let p = px(f, u, v);
+            let d = f.depth[v * f.width() as usize + u];
+            if !d.is_finite() {
+                continue;
+            }
+            // The boxes' fronts stand 1.35, 2.35, 3.35 and 4.35 m ahead of the robot's centre.
+            let i = ((d as f64 - 1.1) / 1.0).floor();
+            if (0.0..4.0).contains(&i) && p[1] < p[0].max(p[2]) {
+                seen[i as usize] = true;
+            }
+        }
+    }
+    assert_eq!(seen, [true; 4], "every box in view");
+}

@@ -111,7 +111,8 @@ impl Camera {
     /// Renders `world` from the camera and submits the frame; [`Camera::read`] returns it.
     /// At most two frames may be in flight.
     pub fn submit(&mut self, gpu: &Gpu, world: &World) -> Result<()> {
-        self.painter.prepare(gpu, world, None);
+        let eye = world.mount_pose(&self.def.mount).translation;
+        self.painter.prepare(gpu, world, Some(eye), None);
         let g = self.globals(world);
         self.target
             .submit(gpu, &self.painter, &g, self.read_depth, world.time)

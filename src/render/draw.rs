@@ -102,6 +102,14 @@ pub struct Painter {
     static_vb: wgpu::Buffer,
     static_ib: wgpu::Buffer,
     static_count: u32,
+    /// The static mesh's indices in scene order, and each obstacle's share of them.
+    static_indices: Vec<u32>,
+    parts: Vec<mesh::Part>,
+    floor: Range<u32>,
+    /// The obstacle order of the index buffer now, nearest first from the last eye.
+    order: Vec<u32>,
+    order_scratch: Vec<(f32, u32)>,
+    index_scratch: Vec<u32>,
     shape_vb: wgpu::Buffer,
     shape_ib: wgpu::Buffer,
     shape_ranges: [Range<u32>; 3],
@@ -224,15 +232,21 @@ impl Painter {
         let painter = Painter {
             static_vb: buf(
                 "static vertices",
-                bytemuck::cast_slice(&stat.vertices),
+                bytemuck::cast_slice(&stat.mesh.vertices),
                 wgpu::BufferUsages::VERTEX,
             ),
             static_ib: buf(
                 "static indices",
-                bytemuck::cast_slice(&stat.indices),
-                wgpu::BufferUsages::INDEX,
+                bytemuck::cast_slice(&stat.mesh.indices),
+                wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
             ),
-            static_count: stat.indices.len() as u32,
+            static_count: stat.mesh.indices.len() as u32,
+            order: (0..stat.obstacles.len() as u32).collect(),
+            order_scratch: Vec::with_capacity(stat.obstacles.len()),
+            index_scratch: Vec::with_capacity(stat.mesh.indices.len()),
+            static_indices: stat.mesh.indices,
+            parts: stat.obstacles,
+            floor: stat.floor,
             shape_vb: buf(
                 "shape vertices",
                 bytemuck::cast_slice(&shapes.vertices),
@@ -264,8 +278,18 @@ impl Painter {
         Ok(painter)
     }
 
-    /// Uploads this frame's moving bodies and, for the overview, its path ribbons.
-    pub fn prepare(&mut self, gpu: &Gpu, world: &World, paths: Option<Paths<'_>>) {
+    /// Uploads this frame's moving bodies and, for the overview, its path ribbons. With an
+    /// `eye` (the view's position, world frame), the obstacles are reordered nearest first.
+    pub fn prepare(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        eye: Option<glam::Vec3>,
+        paths: Option<Paths<'_>>,
+    ) {
+        if let Some(eye) = eye {
+            self.order_nearest_first(gpu, eye);
+        }
         self.scratch.clear();
         // Instance 0 draws the static mesh, lit; instance 1 the paths, unlit.
         self.scratch
@@ -302,6 +326,51 @@ impl Painter {
                 }
             }
         }
+    }
+
+    /// Reorders the static mesh's obstacles nearest first from `eye` (by distance to their
+    /// bounding boxes; ties in scene order), the floor last, and uploads the index buffer when
+    /// the order changed. Hidden surfaces then fail the early depth test before they are
+    /// shaded: on a software rasteriser, whose cost is the fragments it shades, a scene of
+    /// many obstacles costs less.
+    fn order_nearest_first(&mut self, gpu: &Gpu, eye: glam::Vec3) {
+        if self.parts.len() < 2 {
+            return;
+        }
+        self.order_scratch.clear();
+        self.order_scratch.extend(
+            self.parts
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (p.distance_squared(eye), i as u32)),
+        );
+        self.order_scratch
+            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        if self
+            .order_scratch
+            .iter()
+            .map(|&(_, i)| i)
+            .eq(self.order.iter().copied())
+        {
+            return;
+        }
+        self.order.clear();
+        self.order
+            .extend(self.order_scratch.iter().map(|&(_, i)| i));
+        self.index_scratch.clear();
+        for &i in &self.order {
+            let r = &self.parts[i as usize].indices;
+            self.index_scratch
+                .extend_from_slice(&self.static_indices[r.start as usize..r.end as usize]);
+        }
+        let floor = self.floor.start as usize..self.floor.end as usize;
+        self.index_scratch
+            .extend_from_slice(&self.static_indices[floor]);
+        gpu.queue.write_buffer(
+            &self.static_ib,
+            0,
+            bytemuck::cast_slice(&self.index_scratch),
+        );
     }
 
     /// Records the draws: each unit shape's instances in one call, the static world in one,

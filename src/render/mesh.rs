@@ -229,17 +229,59 @@ pub fn obstacle(o: &ObstacleDef) -> MeshData {
     }
 }
 
-/// The static world in one mesh: the floor slab (top at z = 0) and every obstacle.
-pub fn static_scene(scene: &SceneDef) -> MeshData {
+/// One obstacle's share of the static mesh: its index range and its bounding box (world, m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// Its triangles' indices in [`StaticScene::mesh`].
+    pub indices: std::ops::Range<u32>,
+    /// Least corner of its bounding box.
+    pub min: Vec3,
+    /// Greatest corner of its bounding box.
+    pub max: Vec3,
+}
+
+impl Part {
+    /// Squared distance from `p` to the bounding box (zero inside).
+    pub fn distance_squared(&self, p: Vec3) -> f32 {
+        (p.clamp(self.min, self.max) - p).length_squared()
+    }
+}
+
+/// The static world in one mesh: every obstacle, then the floor slab (top at z = 0).
+#[derive(Debug, Clone, Default)]
+pub struct StaticScene {
+    /// The merged mesh.
+    pub mesh: MeshData,
+    /// Each obstacle's part, in scene order.
+    pub obstacles: Vec<Part>,
+    /// The floor's indices (the last ones).
+    pub floor: std::ops::Range<u32>,
+}
+
+/// The static world of `scene` (see [`StaticScene`]).
+pub fn static_scene(scene: &SceneDef) -> StaticScene {
     let f = &scene.world.floor;
     let t = FLOOR_THICKNESS as f32;
     let mut m = MeshData::default();
+    let mut obstacles = Vec::with_capacity(scene.obstacles.len());
     for o in &scene.obstacles {
-        m.append(&obstacle(o));
+        let part = obstacle(o);
+        let start = m.indices.len() as u32;
+        let (min, max) = part.vertices.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), v| (lo.min(Vec3::from(v.pos)), hi.max(Vec3::from(v.pos))),
+        );
+        m.append(&part);
+        obstacles.push(Part {
+            indices: start..m.indices.len() as u32,
+            min,
+            max,
+        });
     }
     // The floor last: the obstacles' fragments are in the z-buffer first, so the floor's
     // behind them fail the early depth test instead of being shaded and then overwritten
     // (a software rasteriser pays for every shaded fragment).
+    let start = m.indices.len() as u32;
     m.append(
         &cuboid(
             Vec3::new(f.size[0] as f32 / 2.0, f.size[1] as f32 / 2.0, t / 2.0),
@@ -247,7 +289,12 @@ pub fn static_scene(scene: &SceneDef) -> MeshData {
         )
         .transformed(Mat4::from_translation(Vec3::new(0.0, 0.0, -t / 2.0))),
     );
-    m
+    let floor = start..m.indices.len() as u32;
+    StaticScene {
+        mesh: m,
+        obstacles,
+        floor,
+    }
 }
 
 /// Unit shapes for instancing: which one an instance draws.
@@ -425,6 +472,44 @@ mod tests {
             let vn = Vec3::from(m.vertices[t[0] as usize].normal);
             n.length() < 1e-9 || n.dot(vn) > 0.0
         })
+    }
+
+    #[test]
+    fn static_parts_tile_the_mesh_and_bound_their_obstacles() {
+        let s = crate::scene::load_str(
+            "(name: \"p\", obstacles: [Box(center: (2.0, 1.0), size: (1.0, 0.5, 0.8)), \
+             Cylinder(center: (-1.0, 0.0), radius: 0.25, height: 1.2), \
+             Wall(from: (0.0, -3.0), to: (4.0, -3.0))], human: None)",
+            std::path::Path::new("p.ron"),
+        )
+        .expect("scene");
+        let st = static_scene(&s);
+        assert_eq!(st.obstacles.len(), 3);
+        // The parts, then the floor, cover the indices once, in order.
+        let mut next = 0;
+        for p in st.obstacles.iter().map(|p| &p.indices).chain([&st.floor]) {
+            assert_eq!(p.start, next);
+            assert!(p.end > p.start);
+            next = p.end;
+        }
+        assert_eq!(next as usize, st.mesh.indices.len());
+        let b = &st.obstacles[0];
+        assert!(
+            (b.min - Vec3::new(1.5, 0.75, 0.0)).length() < 1e-5,
+            "{:?}",
+            b.min
+        );
+        assert!(
+            (b.max - Vec3::new(2.5, 1.25, 0.8)).length() < 1e-5,
+            "{:?}",
+            b.max
+        );
+        // Distances to a box: zero inside, to the nearest face or corner outside.
+        assert_eq!(b.distance_squared(Vec3::new(2.0, 1.0, 0.4)), 0.0);
+        assert!((b.distance_squared(Vec3::new(0.5, 1.0, 0.4)) - 1.0).abs() < 1e-5);
+        assert!((b.distance_squared(Vec3::new(3.5, 2.25, 0.8)) - 2.0).abs() < 1e-5);
+        let c = &st.obstacles[1];
+        assert!((c.max.z - 1.2).abs() < 1e-5 && (c.min.x + 1.25).abs() < 1e-3);
     }
 
     #[test]

@@ -135,7 +135,7 @@ impl Overview {
         robot_path: &[(f32, f32)],
     ) -> Result<()> {
         let paths = self.def.draw_paths.then_some((human_path, robot_path));
-        self.painter.prepare(gpu, world, paths);
+        self.painter.prepare(gpu, world, None, paths);
         let g = self.globals(world);
         self.target
             .submit(gpu, &self.painter, &g, self.read_depth, world.time)
