@@ -114,8 +114,9 @@ pub struct BenchOptions {
     pub duration: Option<f64>,
     /// Only the standard variant.
     pub quick: bool,
-    /// Runs of each variant (at least 1); the run with the median wall time is reported, so
-    /// that one busy moment of a shared machine does not decide a target.
+    /// Rounds of every variant (at least 1): each variant's run with the median wall time is
+    /// reported and ratios are the median of the rounds' ratios, so that one busy moment of a
+    /// shared machine does not decide a target.
     pub repeat: usize,
     /// The wgpu backend.
     pub backend: Backend,
@@ -223,7 +224,7 @@ pub struct BenchReport {
     pub scene: String,
     /// The machine.
     pub machine: Machine,
-    /// Runs of each variant; each row is the one with the median wall time.
+    /// Rounds of every variant; each row is the variant's run with the median wall time.
     pub repeat: usize,
     /// Each variant's figures, in the order run.
     pub variants: Vec<VariantReport>,

@@ -116,8 +116,10 @@ pub struct BenchArgs {
     /// Only the standard configuration (no frames, no oracle variant).
     #[arg(long)]
     pub quick: bool,
-    /// Runs of each variant; the one with the median wall time is reported.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=50))]
+    /// Rounds of every variant: each row is the variant's median-wall run, each ratio between
+    /// variants the median of the rounds' ratios (five rounds keep one noisy round from
+    /// deciding a verdict).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=50))]
     pub repeat: u64,
     /// wgpu backend.
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]

@@ -132,7 +132,7 @@ impl Eyes {
     }
 
     /// Captures a frame at `step`: records its label and submits it when the run renders.
-    /// Call [`Eyes::read_one`] first while [`Eyes::full`].
+    /// Call [`Eyes::see_one`] first while [`Eyes::full`].
     pub fn capture(
         &mut self,
         world: &World,
