@@ -11,7 +11,6 @@
 //! Wall time counts the stepping and the close (frames still in flight, the PNG writer's queue
 //! drained), not the set-up (scene build, GPU adapter and pipelines), which is reported apart.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
@@ -19,14 +18,22 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+mod boxes;
+mod judge;
+
+pub use boxes::{OBSTACLE_CLEARANCE, PATH_CLEARANCE, add_free_boxes};
+#[cfg(test)]
+use boxes::{obstacle_center, segment_distance};
+pub use judge::{judge, median_rows};
+
 use crate::render::Backend;
-use crate::scene::{BoxDef, MotionDef, OBSTACLE_GREEN, ObstacleDef, SceneDef, VisionSource};
+use crate::scene::{MotionDef, SceneDef, VisionSource};
 use crate::sim::stages::StageReport;
 use crate::sim::{FrameStreams, RunOptions, Sim};
 use crate::{Error, Result};
 
 /// The standard workload, built into the binary so that `followbot bench` runs anywhere.
-pub const STANDARD_SCENE: &str = include_str!("../scenes/bench_standard.ron");
+pub const STANDARD_SCENE: &str = include_str!("../../scenes/bench_standard.ron");
 /// The name the standard workload's errors carry.
 pub const STANDARD_SCENE_PATH: &str = "scenes/bench_standard.ron";
 
@@ -460,268 +467,5 @@ fn cpu_model() -> Option<String> {
         .map(|s| s.trim().to_string())
 }
 
-/// Clearance of a generated box from the person's path and the start poses, m.
-pub const PATH_CLEARANCE: f64 = 1.5;
-/// Clearance of a generated box from every other obstacle's centre, m.
-pub const OBSTACLE_CLEARANCE: f64 = 1.0;
-/// Side of a generated box, m.
-const BOX_SIDE: f64 = 0.5;
-
-/// Adds `n` boxes (0.5 m, 1 m high) on free floor, deterministically: candidates on a 0.5 m
-/// grid, in a fixed scrambled order, kept when they stand at least [`PATH_CLEARANCE`] from the
-/// person's path and both start poses and [`OBSTACLE_CLEARANCE`] from every obstacle centre.
-/// Fewer than `n` are added when the floor has no more room.
-pub fn add_free_boxes(scene: &mut SceneDef, n: usize) {
-    let mut path: Vec<[f64; 2]> = vec![[scene.robot.start.x, scene.robot.start.y]];
-    if let Some(h) = &scene.human {
-        path.push([h.start.x, h.start.y]);
-        if let MotionDef::Path(wps) = &h.motion {
-            path.extend(wps.iter().map(|w| [w.x, w.y]));
-        }
-    }
-    let mut taken: Vec<[f64; 2]> = scene.obstacles.iter().map(obstacle_center).collect();
-    let [fx, fy] = scene.world.floor.size;
-    let step = 0.5;
-    let (nx, ny) = (
-        ((fx - 1.0) / step).floor() as i64,
-        ((fy - 1.0) / step).floor() as i64,
-    );
-    let total = (nx.max(0) * ny.max(0)) as u64;
-    // A stride coprime with the count visits every cell once, spread over the floor.
-    let stride = (0..)
-        .map(|k| total * 7 / 13 + k)
-        .find(|s| gcd(*s, total.max(1)) == 1)
-        .unwrap_or(1);
-    let mut added = 0;
-    for i in 0..total {
-        if added >= n {
-            break;
-        }
-        let cell = (i * stride) % total;
-        let (cx, cy) = ((cell % nx as u64) as f64, (cell / nx as u64) as f64);
-        let p = [-fx / 2.0 + 0.5 + cx * step, -fy / 2.0 + 0.5 + cy * step];
-        let near_path = if path.len() == 1 {
-            dist(p, path[0]) < PATH_CLEARANCE
-        } else {
-            path.windows(2)
-                .any(|s| segment_distance(p, s[0], s[1]) < PATH_CLEARANCE)
-                || dist(p, path[0]) < PATH_CLEARANCE
-        };
-        if near_path || taken.iter().any(|&q| dist(p, q) < OBSTACLE_CLEARANCE) {
-            continue;
-        }
-        taken.push(p);
-        scene.obstacles.push(ObstacleDef::Box(BoxDef {
-            center: p,
-            size: [BOX_SIDE, BOX_SIDE, 1.0],
-            yaw_deg: (added as f64 * 23.0) % 90.0,
-            color: OBSTACLE_GREEN,
-        }));
-        added += 1;
-    }
-}
-
-fn gcd(a: u64, b: u64) -> u64 {
-    if b == 0 { a } else { gcd(b, a % b) }
-}
-
-fn obstacle_center(o: &ObstacleDef) -> [f64; 2] {
-    match o {
-        ObstacleDef::Box(b) => b.center,
-        ObstacleDef::Cylinder(c) => c.center,
-        ObstacleDef::Wall(w) => [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0],
-    }
-}
-
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
-
-fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    dist(p, [a[0] + t * dx, a[1] + t * dy])
-}
-
-/// The targets of issue 8 against the variants that ran.
-pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
-    use targets::*;
-    let rows = median_rows(rounds);
-    let get = |v: Variant| rows.iter().find(|r| r.variant == v);
-    // A ratio between two variants, taken within each round (runs next to each other, on the
-    // machine as it was then) and then the median over the rounds.
-    let paired = |num: Variant, den: Variant, f: &dyn Fn(&VariantReport) -> Option<f64>| {
-        let ratios = rounds
-            .iter()
-            .filter_map(|round| {
-                let find = |v: Variant| round.iter().find(|r| r.variant == v);
-                Some(f(find(num)?)? / f(find(den)?)?)
-            })
-            .collect();
-        median(ratios)
-    };
-    let mut checks = Vec::new();
-    let mut at_least = |what: &str, value: f64, min: f64| {
-        checks.push(Check {
-            what: what.into(),
-            value,
-            target: format!(">= {min}"),
-            pass: value >= min,
-        });
-    };
-    if let Some(s) = get(Variant::Standard) {
-        at_least(
-            "real-time factor, standard",
-            s.real_time_factor,
-            RTF_STANDARD,
-        );
-    }
-    if let Some(f) = get(Variant::Frames) {
-        at_least(
-            "real-time factor, PNG frames",
-            f.real_time_factor,
-            RTF_FRAMES,
-        );
-    }
-    if let Some(o) = get(Variant::Oracle) {
-        at_least("real-time factor, oracle", o.real_time_factor, RTF_ORACLE);
-    }
-    let mut at_most = |what: &str, value: f64, max: f64| {
-        checks.push(Check {
-            what: what.into(),
-            value,
-            target: format!("<= {max}"),
-            pass: value <= max,
-        });
-    };
-    let std = get(Variant::Standard);
-    if let Some(m) = std.and_then(|s| s.peak_mb) {
-        at_most("peak memory, standard, MB", m, PEAK_MB);
-    }
-    if let Some(r) = paired(Variant::Long, Variant::Standard, &|r| r.peak_mb) {
-        at_most("peak memory, 10x duration / standard", r, LONG_MEMORY_RATIO);
-    }
-    if let Some(r) = paired(Variant::Obstacles2x, Variant::Standard, &|r| {
-        Some(r.wall_seconds)
-    }) {
-        at_most("wall time, 2x obstacles / standard", r, OBSTACLES_RATIO);
-    }
-    // A frame's GPU work lands in `render` where the backend runs it at submit (GL on
-    // llvmpipe) and in `readback` where it runs it asynchronously (Vulkan on lavapipe): the
-    // target is judged on the two together; the render stage alone, and the whole camera
-    // path with the detection, are shown beside it.
-    let cam = |f: &dyn Fn(&VariantReport) -> Option<f64>| {
-        paired(Variant::Camera640, Variant::Standard, f)
-    };
-    if let Some(r) = cam(&|r| Some(r.median_us("render")? + r.median_us("readback")?)) {
-        at_most("render+readback median, 640x480 / 320x240", r, RENDER_RATIO);
-    }
-    if let Some(r) = cam(&|r| r.median_us("render")) {
-        at_most("render median alone, 640x480 / 320x240", r, RENDER_RATIO);
-    }
-    if let Some(r) =
-        cam(&|r| Some(r.median_us("render")? + r.median_us("readback")? + r.median_us("detect")?))
-    {
-        at_most("render+readback+detect, 640x480 / 320x240", r, RENDER_RATIO);
-    }
-    checks
-}
-
-/// The median of `values` (the upper middle one of an even count), `None` when empty.
-fn median(mut values: Vec<f64>) -> Option<f64> {
-    values.sort_by(f64::total_cmp);
-    values.get(values.len() / 2).copied()
-}
-
-/// Each variant's run with the median wall time over the rounds, in the first round's order.
-pub fn median_rows(rounds: &[Vec<VariantReport>]) -> Vec<VariantReport> {
-    let Some(first) = rounds.first() else {
-        return Vec::new();
-    };
-    first
-        .iter()
-        .filter_map(|r0| {
-            let mut runs: Vec<&VariantReport> = rounds
-                .iter()
-                .filter_map(|round| round.iter().find(|r| r.variant == r0.variant))
-                .collect();
-            runs.sort_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds));
-            runs.get(runs.len() / 2).map(|r| (*r).clone())
-        })
-        .collect()
-}
-
-impl BenchReport {
-    /// The report as a plain-text table: one row per variant, the stage medians, the targets.
-    pub fn table(&self) -> String {
-        let mut s = String::new();
-        let _ = writeln!(s, "scene: {}", self.scene);
-        let _ = writeln!(
-            s,
-            "machine: {} cores, {}; adapter: {}",
-            self.machine.cores,
-            self.machine.cpu.as_deref().unwrap_or("unknown CPU"),
-            self.machine.adapter.as_deref().unwrap_or("none")
-        );
-        let _ = writeln!(
-            s,
-            "{} rounds of every variant; each row: the variant's run with the median wall time; \
-             ratios between variants: the median of the rounds' ratios",
-            self.repeat
-        );
-        let _ = writeln!(s);
-        let stages = [
-            "physics", "laser", "render", "readback", "detect", "control", "record",
-        ];
-        let _ = write!(
-            s,
-            "{:<13} {:>5} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8}",
-            "variant", "obst", "camera", "sim s", "wall s", "cpu s", "RTF", "peak MB"
-        );
-        for st in stages {
-            let _ = write!(s, " {:>9}", st);
-        }
-        let _ = writeln!(s);
-        for r in &self.variants {
-            let _ = write!(
-                s,
-                "{:<13} {:>5} {:>7} {:>7.1} {:>7.2} {:>6} {:>7.1} {:>8}",
-                r.variant.name(),
-                r.obstacles,
-                format!("{}x{}", r.camera[0], r.camera[1]),
-                r.sim_seconds,
-                r.wall_seconds,
-                r.cpu_seconds.map_or("-".into(), |c| format!("{c:.2}")),
-                r.real_time_factor,
-                r.peak_mb.map_or("-".into(), |m| format!("{m:.1}"))
-            );
-            for st in stages {
-                let m = r.median_us(st).map_or("-".into(), |m| format!("{m:.1}"));
-                let _ = write!(s, " {:>9}", m);
-            }
-            let _ = writeln!(s);
-        }
-        let _ = writeln!(s, "(stage columns: median per call, µs)");
-        let _ = writeln!(s);
-        for c in &self.checks {
-            let _ = writeln!(
-                s,
-                "{:<44} {:>9.2}  target {:<7} {}",
-                c.what,
-                c.value,
-                c.target,
-                if c.pass { "pass" } else { "MISS" }
-            );
-        }
-        s
-    }
-}
-
 #[cfg(test)]
-#[path = "bench_tests.rs"]
 mod tests;

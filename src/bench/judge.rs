@@ -1,0 +1,179 @@
+//! The targets judged on a bench's runs, and the plain-text table of a report.
+
+use std::fmt::Write as _;
+
+use super::{BenchReport, Check, Variant, VariantReport, targets};
+
+/// The targets of issue 8 against the variants that ran.
+pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
+    use targets::*;
+    let rows = median_rows(rounds);
+    let get = |v: Variant| rows.iter().find(|r| r.variant == v);
+    // A ratio between two variants, taken within each round (runs next to each other, on the
+    // machine as it was then) and then the median over the rounds.
+    let paired = |num: Variant, den: Variant, f: &dyn Fn(&VariantReport) -> Option<f64>| {
+        let ratios = rounds
+            .iter()
+            .filter_map(|round| {
+                let find = |v: Variant| round.iter().find(|r| r.variant == v);
+                Some(f(find(num)?)? / f(find(den)?)?)
+            })
+            .collect();
+        median(ratios)
+    };
+    let mut checks = Vec::new();
+    let mut at_least = |what: &str, value: f64, min: f64| {
+        checks.push(Check {
+            what: what.into(),
+            value,
+            target: format!(">= {min}"),
+            pass: value >= min,
+        });
+    };
+    if let Some(s) = get(Variant::Standard) {
+        at_least(
+            "real-time factor, standard",
+            s.real_time_factor,
+            RTF_STANDARD,
+        );
+    }
+    if let Some(f) = get(Variant::Frames) {
+        at_least(
+            "real-time factor, PNG frames",
+            f.real_time_factor,
+            RTF_FRAMES,
+        );
+    }
+    if let Some(o) = get(Variant::Oracle) {
+        at_least("real-time factor, oracle", o.real_time_factor, RTF_ORACLE);
+    }
+    let mut at_most = |what: &str, value: f64, max: f64| {
+        checks.push(Check {
+            what: what.into(),
+            value,
+            target: format!("<= {max}"),
+            pass: value <= max,
+        });
+    };
+    let std = get(Variant::Standard);
+    if let Some(m) = std.and_then(|s| s.peak_mb) {
+        at_most("peak memory, standard, MB", m, PEAK_MB);
+    }
+    if let Some(r) = paired(Variant::Long, Variant::Standard, &|r| r.peak_mb) {
+        at_most("peak memory, 10x duration / standard", r, LONG_MEMORY_RATIO);
+    }
+    if let Some(r) = paired(Variant::Obstacles2x, Variant::Standard, &|r| {
+        Some(r.wall_seconds)
+    }) {
+        at_most("wall time, 2x obstacles / standard", r, OBSTACLES_RATIO);
+    }
+    // A frame's GPU work lands in `render` where the backend runs it at submit (GL on
+    // llvmpipe) and in `readback` where it runs it asynchronously (Vulkan on lavapipe): the
+    // target is judged on the two together; the render stage alone, and the whole camera
+    // path with the detection, are shown beside it.
+    let cam = |f: &dyn Fn(&VariantReport) -> Option<f64>| {
+        paired(Variant::Camera640, Variant::Standard, f)
+    };
+    if let Some(r) = cam(&|r| Some(r.median_us("render")? + r.median_us("readback")?)) {
+        at_most("render+readback median, 640x480 / 320x240", r, RENDER_RATIO);
+    }
+    if let Some(r) = cam(&|r| r.median_us("render")) {
+        at_most("render median alone, 640x480 / 320x240", r, RENDER_RATIO);
+    }
+    if let Some(r) =
+        cam(&|r| Some(r.median_us("render")? + r.median_us("readback")? + r.median_us("detect")?))
+    {
+        at_most("render+readback+detect, 640x480 / 320x240", r, RENDER_RATIO);
+    }
+    checks
+}
+
+/// The median of `values` (the upper middle one of an even count), `None` when empty.
+fn median(mut values: Vec<f64>) -> Option<f64> {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied()
+}
+
+/// Each variant's run with the median wall time over the rounds, in the first round's order.
+pub fn median_rows(rounds: &[Vec<VariantReport>]) -> Vec<VariantReport> {
+    let Some(first) = rounds.first() else {
+        return Vec::new();
+    };
+    first
+        .iter()
+        .filter_map(|r0| {
+            let mut runs: Vec<&VariantReport> = rounds
+                .iter()
+                .filter_map(|round| round.iter().find(|r| r.variant == r0.variant))
+                .collect();
+            runs.sort_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds));
+            runs.get(runs.len() / 2).map(|r| (*r).clone())
+        })
+        .collect()
+}
+
+impl BenchReport {
+    /// The report as a plain-text table: one row per variant, the stage medians, the targets.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "scene: {}", self.scene);
+        let _ = writeln!(
+            s,
+            "machine: {} cores, {}; adapter: {}",
+            self.machine.cores,
+            self.machine.cpu.as_deref().unwrap_or("unknown CPU"),
+            self.machine.adapter.as_deref().unwrap_or("none")
+        );
+        let _ = writeln!(
+            s,
+            "{} rounds of every variant; each row: the variant's run with the median wall time; \
+             ratios between variants: the median of the rounds' ratios",
+            self.repeat
+        );
+        let _ = writeln!(s);
+        let stages = [
+            "physics", "laser", "render", "readback", "detect", "control", "record",
+        ];
+        let _ = write!(
+            s,
+            "{:<13} {:>5} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8}",
+            "variant", "obst", "camera", "sim s", "wall s", "cpu s", "RTF", "peak MB"
+        );
+        for st in stages {
+            let _ = write!(s, " {:>9}", st);
+        }
+        let _ = writeln!(s);
+        for r in &self.variants {
+            let _ = write!(
+                s,
+                "{:<13} {:>5} {:>7} {:>7.1} {:>7.2} {:>6} {:>7.1} {:>8}",
+                r.variant.name(),
+                r.obstacles,
+                format!("{}x{}", r.camera[0], r.camera[1]),
+                r.sim_seconds,
+                r.wall_seconds,
+                r.cpu_seconds.map_or("-".into(), |c| format!("{c:.2}")),
+                r.real_time_factor,
+                r.peak_mb.map_or("-".into(), |m| format!("{m:.1}"))
+            );
+            for st in stages {
+                let m = r.median_us(st).map_or("-".into(), |m| format!("{m:.1}"));
+                let _ = write!(s, " {:>9}", m);
+            }
+            let _ = writeln!(s);
+        }
+        let _ = writeln!(s, "(stage columns: median per call, µs)");
+        let _ = writeln!(s);
+        for c in &self.checks {
+            let _ = writeln!(
+                s,
+                "{:<44} {:>9.2}  target {:<7} {}",
+                c.what,
+                c.value,
+                c.target,
+                if c.pass { "pass" } else { "MISS" }
+            );
+        }
+        s
+    }
+}
