@@ -123,11 +123,6 @@ impl Camera {
         self.target.read(gpu)
     }
 
-    /// As [`Camera::read`], into `frame`, reusing its buffers (no allocation per frame).
-    pub fn read_into(&mut self, gpu: &Gpu, frame: &mut Frame) -> Result<()> {
-        self.target.read_into(gpu, frame)
-    }
-
     /// Waits for the oldest submitted frame and hands `f` a view of it where the GPU left it
     /// (mapped readback buffers, RGBA8 and padded rows): nothing is copied unless `f` copies.
     pub fn read_with<R>(&mut self, gpu: &Gpu, f: impl FnOnce(&FrameView<'_>) -> R) -> Result<R> {

@@ -642,23 +642,10 @@ impl Target {
         gpu.check()
     }
 
-    /// Waits for the oldest submitted frame and reads it back.
+    /// Waits for the oldest submitted frame and copies it out (RGB8, depth when it has some).
+    /// To reuse a frame's buffers, `read_with(gpu, |v| v.copy_into(&mut frame))`.
     pub fn read(&mut self, gpu: &Gpu) -> Result<Frame> {
-        let mut frame = Frame {
-            time: 0.0,
-            intrinsics: self.intrinsics,
-            rgb: Vec::new(),
-            depth: Vec::new(),
-        };
-        self.read_into(gpu, &mut frame)?;
-        Ok(frame)
-    }
-
-    /// As [`Target::read`], into `frame`, whose buffers are reused: no allocation once they
-    /// have the frame's size (a fresh 537 kB pair a frame at 320x240 cost more in page faults
-    /// than the copy itself). `frame.depth` is left empty when the frame has no depth.
-    pub fn read_into(&mut self, gpu: &Gpu, frame: &mut Frame) -> Result<()> {
-        self.read_with(gpu, |v| v.copy_into(frame))
+        self.read_with(gpu, |v| v.to_frame())
     }
 
     /// Waits for the oldest submitted frame and hands `f` a view of it in the mapped readback

@@ -283,8 +283,7 @@ impl Labeler {
         self.runs.clear();
         self.parent.clear();
         self.blobs.clear();
-        let whole = |y: usize| row(y).is_some_and(|r| r.len() == width * channels);
-        if width == 0 || height == 0 || !matches!(channels, 3 | 4) || !whole(height - 1) {
+        if width == 0 || height == 0 || !matches!(channels, 3 | 4) {
             return &self.blobs;
         }
         if self.thresholds.rule != self.rule {
@@ -295,6 +294,7 @@ impl Labeler {
         let eight = (self.connectivity == Connectivity::Eight) as u32;
         let mut prev = 0..0;
         for y in 0..height {
+            // A buffer that ends before the last row gives no blobs.
             let Some(px) = row(y).filter(|r| r.len() == width * channels) else {
                 self.runs.clear();
                 self.parent.clear();
