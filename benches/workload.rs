@@ -6,7 +6,8 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use followbot::bench::load_scene;
+use followbot::app::bench::load_scene;
+use followbot::render::Backend;
 use followbot::scene::VisionSource;
 use followbot::sim::{RunOptions, Sim};
 
@@ -22,11 +23,13 @@ fn workload(c: &mut Criterion) {
         // Long enough never to end inside the bench: the person stops at the end of the
         // path, and the robot with it, which only makes later periods cheaper.
         scene.sim.duration = 3600.0;
-        let opts = RunOptions {
-            vision: Some(source),
-            ..RunOptions::default()
+        scene.vision.source = source;
+        let opts = RunOptions::default();
+        let gpu = match opts.open_gpu(&scene, Backend::Auto) {
+            Ok(g) => g,
+            Err(e) => panic!("{e}"),
         };
-        let mut sim = match Sim::new(scene, &opts) {
+        let mut sim = match Sim::new(&scene, gpu.as_ref(), &opts) {
             Ok(s) => s,
             Err(e) => panic!("{e}"),
         };

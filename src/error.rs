@@ -80,6 +80,14 @@ pub enum Error {
     /// The physics state became non-finite.
     #[error("physics: {0}")]
     Physics(String),
+    /// A scene names a controller that is not registered.
+    #[error("controller: Named({name:?}) is not a known controller; known: {known}")]
+    UnknownController {
+        /// The name the scene gave.
+        name: String,
+        /// The registered names, comma-separated.
+        known: String,
+    },
     /// A command-line argument is malformed.
     #[error("argument {arg}: {message}")]
     Arg {
@@ -104,7 +112,11 @@ impl Error {
     pub fn is_input_error(&self) -> bool {
         matches!(
             self,
-            Error::Parse { .. } | Error::Invalid { .. } | Error::Limit { .. } | Error::Arg { .. }
+            Error::Parse { .. }
+                | Error::Invalid { .. }
+                | Error::Limit { .. }
+                | Error::Arg { .. }
+                | Error::UnknownController { .. }
         )
     }
 }

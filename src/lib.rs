@@ -1,7 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
-pub mod bench;
+pub mod app;
 pub mod control;
 pub mod error;
 pub mod geom;
@@ -10,7 +10,6 @@ pub mod render;
 pub mod scene;
 pub mod sensors;
 pub mod sim;
-pub mod suite;
 pub mod vision;
 pub mod world;
 

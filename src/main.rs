@@ -11,9 +11,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::Parser;
 use cli::{BackendArg, CameraArg, Cli, Command, FrameArg, LogArg, RunArgs, VisionArg};
 use followbot::geom::Pose2;
-use followbot::render::{Backend, Which};
+use followbot::app::at_pose::{self, Which};
+use followbot::render::{Backend, Gpu};
 use followbot::scene::{self, VisionSource};
-use followbot::sim::{FrameStreams, RunOptions, Sim};
+use followbot::sim::{FrameStreams, Overrides, RunOptions, Sim};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Exit code for bad input.
@@ -117,27 +118,30 @@ fn with_progress<T>(quiet: bool, total: u64, f: impl FnOnce(&mut dyn FnMut(u64, 
 }
 
 fn run(args: RunArgs) -> followbot::Result<ExitCode> {
-    let (scene, _path) = scene::load::load_or_default(args.scene.as_deref())?;
+    let (mut scene, _path) = scene::load::load_or_default(args.scene.as_deref())?;
     let out = args
         .out
         .unwrap_or_else(|| Path::new("out").join(&scene.name));
     check_duration(args.duration)?;
-    let opts = RunOptions {
-        out: Some(out.clone()),
+    Overrides {
         duration: args.duration,
         seed: args.seed,
         vision: args.vision.map(vision_source),
+    }
+    .apply(&mut scene);
+    let opts = RunOptions {
+        out: Some(out.clone()),
         frames: FrameStreams {
             camera: args.frames.contains(&FrameArg::Camera),
             overview: args.frames.contains(&FrameArg::Overview),
         },
         frame_every: args.frame_every,
         log_scans: args.log.contains(&LogArg::Scans),
-        backend: backend(args.backend),
         ..RunOptions::default()
     };
     let stop = stop_flag();
-    let sim = Sim::new(scene, &opts)?;
+    let gpu = opts.open_gpu(&scene, backend(args.backend))?;
+    let sim = Sim::new(&scene, gpu.as_ref(), &opts)?;
     let total = sim.total_steps();
     let metrics = with_progress(args.quiet, total, |p| sim.run(&stop, p))?;
     if !args.quiet {
@@ -212,7 +216,7 @@ fn to_json<T: serde::Serialize>(v: &T) -> followbot::Result<String> {
 
 fn scan(path: &Path, pose: (f64, f64, f64)) -> followbot::Result<ExitCode> {
     let scene = scene::load_file(path)?;
-    let (scan, origin) = followbot::sensors::laser::scan_at_pose(&scene, pose2(pose))?;
+    let (scan, origin) = at_pose::scan_at_pose(&scene, pose2(pose))?;
     let report = followbot::sensors::laser::scan_report(&scan, &origin);
     println!("{}", to_json(&report)?);
     Ok(ExitCode::SUCCESS)
@@ -230,7 +234,8 @@ fn render(
         CameraArg::Robot => Which::Robot,
         CameraArg::Overview => Which::Overview,
     };
-    let view = followbot::render::render_at_pose(&scene, pose2(pose), which, backend(b))?;
+    let gpu = Gpu::new(backend(b))?;
+    let view = at_pose::render_at_pose(&scene, pose2(pose), which, &gpu)?;
     let mut extra = serde_json::Map::new();
     let detection = match which {
         Which::Robot => {
@@ -248,7 +253,7 @@ fn render(
         "ground_truth".into(),
         serde_json::to_value(view.truth).unwrap_or_default(),
     );
-    let paths = followbot::render::write_outputs(&view, out, extra)?;
+    let paths = at_pose::write_outputs(&view, out, extra)?;
     println!(
         "wrote {}, {}, {} ({} on {})",
         paths.rgb.display(),
@@ -267,23 +272,17 @@ fn eval_vision(
     b: BackendArg,
 ) -> followbot::Result<ExitCode> {
     check_duration(duration)?;
-    let scene = scene::load_file(path)?;
-    let opts = RunOptions {
+    let mut scene = scene::load_file(path)?;
+    Overrides {
         duration,
-        vision: Some(VisionSource::Camera),
-        backend: backend(b),
-        keep_frame_records: true,
-        ..RunOptions::default()
-    };
+        ..Overrides::default()
+    }
+    .apply(&mut scene);
     let stop = stop_flag();
-    let mut sim = Sim::new(scene, &opts)?;
-    let total = sim.total_steps();
-    with_progress(json, total, |p| sim.run_steps(&stop, p))?;
-    sim.see_all()?;
-    let report = followbot::vision::eval::evaluate(
-        sim.frame_records(),
-        &followbot::vision::eval::EvalConfig::default(),
-    );
+    let total = scene.total_steps();
+    let report = with_progress(json, total, |p| {
+        followbot::app::eval::eval_vision(&scene, backend(b), &stop, p)
+    })?;
     if json {
         println!("{}", to_json(&report)?);
     } else {
@@ -293,43 +292,28 @@ fn eval_vision(
 }
 
 fn suite(args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
-    use followbot::suite::{self, SuiteRow};
+    use followbot::app::suite::{self, SuiteOptions, SuiteProgress};
     let files = suite::scene_files(&args.scenes)?;
     let stop = stop_flag();
-    let mut rows = Vec::new();
-    for path in &files {
-        if stop.load(Ordering::SeqCst) {
-            break;
+    let opts = SuiteOptions {
+        out: args.out.clone(),
+        vision: args.vision.map(vision_source),
+        backend: backend(args.backend),
+    };
+    let quiet = args.quiet;
+    let rows = suite::run_suite(&files, &opts, &stop, |p| {
+        if quiet {
+            return;
         }
-        let started = std::time::Instant::now();
-        let scene = match scene::load_file(path) {
-            Ok(s) if s.expect.is_none() => {
-                if !args.quiet {
-                    eprintln!("{}: skipped (no expect section)", path.display());
-                }
-                continue;
+        match p {
+            SuiteProgress::Skipped(path) => {
+                eprintln!("{}: skipped (no expect section)", path.display())
             }
-            Ok(s) => s,
-            Err(e) => {
-                rows.push(SuiteRow::errored(path, &e, 0.0));
-                continue;
+            SuiteProgress::Running(path, name) => {
+                eprintln!("{}: running {name} ...", path.display())
             }
-        };
-        if !args.quiet {
-            eprintln!("{}: running {} ...", path.display(), scene.name);
         }
-        let opts = RunOptions {
-            out: Some(args.out.join(&scene.name)),
-            vision: args.vision.map(vision_source),
-            backend: backend(args.backend),
-            ..RunOptions::default()
-        };
-        let result = Sim::new(scene, &opts).and_then(|sim| sim.run(&stop, |_, _| {}));
-        rows.push(match result {
-            Ok(m) => SuiteRow::ran(path, m),
-            Err(e) => SuiteRow::errored(path, &e, started.elapsed().as_secs_f64()),
-        });
-    }
+    });
     if rows.is_empty() {
         return Err(followbot::Error::Arg {
             arg: "SCENE",
@@ -354,7 +338,7 @@ fn suite(args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
 }
 
 fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
-    use followbot::bench;
+    use followbot::app::bench;
     check_duration(args.duration)?;
     let backend = backend(args.backend);
     if let Some(name) = &args.variant {

@@ -8,9 +8,16 @@ use std::time::{Duration, Instant};
 
 use followbot::scene::{self, SceneDef, VisionSource};
 use followbot::sim::{FaultHooks, RunOptions, Sim};
+#[path = "common/gpu.rs"]
+mod gpu_common;
 
+
+/// The default scene, cut to 6 s.
 fn default_scene() -> SceneDef {
-    scene::load_str(scene::DEFAULT_SCENE, Path::new("default.ron")).expect("default scene")
+    let mut s =
+        scene::load_str(scene::DEFAULT_SCENE, Path::new("default.ron")).expect("default scene");
+    s.sim.duration = 6.0;
+    s
 }
 
 /// Every row of trajectory.csv is whole: the header's 12 fields, and a final newline.
@@ -42,7 +49,6 @@ fn assert_no_temporary_files(dir: &Path) {
 fn opts(dir: &Path, faults: FaultHooks) -> RunOptions {
     RunOptions {
         out: Some(dir.to_path_buf()),
-        duration: Some(6.0),
         faults,
         ..RunOptions::default()
     }
@@ -50,10 +56,7 @@ fn opts(dir: &Path, faults: FaultHooks) -> RunOptions {
 
 /// Runs the default scene with `faults` into `dir`; the run must fail (`why` says why).
 fn failed_run(dir: &Path, faults: FaultHooks, why: &str) -> followbot::Error {
-    Sim::new(default_scene(), &opts(dir, faults))
-        .expect("sim")
-        .run(&AtomicBool::new(false), |_, _| {})
-        .expect_err(why)
+    gpu_common::run(&default_scene(), &opts(dir, faults)).expect_err(why)
 }
 
 /// metrics.json records the run's error, containing `word`.
@@ -66,7 +69,9 @@ fn assert_error_recorded(dir: &Path, word: &str) -> serde_json::Value {
 #[test]
 fn non_finite_physics_stops_the_run_naming_the_body() {
     let tmp = tempfile::tempdir().expect("tempdir");
-    let mut sim = Sim::new(default_scene(), &opts(tmp.path(), FaultHooks::default())).expect("sim");
+    let scene = default_scene();
+    let o = opts(tmp.path(), FaultHooks::default());
+    let mut sim = Sim::new(&scene, gpu_common::gpu_for(&scene, &o), &o).expect("sim");
     let stop = AtomicBool::new(false);
     for _ in 0..60 {
         sim.tick().expect("a healthy step");
@@ -141,11 +146,12 @@ fn an_output_folder_that_cannot_be_made_is_named() {
     let out = file.join("run");
     let o = RunOptions {
         out: Some(out.clone()),
-        duration: Some(1.0),
-        vision: Some(VisionSource::Oracle),
         ..RunOptions::default()
     };
-    let err = Sim::new(default_scene(), &o)
+    let mut scene = default_scene();
+    scene.sim.duration = 1.0;
+    scene.vision.source = VisionSource::Oracle;
+    let err = Sim::new(&scene, None, &o)
         .err()
         .expect("the folder cannot be made");
     assert!(

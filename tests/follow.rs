@@ -2,10 +2,12 @@
 //! detector, the laser and the physics.
 
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
 
 use followbot::scene::{self, VisionSource};
-use followbot::sim::{RunOptions, Sim};
+use followbot::sim::RunOptions;
+#[path = "common/gpu.rs"]
+mod gpu_common;
+
 
 /// The person starts 1.5 m ahead and walks 6 m straight away, then stops.
 const WALK_AWAY: &str = r#"(
@@ -19,17 +21,14 @@ const WALK_AWAY: &str = r#"(
 )"#;
 
 fn run(source: VisionSource) -> (followbot::output::metrics::Metrics, tempfile::TempDir) {
-    let s = scene::load_str(WALK_AWAY, Path::new("walk_away.ron")).expect("scene");
+    let mut s = scene::load_str(WALK_AWAY, Path::new("walk_away.ron")).expect("scene");
+    s.vision.source = source;
     let dir = tempfile::tempdir().expect("tempdir");
     let opts = RunOptions {
         out: Some(dir.path().to_path_buf()),
-        vision: Some(source),
         ..RunOptions::default()
     };
-    let m = Sim::new(s, &opts)
-        .expect("sim")
-        .run(&AtomicBool::new(false), |_, _| {})
-        .expect("run");
+    let m = gpu_common::run(&s, &opts).expect("run");
     (m, dir)
 }
 

@@ -1,17 +1,21 @@
 //! Foundation: calibration of the drive and odometry, the walking person, determinism.
 
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
 
 use followbot::scene::load_str;
+use followbot::scene::SceneDef;
 use followbot::sim::{RunOptions, Sim};
+#[path = "common/gpu.rs"]
+mod gpu_common;
+use gpu_common::gpu_for;
 
-fn scripted(steps: &str, duration: f64) -> Sim {
+/// A calibration scene: a timed script on a wide floor (the oracle: nothing here needs the
+/// camera).
+fn scripted(steps: &str, duration: f64) -> SceneDef {
     let text = format!(
-        "(name: \"calib\", sim: (duration: {duration}), world: (floor: (size: (30.0, 30.0))), controller: Script([{steps}]))"
+        "(name: \"calib\", sim: (duration: {duration}), world: (floor: (size: (30.0, 30.0))), vision: (source: Oracle), controller: Script([{steps}]))"
     );
-    let scene = load_str(&text, Path::new("calib.ron")).expect("calibration scene");
-    Sim::new(scene, &RunOptions::default()).expect("sim")
+    load_str(&text, Path::new("calib.ron")).expect("calibration scene")
 }
 
 fn run_to_end(sim: &mut Sim) {
@@ -23,7 +27,8 @@ fn run_to_end(sim: &mut Sim) {
 #[test]
 fn straight_line_calibration() {
     // v = 0.5 m/s for 4 s, then stand for 1 s to settle.
-    let mut sim = scripted("(duration: 4.0, v: 0.5, w: 0.0)", 5.0);
+    let scene = scripted("(duration: 4.0, v: 0.5, w: 0.0)", 5.0);
+    let mut sim = Sim::new(&scene, None, &RunOptions::default()).expect("sim");
     run_to_end(&mut sim);
     let truth = sim.world.robot_pose();
     let dist = truth.x.hypot(truth.y);
@@ -43,7 +48,8 @@ fn straight_line_calibration() {
 #[test]
 fn turn_in_place_calibration() {
     // w = 1 rad/s for 4 s turns 4 rad; unwrap the heading over the run.
-    let mut sim = scripted("(duration: 4.0, v: 0.0, w: 1.0)", 5.0);
+    let scene = scripted("(duration: 4.0, v: 0.0, w: 1.0)", 5.0);
+    let mut sim = Sim::new(&scene, None, &RunOptions::default()).expect("sim");
     let mut total = 0.0;
     let mut last = sim.world.robot_pose().yaw;
     let mut last_odom = sim.odometry.pose().yaw;
@@ -89,7 +95,8 @@ fn person_slides_along_wall_and_reaches_last_waypoint() {
         controller: Script([]),
     )"#;
     let scene = load_str(text, Path::new("wall.ron")).expect("scene");
-    let mut sim = Sim::new(scene, &RunOptions::default()).expect("sim");
+    let opts = RunOptions::default();
+    let mut sim = Sim::new(&scene, gpu_for(&scene, &opts), &opts).expect("sim");
     let wall_x = 3.0;
     let half_t = 0.05;
     let r = 0.25;
@@ -132,7 +139,8 @@ fn person_is_blocked_by_wall_across_path() {
         controller: Script([]),
     )"#;
     let scene = load_str(text, Path::new("blocked.ron")).expect("scene");
-    let mut sim = Sim::new(scene, &RunOptions::default()).expect("sim");
+    let opts = RunOptions::default();
+    let mut sim = Sim::new(&scene, gpu_for(&scene, &opts), &opts).expect("sim");
     while !sim.done() {
         sim.tick().expect("tick");
         let (x, _) = sim.world.human_position().expect("person");
@@ -149,15 +157,14 @@ fn same_scene_and_seed_give_identical_trajectory() {
     let mut outputs = Vec::new();
     for run in 0..2 {
         let out = dir.path().join(format!("run{run}"));
-        let scene =
+        let mut scene =
             load_str(followbot::scene::DEFAULT_SCENE, Path::new("default.ron")).expect("default");
+        scene.sim.duration = 6.0;
         let opts = RunOptions {
             out: Some(out.clone()),
-            duration: Some(6.0),
             ..RunOptions::default()
         };
-        let sim = Sim::new(scene, &opts).expect("sim");
-        sim.run(&AtomicBool::new(false), |_, _| {}).expect("run");
+        gpu_common::run(&scene, &opts).expect("run");
         outputs.push(std::fs::read(out.join("trajectory.csv")).expect("trajectory.csv"));
     }
     assert!(outputs[0].len() > 1000, "trajectory too short");

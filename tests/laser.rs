@@ -7,7 +7,8 @@ use std::path::Path;
 
 use followbot::geom::Pose2;
 use followbot::scene::{SceneDef, load_str};
-use followbot::sensors::laser::{Laser, LaserScan, scan_at_pose, scan_report};
+use followbot::app::at_pose::scan_at_pose;
+use followbot::sensors::laser::{Laser, LaserScan, scan_report};
 use followbot::world::World;
 
 #[path = "common/laser_scenes.rs"]

@@ -10,7 +10,8 @@ use std::sync::OnceLock;
 use followbot::Error;
 use followbot::geom::Pose2;
 use followbot::output::frames::{self, FrameWriter, Stream};
-use followbot::render::{Backend, Camera, Frame, Gpu, GpuOptions, Overview, Which};
+use followbot::app::at_pose::{self, Which};
+use followbot::render::{Backend, Camera, Frame, Gpu, GpuOptions, Overview};
 use followbot::scene::{self, SceneDef};
 use followbot::world::{BodyParts, World};
 
@@ -526,17 +527,11 @@ fn robot_obstacles_and_floor_are_not_red() {
 fn one_frame_at_a_pose_writes_three_files() {
     let s = default_scene();
     let tmp = tempfile::tempdir().unwrap();
-    let view = followbot::render::render_at_pose(
-        &s,
-        Pose2::new(0.0, 0.0, 0.0),
-        Which::Robot,
-        Backend::Auto,
-    )
-    .unwrap();
+    let view = at_pose::render_at_pose(&s, Pose2::new(0.0, 0.0, 0.0), Which::Robot, gpu()).unwrap();
     let mut extra = serde_json::Map::new();
     extra.insert("detection".into(), serde_json::Value::Null);
     let out = tmp.path().join("sub/F.png");
-    let paths = followbot::render::write_outputs(&view, &out, extra).unwrap();
+    let paths = at_pose::write_outputs(&view, &out, extra).unwrap();
     assert!(
         paths.rgb.exists()
             && paths.depth.ends_with("F_depth.png")

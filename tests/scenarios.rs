@@ -3,11 +3,13 @@
 //! in order, with the logged reasons; dummy points) and meet its own `expect` bounds.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 
 use followbot::output::metrics::Metrics;
 use followbot::scene::{SceneDef, VisionSource, load_file, load_str};
-use followbot::sim::{RunOptions, Sim};
+use followbot::sim::RunOptions;
+#[path = "common/gpu.rs"]
+mod gpu_common;
+
 use serde_json::Value;
 
 fn scene_path(name: &str) -> PathBuf {
@@ -81,18 +83,16 @@ impl Run {
     }
 }
 
-fn run(scene: SceneDef, vision: VisionSource) -> Run {
+fn run(mut scene: SceneDef, vision: VisionSource) -> Run {
+    scene.vision.source = vision;
     let dir = tempfile::tempdir().expect("tempdir");
     let label = format!("{} ({vision:?})", scene.name);
     let opts = RunOptions {
         out: Some(dir.path().to_path_buf()),
-        vision: Some(vision),
         plot: false,
         ..RunOptions::default()
     };
-    let m = Sim::new(scene, &opts)
-        .and_then(|sim| sim.run(&AtomicBool::new(false), |_, _| {}))
-        .unwrap_or_else(|e| panic!("{label}: {e}"));
+    let m = gpu_common::run(&scene, &opts).unwrap_or_else(|e| panic!("{label}: {e}"));
     let events = std::fs::read_to_string(dir.path().join("events.jsonl"))
         .expect("events.jsonl")
         .lines()

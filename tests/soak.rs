@@ -9,6 +9,9 @@ use std::sync::atomic::AtomicBool;
 
 use followbot::scene;
 use followbot::sim::{RunOptions, Sim};
+#[path = "common/gpu.rs"]
+mod gpu_common;
+
 
 const MAZE: &str = r#"(
     name: "soak_maze",
@@ -41,14 +44,14 @@ fn rss_bytes() -> Option<u64> {
 }
 
 fn soak(vision: followbot::scene::VisionSource) {
-    let s = scene::load_str(MAZE, Path::new("soak_maze.ron")).expect("scene");
+    let mut s = scene::load_str(MAZE, Path::new("soak_maze.ron")).expect("scene");
+    s.vision.source = vision;
     let dir = tempfile::tempdir().expect("tempdir");
     let opts = RunOptions {
         out: Some(dir.path().to_path_buf()),
-        vision: Some(vision),
         ..RunOptions::default()
     };
-    let sim = Sim::new(s, &opts).expect("sim");
+    let sim = Sim::new(&s, gpu_common::gpu_for(&s, &opts), &opts).expect("sim");
     let total = sim.total_steps();
     let mut samples: Vec<(u64, u64)> = Vec::new();
     let mut next = total / 20;

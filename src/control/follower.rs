@@ -17,63 +17,11 @@
 //! the odometry frame and re-expressed through odometry at every tick, so "no new frame" is
 //! never "lost"; only `lost_after` seconds without a frame that shows the target is.
 
-use serde::Serialize;
-
 use super::avoid::{self, Return, Side};
-use super::{Observation, WheelCommand};
+use super::cause::{AfterAvoid, AvoidEnd, Cause};
+use super::{ControlEvent, Controller, Observation, State, Status, WheelCommand};
 use crate::geom::{Pose2, wrap_angle};
 use crate::scene::{FollowerDef, RobotDef};
-
-/// The follower's states, named as in the paper's flow charts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum State {
-    /// No target yet: turn in place until it is seen.
-    Search,
-    /// Face the target and keep the follow distance.
-    Follow,
-    /// Go round an obstacle through a dummy point.
-    Avoid,
-    /// Target lost: go to where it was last seen.
-    Reacquire,
-}
-
-impl State {
-    /// The state's name as logs and `expect.must_enter` spell it.
-    pub fn name(&self) -> &'static str {
-        match self {
-            State::Search => "Search",
-            State::Follow => "Follow",
-            State::Avoid => "Avoid",
-            State::Reacquire => "Reacquire",
-        }
-    }
-}
-
-/// Something the follower did that the run logs to `events.jsonl`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "event", rename_all = "snake_case")]
-pub enum FollowerEvent {
-    /// A state transition.
-    State {
-        /// Time, s.
-        t: f64,
-        /// The state left.
-        from: State,
-        /// The state entered.
-        to: State,
-        /// Why.
-        reason: String,
-    },
-    /// A dummy point was placed to go round an obstacle (odometry frame).
-    DummyPoint {
-        /// Time, s.
-        t: f64,
-        /// x, m.
-        x: f64,
-        /// y, m.
-        y: f64,
-    },
-}
 
 /// Margin added to half the robot's width for the hard-stop swath, m.
 const STOP_SWATH_MARGIN: f64 = 0.05;
@@ -91,7 +39,7 @@ pub struct Follower {
     /// min(def.max_speed, the robot's top speed), m/s.
     max_speed: f64,
     state: State,
-    events: Vec<FollowerEvent>,
+    events: Vec<ControlEvent>,
     /// Time of the latest camera frame taken into account, s.
     last_frame: Option<f64>,
     /// Time of the latest frame that showed the target, s.
@@ -167,7 +115,7 @@ impl Follower {
     }
 
     /// Takes the events logged since the last call.
-    pub fn drain_events(&mut self) -> std::vec::Drain<'_, FollowerEvent> {
+    pub fn drain_events(&mut self) -> std::vec::Drain<'_, ControlEvent> {
         self.events.drain(..)
     }
 
@@ -245,12 +193,12 @@ impl Follower {
         avoid::returns(scan, moved.compose(&scan.frame))
     }
 
-    fn enter(&mut self, t: f64, to: State, reason: String) {
-        self.events.push(FollowerEvent::State {
+    fn enter(&mut self, t: f64, to: State, cause: Cause) {
+        self.events.push(ControlEvent::State {
             t,
             from: self.state,
             to,
-            reason,
+            cause,
         });
         if to == State::Avoid && self.state != State::Avoid {
             self.avoid_since = t;
@@ -273,11 +221,7 @@ impl Follower {
     fn search(&mut self, t: f64, odom: Pose2, fresh: bool) -> Option<WheelCommand> {
         if fresh {
             let (d, theta) = self.target_here(odom).map_or((f64::NAN, f64::NAN), polar);
-            let reason = format!(
-                "target seen at D = {d:.2} m, theta = {:.1} deg",
-                theta.to_degrees()
-            );
-            self.enter(t, State::Follow, reason);
+            self.enter(t, State::Follow, Cause::TargetSeen { d, theta });
             return None;
         }
         Some(WheelCommand {
@@ -288,17 +232,17 @@ impl Follower {
 
     fn follow(&mut self, t: f64, odom: Pose2, all: &[Return]) -> Option<WheelCommand> {
         let Some(p) = self.target_here(odom) else {
-            self.enter(t, State::Search, "no target estimate".into());
+            self.enter(t, State::Search, Cause::NoTargetEstimate);
             return None;
         };
         if !self.visible(t) {
             let unseen = self.seen_at.map_or(f64::INFINITY, |s| t - s);
-            let (xl, yl) = self.target.unwrap_or_default();
-            let reason = format!(
-                "target unseen for {unseen:.2} s (lost_after {:.2} s); going to its last-seen position ({xl:.2}, {yl:.2})",
-                self.def.lost_after
-            );
-            self.enter(t, State::Reacquire, reason);
+            let cause = Cause::TargetUnseen {
+                unseen,
+                lost_after: self.def.lost_after,
+                last: self.target.unwrap_or_default(),
+            };
+            self.enter(t, State::Reacquire, cause);
             return None;
         }
         let (d, theta) = polar(p);
@@ -331,24 +275,17 @@ impl Follower {
         all: &[Return],
     ) -> Option<WheelCommand> {
         let Some(goal) = self.target_here(odom) else {
-            self.enter(t, State::Search, "no last-seen position".into());
+            self.enter(t, State::Search, Cause::NoLastSeen);
             return None;
         };
         if fresh {
             let (d, theta) = polar(goal);
-            let reason = format!(
-                "target seen again at D = {d:.2} m, theta = {:.1} deg",
-                theta.to_degrees()
-            );
-            self.enter(t, State::Follow, reason);
+            self.enter(t, State::Follow, Cause::TargetSeenAgain { d, theta });
             return None;
         }
-        let (xl, yl) = self.target.unwrap_or_default();
+        let last = self.target.unwrap_or_default();
         if polar(goal).0 <= self.def.arrive_radius {
-            let reason = format!(
-                "reached the last-seen position ({xl:.2}, {yl:.2}) without seeing the target"
-            );
-            self.enter(t, State::Search, reason);
+            self.enter(t, State::Search, Cause::ReachedLastSeen { last });
             return None;
         }
         let cmd = self.goto(goal);
@@ -366,10 +303,7 @@ impl Follower {
                             && ob.points.iter().all(|q| q.distance_to(goal) <= 2.0 * r)
                     });
                 if occupied {
-                    let reason = format!(
-                        "something stands at the last-seen position ({xl:.2}, {yl:.2}) but is not seen as the target"
-                    );
-                    self.enter(t, State::Search, reason);
+                    self.enter(t, State::Search, Cause::SomethingAtLastSeen { last });
                 } else {
                     self.start_avoid(t, odom, all, i, Some(goal));
                 }
@@ -381,21 +315,21 @@ impl Follower {
 
     fn avoid(&mut self, t: f64, odom: Pose2, all: &[Return]) -> Option<WheelCommand> {
         let Some(((dx, dy), side)) = self.dummy else {
-            self.leave_avoid(t, "no dummy point".into());
+            self.leave_avoid(t, AvoidEnd::NoDummyPoint);
             return None;
         };
         let here = odom.inverse_transform_point(dx, dy);
         if polar(here).0 <= self.def.arrive_radius {
-            self.leave_avoid(t, format!("reached the dummy point ({dx:.2}, {dy:.2})"));
+            self.leave_avoid(t, AvoidEnd::Reached { at: (dx, dy) });
             return None;
         }
         if t - self.avoid_since > self.def.avoid_timeout {
-            let why = format!(
-                "gave up on the dummy point ({dx:.2}, {dy:.2}) after {:.1} s",
-                t - self.avoid_since
-            );
+            let end = AvoidEnd::GaveUp {
+                at: (dx, dy),
+                after: t - self.avoid_since,
+            };
             self.gave_up = Some((side, t));
-            self.leave_avoid(t, why);
+            self.leave_avoid(t, end);
             return None;
         }
         let cmd = self.goto(here);
@@ -440,31 +374,29 @@ impl Follower {
         let (px, py) = avoid::dummy_point(&ob, side, clearance, self.half_length);
         let (x, y) = odom.transform_point(px, py);
         if self.state != State::Avoid {
-            let reason = format!(
-                "obstacle {:.2} m away at {:.1} deg in the path; passing it on the {} via a dummy point at ({x:.2}, {y:.2})",
-                ob.seed.range,
-                ob.seed.bearing.to_degrees(),
-                side.name()
-            );
-            self.enter(t, State::Avoid, reason);
+            let cause = Cause::Obstacle {
+                range: ob.seed.range,
+                bearing: ob.seed.bearing,
+                side,
+                dummy: (x, y),
+            };
+            self.enter(t, State::Avoid, cause);
         }
         self.dummy = Some(((x, y), side));
-        self.events.push(FollowerEvent::DummyPoint { t, x, y });
+        self.events.push(ControlEvent::DummyPoint { t, x, y });
     }
 
     /// Leaves `Avoid`: follow if the target is in view, else go to where it was last seen,
     /// else search.
-    fn leave_avoid(&mut self, t: f64, why: String) {
-        if self.visible(t) {
-            self.enter(t, State::Follow, format!("{why}; target in view"));
-        } else if let Some((xl, yl)) = self.target {
-            let reason = format!(
-                "{why}; target not in view, going to its last-seen position ({xl:.2}, {yl:.2})"
-            );
-            self.enter(t, State::Reacquire, reason);
+    fn leave_avoid(&mut self, t: f64, end: AvoidEnd) {
+        let (to, next) = if self.visible(t) {
+            (State::Follow, AfterAvoid::TargetInView)
+        } else if let Some(last) = self.target {
+            (State::Reacquire, AfterAvoid::GoingToLastSeen { last })
         } else {
-            self.enter(t, State::Search, format!("{why}; no target seen yet"));
-        }
+            (State::Search, AfterAvoid::NoTargetYet)
+        };
+        self.enter(t, to, Cause::AvoidEnded { end, next });
     }
 
     /// The path logic shared by `Avoid` and `Reacquire`: turn to face the point, then drive
@@ -539,3 +471,26 @@ fn polar(p: (f64, f64)) -> (f64, f64) {
 #[cfg(test)]
 #[path = "follower_tests.rs"]
 mod tests;
+
+impl Controller for Follower {
+    fn update(&mut self, obs: &Observation) -> WheelCommand {
+        Follower::update(self, obs)
+    }
+
+    fn take_events(&mut self, out: &mut Vec<ControlEvent>) {
+        out.extend(self.drain_events());
+    }
+
+    fn state_name(&self) -> &'static str {
+        self.state.name()
+    }
+
+    fn status(&self) -> Status {
+        Status {
+            state: Some(self.state),
+            target: self.target.filter(|_| self.visible(self.now)),
+            last_seen: self.target,
+            dummy_point: self.dummy_point(),
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! Unit tests of the follower on hand-built observations: no GPU, no physics.
 
 use super::*;
+use crate::control::{AfterAvoid, AvoidEnd};
 use crate::sensors::laser::LaserScan;
 use crate::vision::Detection;
 
@@ -123,16 +124,21 @@ fn obs<'a>(
 
 const HOME: Pose2 = Pose2::new(0.0, 0.0, 0.0);
 
-/// The state changes logged since the last call: (from, to, reason).
-fn transitions(f: &mut Follower) -> Vec<(State, State, String)> {
+/// The state changes logged since the last call: (from, to, cause).
+fn transitions(f: &mut Follower) -> Vec<(State, State, Cause)> {
     f.drain_events()
         .filter_map(|e| match e {
-            FollowerEvent::State {
-                from, to, reason, ..
-            } => Some((from, to, reason)),
-            FollowerEvent::DummyPoint { .. } => None,
+            ControlEvent::State {
+                from, to, cause, ..
+            } => Some((from, to, cause)),
+            ControlEvent::DummyPoint { .. } => None,
         })
         .collect()
+}
+
+/// Both coordinates of `p` within 5 mm of `q`'s (the logs' precision is 1 cm).
+fn near(p: (f64, f64), q: (f64, f64)) -> bool {
+    (p.0 - q.0).abs() < 0.005 && (p.1 - q.1).abs() < 0.005
 }
 
 /// A follower that saw the target at (x, y) at t = 0 from the origin; events drained.
@@ -175,7 +181,14 @@ fn search_turns_in_place_until_the_first_detection() {
     let tr = transitions(&mut f);
     assert_eq!(tr.len(), 1);
     assert_eq!((tr[0].0, tr[0].1), (State::Search, State::Follow));
-    assert_eq!(tr[0].2, "target seen at D = 3.04 m, theta = 9.5 deg");
+    let Cause::TargetSeen { d, theta } = tr[0].2 else {
+        panic!("{:?}", tr[0].2)
+    };
+    assert!((d - 3.04).abs() < 0.005 && (theta.to_degrees() - 9.5).abs() < 0.05);
+    assert_eq!(
+        tr[0].2.to_string(),
+        "target seen at D = 3.04 m, theta = 9.5 deg"
+    );
     assert!(cmd.v > 0.0 && cmd.w > 0.0, "{cmd:?}");
 }
 
@@ -220,10 +233,15 @@ fn follow_turns_into_reacquire_after_lost_after() {
     assert_eq!(f.state(), State::Reacquire);
     let tr = transitions(&mut f);
     assert_eq!((tr[0].0, tr[0].1), (State::Follow, State::Reacquire));
-    assert_eq!(
-        tr[0].2,
-        "target unseen for 0.60 s (lost_after 0.50 s); going to its last-seen position (2.00, 0.00)"
-    );
+    let Cause::TargetUnseen {
+        unseen,
+        lost_after,
+        last,
+    } = tr[0].2
+    else {
+        panic!("{:?}", tr[0].2)
+    };
+    assert!((unseen - 0.6).abs() < 0.005 && lost_after == 0.5 && near(last, (2.0, 0.0)));
     assert_eq!(f.last_seen(), Some((2.0, 0.0)));
     // the last-seen position is straight ahead: drive there at the fast speed
     assert_eq!(cmd, WheelCommand { v: 0.6, w: 0.0 });
@@ -240,8 +258,8 @@ fn reacquire_follows_on_the_first_detection() {
     let tr = transitions(&mut f);
     assert_eq!((tr[0].0, tr[0].1), (State::Reacquire, State::Follow));
     assert!(
-        tr[0].2.starts_with("target seen again at D = 2.51 m"),
-        "{}",
+        matches!(tr[0].2, Cause::TargetSeenAgain { d, .. } if (d - 2.51).abs() < 0.005),
+        "{:?}",
         tr[0].2
     );
 }
@@ -263,9 +281,10 @@ fn reacquire_searches_on_arrival_unseen() {
     assert_eq!(f.state(), State::Search);
     let tr = transitions(&mut f);
     assert_eq!((tr[0].0, tr[0].1), (State::Reacquire, State::Search));
-    assert_eq!(
-        tr[0].2,
-        "reached the last-seen position (2.00, 0.00) without seeing the target"
+    assert!(
+        matches!(tr[0].2, Cause::ReachedLastSeen { last } if near(last, (2.0, 0.0))),
+        "{:?}",
+        tr[0].2
     );
     assert_eq!(cmd.v, 0.0);
     assert!(close(cmd.w.abs(), 0.8));
@@ -282,10 +301,8 @@ fn reacquire_searches_when_something_stands_at_the_last_seen_position() {
     assert_eq!(f.state(), State::Search);
     let tr = transitions(&mut f);
     assert!(
-        tr[0]
-            .2
-            .starts_with("something stands at the last-seen position"),
-        "{}",
+        matches!(tr[0].2, Cause::SomethingAtLastSeen { .. }),
+        "{:?}",
         tr[0].2
     );
 }
@@ -313,17 +330,20 @@ fn avoiding(f: &mut Follower, target: (f64, f64), s: &LaserScan) -> (f64, f64) {
     let cmd = f.update(&obs(0.1, HOME, Some(s), Some(0.0), Some(&d)));
     assert_eq!(f.state(), State::Avoid);
     assert_eq!(cmd.v, 0.0, "turns to face the dummy point first");
-    let events: Vec<FollowerEvent> = f.drain_events().collect();
+    let events: Vec<ControlEvent> = f.drain_events().collect();
     assert_eq!(events.len(), 2, "{events:?}");
-    let FollowerEvent::State {
-        from, to, reason, ..
+    let ControlEvent::State {
+        from, to, cause, ..
     } = &events[0]
     else {
         panic!("{events:?}")
     };
     assert_eq!((*from, *to), (State::Follow, State::Avoid));
-    assert!(reason.starts_with("obstacle 0.38 m away at"), "{reason}");
-    let FollowerEvent::DummyPoint { x, y, .. } = events[1] else {
+    assert!(
+        matches!(cause, Cause::Obstacle { range, .. } if (range - 0.38).abs() < 0.005),
+        "{cause:?}"
+    );
+    let ControlEvent::DummyPoint { x, y, .. } = events[1] else {
         panic!("{events:?}")
     };
     assert_eq!(f.dummy_point(), Some((x, y)));
@@ -423,7 +443,10 @@ fn avoid_follows_when_the_target_is_seen_at_the_dummy_point() {
     assert_eq!((tr[0].0, tr[0].1), (State::Avoid, State::Follow));
     assert_eq!(
         tr[0].2,
-        format!("reached the dummy point ({x:.2}, {y:.2}); target in view")
+        Cause::AvoidEnded {
+            end: AvoidEnd::Reached { at: (x, y) },
+            next: AfterAvoid::TargetInView,
+        }
     );
 }
 
@@ -449,12 +472,15 @@ fn reacquire_avoids_then_reacquires_when_the_target_is_not_seen() {
     assert_eq!(f.state(), State::Reacquire);
     let tr = transitions(&mut f);
     assert_eq!((tr[0].0, tr[0].1), (State::Avoid, State::Reacquire));
-    assert_eq!(
-        tr[0].2,
-        format!(
-            "reached the dummy point ({x:.2}, {y:.2}); target not in view, going to its last-seen position (3.00, 0.00)"
-        )
-    );
+    let Cause::AvoidEnded {
+        end: AvoidEnd::Reached { at },
+        next: AfterAvoid::GoingToLastSeen { last },
+    } = tr[0].2
+    else {
+        panic!("{:?}", tr[0].2)
+    };
+    assert_eq!(at, (x, y));
+    assert!(near(last, (3.0, 0.0)), "{last:?}");
 }
 
 #[test]
@@ -467,9 +493,9 @@ fn avoid_replans_for_a_new_obstacle_and_gives_up_in_time() {
     let d = det(3.0, 0.0);
     f.update(&obs(0.2, facing, Some(&s), Some(0.2), Some(&d)));
     assert_eq!(f.state(), State::Avoid);
-    let events: Vec<FollowerEvent> = f.drain_events().collect();
+    let events: Vec<ControlEvent> = f.drain_events().collect();
     assert!(
-        matches!(events.as_slice(), [FollowerEvent::DummyPoint { .. }]),
+        matches!(events.as_slice(), [ControlEvent::DummyPoint { .. }]),
         "{events:?}"
     );
     let moved = f.dummy_point().expect("re-planned");
@@ -481,8 +507,14 @@ fn avoid_replans_for_a_new_obstacle_and_gives_up_in_time() {
     let tr = transitions(&mut f);
     assert_eq!((tr[0].0, tr[0].1), (State::Avoid, State::Reacquire));
     assert!(
-        tr[0].2.starts_with("gave up on the dummy point"),
-        "{}",
+        matches!(
+            tr[0].2,
+            Cause::AvoidEnded {
+                end: AvoidEnd::GaveUp { .. },
+                ..
+            }
+        ),
+        "{:?}",
         tr[0].2
     );
     // the obstacle is still in the way to the last-seen position: a new plan, on the other
@@ -651,17 +683,20 @@ fn hard_stop_turns_instead_of_driving_into_a_near_return() {
 
 #[test]
 fn events_serialize_to_the_logged_shape() {
-    let e = FollowerEvent::State {
+    let e = ControlEvent::State {
         t: 1.5,
         from: State::Search,
         to: State::Follow,
-        reason: "target seen at D = 3.04 m, theta = 9.5 deg".into(),
+        cause: Cause::TargetSeen {
+            d: 3.04,
+            theta: 9.5f64.to_radians(),
+        },
     };
     assert_eq!(
         serde_json::to_string(&e).expect("serializes"),
-        r#"{"event":"state","t":1.5,"from":"Search","to":"Follow","reason":"target seen at D = 3.04 m, theta = 9.5 deg"}"#
+        r#"{"event":"state","t":1.5,"from":"Search","to":"Follow","reason":"target seen at D = 3.04 m, theta = 9.5 deg","cause":"target_seen"}"#
     );
-    let e = FollowerEvent::DummyPoint {
+    let e = ControlEvent::DummyPoint {
         t: 2.0,
         x: 1.25,
         y: -0.5,

@@ -4,7 +4,11 @@
 //! world or the ground truth.
 
 pub mod avoid;
+pub mod cause;
+pub mod event;
+pub mod face;
 pub mod follower;
+pub mod registry;
 pub mod script;
 
 use serde::Serialize;
@@ -42,49 +46,31 @@ pub struct Observation<'a> {
     pub detection: Option<&'a Detection>,
 }
 
-pub use follower::{Follower, FollowerEvent, State};
+pub use cause::{AfterAvoid, AvoidEnd, Cause};
+pub use event::{ControlEvent, FollowerEvent, State, Status};
+pub use follower::Follower;
+pub use registry::{build, builtin_names};
 pub use script::Script;
 
-/// The controller a run uses.
-#[derive(Debug, Clone)]
-pub enum Controller {
-    /// The paper's follower.
-    Follower(Box<Follower>),
-    /// A timed script.
-    Script(Script),
-}
-
-impl Controller {
-    /// The controller a scene asks for.
-    pub fn from_scene(scene: &crate::scene::SceneDef) -> Self {
-        match &scene.controller {
-            crate::scene::ControllerDef::Follower => {
-                Controller::Follower(Box::new(Follower::new(&scene.follower, &scene.robot)))
-            }
-            crate::scene::ControllerDef::Script(steps) => Controller::Script(Script::new(steps)),
-        }
-    }
-
+/// A controller: turns what the robot knows into wheel commands, one control tick at a time.
+///
+/// The run calls [`Controller::update`] at the control rate, then drains its events into the
+/// logs and metrics. Adding one is a new file under `src/control/` and one line in
+/// [`registry`]; a scene picks it by name (`controller: Named("face_target")`).
+pub trait Controller: Send {
     /// One control tick.
-    pub fn update(&mut self, obs: &Observation) -> WheelCommand {
-        match self {
-            Controller::Follower(f) => f.update(obs),
-            Controller::Script(s) => s.update(obs),
-        }
+    fn update(&mut self, obs: &Observation) -> WheelCommand;
+
+    /// Moves the events logged since the last call into `out` (none by default).
+    fn take_events(&mut self, out: &mut Vec<ControlEvent>) {
+        let _ = out;
     }
 
-    /// Moves the follower's events since the last call into `out` (a script has none).
-    pub fn take_events(&mut self, out: &mut Vec<FollowerEvent>) {
-        if let Controller::Follower(f) = self {
-            out.extend(f.drain_events());
-        }
-    }
+    /// The state name for `trajectory.csv`'s `state` column and the metrics' time per state.
+    fn state_name(&self) -> &'static str;
 
-    /// The follower's state name, or `Script`.
-    pub fn state_name(&self) -> &'static str {
-        match self {
-            Controller::Follower(f) => f.state().name(),
-            Controller::Script(_) => "Script",
-        }
+    /// What the controller believes now, for displays and recordings.
+    fn status(&self) -> Status {
+        Status::default()
     }
 }

@@ -1,6 +1,6 @@
 //! A scripted controller: timed (v, w) commands played in order, then stop.
 
-use super::{Observation, WheelCommand};
+use super::{Controller, Observation, WheelCommand};
 use crate::scene::ScriptStepDef;
 
 /// Plays a list of timed commands.
@@ -30,6 +30,16 @@ impl Script {
             .steps
             .partition_point(|(end, _)| *end <= obs.time + 1e-9);
         self.steps.get(i).map(|s| s.1).unwrap_or(WheelCommand::STOP)
+    }
+}
+
+impl Controller for Script {
+    fn update(&mut self, obs: &Observation) -> WheelCommand {
+        Script::update(self, obs)
+    }
+
+    fn state_name(&self) -> &'static str {
+        "Script"
     }
 }
 

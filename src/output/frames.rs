@@ -7,6 +7,7 @@
 //! [`FrameWriter::push`] or by [`FrameWriter::finish`]: none is lost.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 
@@ -87,9 +88,7 @@ pub fn depth_to_mm(depth: &[f32]) -> Vec<u16> {
 
 struct Job {
     path: PathBuf,
-    rgb: Vec<u8>,
-    width: u32,
-    height: u32,
+    frame: Arc<Frame>,
 }
 
 /// Counts of frames handed to the writer, per stream.
@@ -112,7 +111,8 @@ pub struct FrameWriter {
 fn run(rx: Receiver<Job>) -> Result<()> {
     // Stops at the first error: returning drops the receiver, so the next push sees it.
     for job in rx {
-        let png = encode_rgb(&job.rgb, job.width, job.height, &job.path)?;
+        let f = &job.frame;
+        let png = encode_rgb(&f.rgb, f.width(), f.height(), &job.path)?;
         write_atomic(&job.path, &png)?;
     }
     Ok(())
@@ -149,17 +149,11 @@ impl FrameWriter {
     /// Queues `frame`'s RGB as the next frame of `stream`, blocking while the queue is full.
     /// Returns the path it will be written to, or the writer's first error if it has stopped.
     pub fn push(&mut self, stream: Stream, frame: &Frame) -> Result<PathBuf> {
-        self.push_rgb(stream, frame.rgb.clone(), frame.width(), frame.height())
+        self.push_shared(stream, Arc::new(frame.clone()))
     }
 
-    /// As [`FrameWriter::push`], taking the pixels (RGB8, `w * h * 3` bytes) by value.
-    pub fn push_rgb(
-        &mut self,
-        stream: Stream,
-        rgb: Vec<u8>,
-        width: u32,
-        height: u32,
-    ) -> Result<PathBuf> {
+    /// As [`FrameWriter::push`], sharing the frame with the writer thread instead of copying it.
+    pub fn push_shared(&mut self, stream: Stream, frame: Arc<Frame>) -> Result<PathBuf> {
         let n = match stream {
             Stream::Camera => &mut self.counts.camera,
             Stream::Overview => &mut self.counts.overview,
@@ -167,9 +161,7 @@ impl FrameWriter {
         let path = frame_path(&self.dir, stream, *n);
         let job = Job {
             path: path.clone(),
-            rgb,
-            width,
-            height,
+            frame,
         };
         let Some(tx) = &self.tx else {
             return Err(Error::io(

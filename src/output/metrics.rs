@@ -5,7 +5,7 @@
 //! - [`MetricsAccumulator::tick`] at every control tick (ground-truth poses, state, clearance);
 //! - [`MetricsAccumulator::camera_frame`] for every camera frame (ground-truth visibility of the
 //!   shirt, and whether the detector, or the oracle, found a target);
-//! - [`MetricsAccumulator::event`] for every [`FollowerEvent`] drained from the follower;
+//! - [`MetricsAccumulator::event`] for every [`ControlEvent`] drained from the controller;
 //!
 //! then sets the run totals on [`MetricsAccumulator::m`] (`sim_seconds`, `collisions`, ...) and
 //! calls [`MetricsAccumulator::finish`], which closes the statistics and, when the scene has an
@@ -37,7 +37,10 @@ use std::collections::{BTreeMap, BTreeSet};
 use serde::Serialize;
 
 use super::verdict::{self, Verdict};
-use crate::control::{FollowerEvent, State};
+use super::sink::{CameraSeen, Sink, Tick};
+use crate::control::{ControlEvent, State};
+use crate::error::Result;
+use crate::geom::Pose2;
 use crate::scene::ExpectDef;
 use crate::world::ContactCounts;
 
@@ -267,11 +270,11 @@ impl MetricsAccumulator {
 
     /// Records one follower event: entries into `Avoid` count as manoeuvres, `DummyPoint`s
     /// are counted, and state changes open and close losses (see the module docs).
-    pub fn event(&mut self, ev: &FollowerEvent) {
+    pub fn event(&mut self, ev: &ControlEvent) {
         let f = &mut self.m.follower;
         match ev {
-            FollowerEvent::DummyPoint { .. } => f.dummy_points += 1,
-            FollowerEvent::State { t, from, to, .. } => {
+            ControlEvent::DummyPoint { .. } => f.dummy_points += 1,
+            ControlEvent::State { t, from, to, .. } => {
                 if !f.entered.contains(to.name()) {
                     f.entered.insert(to.name().to_string());
                 }
@@ -329,21 +332,48 @@ impl MetricsAccumulator {
     }
 }
 
+/// The metrics fed as a sink: ticks, camera frames and controller events.
+impl Sink for MetricsAccumulator {
+    fn tick(&mut self, tick: &Tick) -> Result<()> {
+        let r = tick.robot;
+        MetricsAccumulator::tick(
+            self,
+            tick.t,
+            (r.x, r.y),
+            tick.human,
+            tick.state,
+            tick.clearance,
+        );
+        Ok(())
+    }
+
+    fn camera(&mut self, seen: &CameraSeen) -> Result<()> {
+        let visible = seen.truth.is_some_and(|t| t.visible);
+        self.camera_frame(seen.t, visible, seen.detection.is_some());
+        Ok(())
+    }
+
+    fn event(&mut self, ev: &ControlEvent, _robot: Pose2) -> Result<()> {
+        MetricsAccumulator::event(self, ev);
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn st(t: f64, from: State, to: State) -> FollowerEvent {
-        FollowerEvent::State {
+    fn st(t: f64, from: State, to: State) -> ControlEvent {
+        ControlEvent::State {
             t,
             from,
             to,
-            reason: "test".into(),
+            cause: crate::control::Cause::NoTargetEstimate,
         }
     }
 
     /// Feeds events and finishes at `end` s.
-    fn run(events: &[FollowerEvent], end: f64) -> Metrics {
+    fn run(events: &[ControlEvent], end: f64) -> Metrics {
         let mut a = MetricsAccumulator::new("t", 1, "oracle");
         a.tick(0.0, (0.0, 0.0), None, "Search", None);
         for e in events {
@@ -362,12 +392,12 @@ mod tests {
                 st(1.0, Search, Follow),
                 // avoiding from Follow is not a loss
                 st(3.0, Follow, Avoid),
-                FollowerEvent::DummyPoint {
+                ControlEvent::DummyPoint {
                     t: 3.0,
                     x: 1.0,
                     y: 0.5,
                 },
-                FollowerEvent::DummyPoint {
+                ControlEvent::DummyPoint {
                     t: 3.5,
                     x: 1.2,
                     y: 0.6,

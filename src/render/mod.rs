@@ -7,7 +7,6 @@
 //! real P3-DX is red, which would fool the red-shirt detector on an overview frame or when one
 //! robot sees another).
 
-pub mod at_pose;
 pub mod camera;
 pub mod draw;
 pub mod frame;
@@ -15,7 +14,6 @@ pub mod gpu;
 pub mod mesh;
 pub mod overview;
 
-pub use at_pose::{RenderedView, ViewJson, Which, render_at_pose, write_outputs};
 pub use camera::{Camera, ViewPose};
 pub use frame::{Frame, FrameView, Intrinsics};
 pub use gpu::{Backend, Gpu, GpuOptions};

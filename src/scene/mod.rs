@@ -344,6 +344,9 @@ pub enum ControllerDef {
     Follower,
     /// Timed (v, w) commands played in order, then stop: for calibration and tests.
     Script(Vec<ScriptStepDef>),
+    /// A controller registered by name in `control::registry` (for example `"face_target"`,
+    /// which stands and turns toward the detection).
+    Named(String),
 }
 
 /// One timed command of a script: `(duration: 4.0, v: 0.5, w: 0.0)`.

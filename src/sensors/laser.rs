@@ -56,7 +56,7 @@ use serde::Serialize;
 use serde::ser::{SerializeSeq, Serializer};
 
 use crate::geom::Pose2;
-use crate::scene::{LaserDef, SceneDef};
+use crate::scene::LaserDef;
 use crate::world::{GROUP_HUMAN, GROUP_OBSTACLE, GROUP_ROBOT, World};
 
 /// One scan, mirroring ROS sensor_msgs/LaserScan. Angles in rad, counter-clockwise from the
@@ -491,17 +491,6 @@ pub fn scan_report(scan: &LaserScan, origin: &Pose) -> serde_json::Value {
 pub fn write_jsonl(scan: &LaserScan, w: &mut impl Write) -> std::io::Result<()> {
     serde_json::to_writer(&mut *w, &ScanJson::new(scan, None)).map_err(std::io::Error::from)?;
     w.write_all(b"\n")
-}
-
-/// Builds the world of `scene`, places the robot's base at `pose` (m, m, yaw in rad) and takes
-/// one scan at time 0, before any physics step. Returns the scan and the laser's world pose
-/// (`followbot scan`; [`scan_report`] turns both into its JSON).
-pub fn scan_at_pose(scene: &SceneDef, pose: Pose2) -> crate::Result<(LaserScan, Pose)> {
-    let mut world = World::build(scene)?;
-    world.place_robot(pose);
-    let mut laser = Laser::new(&scene.laser, scene.sim.seed);
-    let scan = laser.scan(&world, world.time);
-    Ok((scan, world.mount_pose(&scene.laser.mount)))
 }
 
 #[cfg(test)]

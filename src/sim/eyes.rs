@@ -13,9 +13,8 @@ use std::collections::VecDeque;
 use std::time::Instant;
 
 use crate::Result;
-use crate::render::{Backend, Camera, Frame, Gpu, Intrinsics, Overview};
+use crate::render::{Camera, Frame, Gpu, Intrinsics, Overview};
 use crate::scene::{MountDef, SceneDef, VisionSource};
-use crate::vision::eval::GroundTruth;
 use crate::vision::{Detection, Detector};
 use crate::world::World;
 use crate::world::truth::{ShirtTruth, shirt_truth};
@@ -48,12 +47,12 @@ pub struct Seen {
     pub frame: Option<Frame>,
 }
 
-/// The camera path of a run.
-pub struct Eyes {
+/// The camera path of a run, on a GPU lent by the run's caller.
+pub struct Eyes<'g> {
     source: VisionSource,
     intrinsics: Intrinsics,
     mount: MountDef,
-    gpu: Option<Gpu>,
+    gpu: Option<&'g Gpu>,
     camera: Option<Camera>,
     overview: Option<Overview>,
     detector: Detector,
@@ -67,18 +66,31 @@ pub struct Eyes {
 /// Most frames in flight on the GPU (the camera's readback slots).
 const MAX_IN_FLIGHT: usize = 2;
 
-impl Eyes {
-    /// The eyes of `scene`: a GPU and a camera when the source is the camera or camera frames
-    /// are to be written, an overview camera when overview frames are.
+/// True when a run of `scene` renders: its vision source is the camera, or camera or
+/// overview frames are wanted. Such a run needs a GPU.
+pub fn renders(scene: &SceneDef, camera_frames: bool, overview_frames: bool) -> bool {
+    scene.vision.source == VisionSource::Camera || camera_frames || overview_frames
+}
+
+impl<'g> Eyes<'g> {
+    /// The eyes of `scene`: a camera when the source is the camera or camera frames are
+    /// wanted, an overview camera when overview frames are, both on `gpu`, which such a run
+    /// must be lent.
     pub fn new(
         scene: &SceneDef,
-        backend: Backend,
+        gpu: Option<&'g Gpu>,
         camera_frames: bool,
         overview_frames: bool,
-    ) -> Result<Eyes> {
+    ) -> Result<Eyes<'g>> {
         let render = scene.vision.source == VisionSource::Camera || camera_frames;
         let gpu = if render || overview_frames {
-            Some(Gpu::new(backend)?)
+            Some(gpu.ok_or_else(|| {
+                crate::Error::Gpu(format!(
+                    "scene {:?} renders (vision source {:?}, camera frames {camera_frames}, \
+                     overview frames {overview_frames}) but the run was lent no GPU",
+                    scene.name, scene.vision.source
+                ))
+            })?)
         } else {
             None
         };
@@ -116,7 +128,6 @@ impl Eyes {
     /// The adapter in use, if the run renders.
     pub fn adapter(&self) -> Option<String> {
         self.gpu
-            .as_ref()
             .map(|g| format!("{} ({})", g.adapter_name(), g.backend_name()))
     }
 
@@ -140,7 +151,7 @@ impl Eyes {
         truth: Option<ShirtTruth>,
         save: bool,
     ) -> Result<()> {
-        let rendered = match (&self.gpu, self.camera.as_mut()) {
+        let rendered = match (self.gpu, self.camera.as_mut()) {
             (Some(gpu), Some(cam)) => {
                 cam.submit(gpu, world)?;
                 true
@@ -171,7 +182,7 @@ impl Eyes {
             return Ok(None);
         };
         let camera_source = self.source == VisionSource::Camera;
-        let (detected, frame, ready) = match (&self.gpu, self.camera.as_mut(), p.rendered) {
+        let (detected, frame, ready) = match (self.gpu, self.camera.as_mut(), p.rendered) {
             (Some(gpu), Some(cam), true) => {
                 if self.readback_fails_at == Some(self.reads) {
                     return Err(crate::Error::Gpu(format!(
@@ -218,7 +229,7 @@ impl Eyes {
         human_path: &[(f32, f32)],
         robot_path: &[(f32, f32)],
     ) -> Result<Option<Frame>> {
-        match (&self.gpu, self.overview.as_mut()) {
+        match (self.gpu, self.overview.as_mut()) {
             (Some(gpu), Some(ov)) => ov.render(gpu, world, human_path, robot_path).map(Some),
             _ => Ok(None),
         }
@@ -243,17 +254,4 @@ pub fn oracle_detection(t: &ShirtTruth, k: &Intrinsics) -> Option<Detection> {
         x: t.x,
         y: t.y,
     })
-}
-
-/// The evaluation's view of a label.
-pub fn ground_truth(t: &ShirtTruth) -> GroundTruth {
-    GroundTruth {
-        visible: t.visible,
-        cx: t.cx,
-        cy: t.cy,
-        bbox: t.visible.then_some(t.bbox),
-        bearing: t.bearing,
-        range: t.range,
-        pixels: Some(t.area),
-    }
 }

@@ -1,30 +1,31 @@
-//! The simulation loop: [`Sim`] owns the world, the sensors, the controller and the recorder,
-//! and [`Sim::tick`] runs one physics step in the order of the design's diagram.
+//! The simulation loop: [`Sim`] borrows the scene and a GPU from its caller, owns the world,
+//! the sensors and the controller, and [`Sim::tick`] runs one physics step in the order of the
+//! design's diagram. What the run produces fans out to its [`Sink`]s.
 
 pub mod eyes;
-pub mod recorder;
+pub mod schedule;
+pub mod sinks;
 pub mod stages;
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use crate::control::{Controller, FollowerEvent, Observation, WheelCommand};
-use crate::error::Result;
+use crate::control::{ControlEvent, Controller, Observation, WheelCommand};
+use crate::error::{Error, Result};
 use crate::geom::Pose2;
-use crate::output::frames::{FramesWritten, Stream};
-use crate::output::log::TrajectoryRow;
 use crate::output::metrics::{Metrics, MetricsAccumulator};
-use crate::output::plot::PlotData;
-use crate::render::Backend;
+use crate::output::sink::{CameraSeen, Contact, Sink, Tick};
+use crate::output::tracks::Track;
+use crate::render::{Backend, Gpu};
 use crate::scene::{SceneDef, VisionSource};
 use crate::sensors::laser::{Laser, LaserScan};
 use crate::sensors::odometry::Odometry;
 use crate::vision::Detection;
-use crate::vision::eval::FrameRecord;
 use crate::world::World;
 use eyes::{Eyes, Seen};
-use recorder::{RecordOptions, Recorder};
+use schedule::Schedule;
 use stages::{Stage, StageTimes};
 
 /// Which PNG frame sequences a run writes.
@@ -52,53 +53,18 @@ pub struct FaultHooks {
     pub disk_bytes: Option<u64>,
 }
 
-/// Run options that override or extend the scene.
-#[derive(Debug, Clone)]
-pub struct RunOptions {
-    /// Output folder; `None` writes nothing.
-    pub out: Option<PathBuf>,
+/// Command-line overrides of a scene, applied by the caller before the run borrows it.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Overrides {
     /// Replaces `sim.duration`.
     pub duration: Option<f64>,
     /// Replaces `sim.seed`.
     pub seed: Option<u64>,
     /// Replaces `vision.source`.
     pub vision: Option<VisionSource>,
-    /// PNG frame sequences to write.
-    pub frames: FrameStreams,
-    /// Write every N-th camera frame (1: all).
-    pub frame_every: u64,
-    /// Write `scans.jsonl`.
-    pub log_scans: bool,
-    /// The wgpu backend.
-    pub backend: Backend,
-    /// Write `trajectory.png`.
-    pub plot: bool,
-    /// Keep every camera frame's detection and label in memory, for [`Sim::frame_records`]
-    /// (`followbot eval-vision`).
-    pub keep_frame_records: bool,
-    /// Faults to inject (tests).
-    pub faults: FaultHooks,
 }
 
-impl Default for RunOptions {
-    fn default() -> Self {
-        Self {
-            out: None,
-            duration: None,
-            seed: None,
-            vision: None,
-            frames: FrameStreams::default(),
-            frame_every: 1,
-            log_scans: false,
-            backend: Backend::Auto,
-            plot: true,
-            keep_frame_records: false,
-            faults: FaultHooks::default(),
-        }
-    }
-}
-
-impl RunOptions {
+impl Overrides {
     /// Applies the overrides to a scene.
     pub fn apply(&self, scene: &mut SceneDef) {
         if let Some(d) = self.duration {
@@ -113,63 +79,66 @@ impl RunOptions {
     }
 }
 
-/// Paths kept for the overview frames and the plot: a point is added when the body has moved
-/// `spacing` (1 cm at first); past [`MAX_TRACK_POINTS`] every other point is dropped and the
-/// spacing doubled, so memory stays bounded however long the run.
+/// What a run writes, beyond what the scene says.
 #[derive(Debug, Clone)]
-struct Track {
-    points: Vec<(f32, f32)>,
-    spacing: f32,
+pub struct RunOptions {
+    /// Output folder; `None` writes nothing.
+    pub out: Option<PathBuf>,
+    /// PNG frame sequences to write.
+    pub frames: FrameStreams,
+    /// Write every N-th camera frame (1: all).
+    pub frame_every: u64,
+    /// Write `scans.jsonl`.
+    pub log_scans: bool,
+    /// Write `trajectory.png`.
+    pub plot: bool,
+    /// Faults to inject (tests).
+    pub faults: FaultHooks,
 }
 
-/// Most points a track holds before it is thinned.
-const MAX_TRACK_POINTS: usize = 16_384;
-
-impl Track {
-    fn new() -> Self {
+impl Default for RunOptions {
+    fn default() -> Self {
         Self {
-            points: Vec::new(),
-            spacing: 0.01,
+            out: None,
+            frames: FrameStreams::default(),
+            frame_every: 1,
+            log_scans: false,
+            plot: true,
+            faults: FaultHooks::default(),
         }
-    }
-
-    fn push(&mut self, p: (f64, f64)) {
-        let p = (p.0 as f32, p.1 as f32);
-        let far = self
-            .points
-            .last()
-            .is_none_or(|l| (l.0 - p.0).hypot(l.1 - p.1) >= self.spacing);
-        if !far {
-            return;
-        }
-        if self.points.len() >= MAX_TRACK_POINTS {
-            let mut i = 0;
-            self.points.retain(|_| {
-                i += 1;
-                i % 2 == 1
-            });
-            self.spacing *= 2.0;
-        }
-        self.points.push(p);
     }
 }
 
-/// What the overview and the plot draw besides the scene.
-#[derive(Debug, Clone)]
-struct Tracks {
-    robot: Track,
-    human: Track,
-    dummy_points: Vec<(f64, f64)>,
-    state_changes: Vec<(f64, f64, &'static str)>,
+impl RunOptions {
+    /// The PNG streams this run writes (none without an output folder).
+    pub fn streams(&self) -> FrameStreams {
+        if self.out.is_some() {
+            self.frames
+        } else {
+            FrameStreams::default()
+        }
+    }
+
+    /// True when a run of `scene` with these options renders, and so must be lent a GPU.
+    pub fn needs_gpu(&self, scene: &SceneDef) -> bool {
+        let f = self.streams();
+        eyes::renders(scene, f.camera, f.overview)
+    }
+
+    /// Opens a GPU on `backend` when a run of `scene` needs one.
+    pub fn open_gpu(&self, scene: &SceneDef, backend: Backend) -> Result<Option<Gpu>> {
+        if self.needs_gpu(scene) {
+            Gpu::new(backend).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
 }
 
-/// Most dummy points and state marks kept for the plot (the first ones; events.jsonl has all).
-const MAX_MARKS: usize = 4096;
-
-/// A running simulation.
-pub struct Sim {
-    /// The scene, with the run's overrides applied.
-    pub scene: SceneDef,
+/// A running simulation of a scene it borrows, on a GPU its caller lends.
+pub struct Sim<'a> {
+    /// The scene (with the caller's overrides applied).
+    pub scene: &'a SceneDef,
     /// The physics world.
     pub world: World,
     /// Wheel odometry, the controller's pose source.
@@ -177,7 +146,7 @@ pub struct Sim {
     /// The laser scanner.
     pub laser: Laser,
     /// The controller.
-    pub controller: Controller,
+    pub controller: Box<dyn Controller>,
     /// The command in force.
     pub cmd: WheelCommand,
     /// The latest laser scan (no ranges until the first).
@@ -188,53 +157,45 @@ pub struct Sim {
     pub detection: Option<Detection>,
     /// Per-stage timings.
     pub stages: StageTimes,
-    eyes: Eyes,
-    laser_every: u64,
-    camera_every: u64,
-    control_every: u64,
-    frames: FrameStreams,
-    frame_every: u64,
-    camera_frames: u64,
-    /// The odometry frame's origin in the world: the robot's start pose.
-    odom_origin: Pose2,
-    recorder: Option<Recorder>,
+    eyes: Eyes<'a>,
+    schedule: Schedule,
+    /// Camera frames captured, and seen, so far.
+    captured: u64,
+    seen: u64,
     metrics: MetricsAccumulator,
-    events: Vec<FollowerEvent>,
-    tracks: Tracks,
-    records: Option<Vec<FrameRecord>>,
+    sinks: Vec<Box<dyn Sink + 'a>>,
+    events: Vec<ControlEvent>,
+    /// The paths drawn on overview frames (person, robot), when overview frames are rendered.
+    overview_tracks: Option<(Track, Track)>,
     started: Instant,
 }
 
-impl Sim {
-    /// Builds a simulation of `scene` with `opts` applied.
-    pub fn new(mut scene: SceneDef, opts: &RunOptions) -> Result<Sim> {
-        opts.apply(&mut scene);
-        let world = World::build(&scene)?;
+impl<'a> Sim<'a> {
+    /// A run of `scene` with `opts`, writing the run folder when `opts.out` is set. `gpu` is
+    /// needed when the run renders ([`RunOptions::needs_gpu`]).
+    pub fn new(scene: &'a SceneDef, gpu: Option<&'a Gpu>, opts: &RunOptions) -> Result<Sim<'a>> {
+        Self::with_sinks(scene, gpu, opts, Vec::new())
+    }
+
+    /// As [`Sim::new`], with more sinks (a caller's window, recording or evaluation), fed
+    /// before the run folder's files. A sink that wants any camera (or overview) frame must
+    /// want frame 0: that is how the run knows to render them.
+    pub fn with_sinks(
+        scene: &'a SceneDef,
+        gpu: Option<&'a Gpu>,
+        opts: &RunOptions,
+        extra: Vec<Box<dyn Sink + 'a>>,
+    ) -> Result<Sim<'a>> {
+        let controller = crate::control::build(scene)?;
+        let world = World::build(scene)?;
         let odometry = Odometry::new(scene.robot.wheel_radius, scene.robot.track);
-        let controller = Controller::from_scene(&scene);
         let laser = Laser::new(&scene.laser, scene.sim.seed);
-        let frames = if opts.out.is_some() {
-            opts.frames
-        } else {
-            FrameStreams::default()
-        };
-        let mut eyes = Eyes::new(&scene, opts.backend, frames.camera, frames.overview)?;
+        let mut sinks = extra;
+        sinks.extend(sinks::standard(scene, opts)?);
+        let camera_frames = sinks.iter().any(|s| s.wants_camera_frame(0));
+        let overview_frames = sinks.iter().any(|s| s.wants_overview_frame(0));
+        let mut eyes = Eyes::new(scene, gpu, camera_frames, overview_frames)?;
         eyes.readback_fails_at = opts.faults.readback_fails_at;
-        let recorder = match &opts.out {
-            Some(dir) => Some(Recorder::new(
-                dir,
-                RecordOptions {
-                    scans: opts.log_scans,
-                    frames: frames.any(),
-                    plot: opts.plot,
-                    budget: opts
-                        .faults
-                        .disk_bytes
-                        .map(|b| std::sync::Arc::new(std::sync::atomic::AtomicU64::new(b))),
-                },
-            )?),
-            None => None,
-        };
         let source = match scene.vision.source {
             VisionSource::Camera => "camera",
             VisionSource::Oracle => "oracle",
@@ -242,7 +203,6 @@ impl Sim {
         let mut metrics = MetricsAccumulator::new(&scene.name, scene.sim.seed, source)
             .with_expect(scene.expect.clone());
         metrics.m.adapter = eyes.adapter();
-        let start = &scene.robot.start;
         tracing::info!(
             scene = %scene.name,
             steps = scene.total_steps(),
@@ -251,10 +211,7 @@ impl Sim {
             "run built"
         );
         Ok(Sim {
-            laser_every: scene.steps_per(scene.laser.rate_hz),
-            camera_every: scene.steps_per(scene.camera.rate_hz),
-            control_every: scene.steps_per(scene.sim.control_hz),
-            odom_origin: Pose2::new(start.x, start.y, start.yaw_deg.to_radians()),
+            schedule: Schedule::of(scene),
             scan: laser.empty_scan(),
             scene,
             world,
@@ -266,21 +223,19 @@ impl Sim {
             detection: None,
             stages: StageTimes::default(),
             eyes,
-            frames,
-            frame_every: opts.frame_every.max(1),
-            camera_frames: 0,
-            recorder,
+            captured: 0,
+            seen: 0,
             metrics,
+            sinks,
             events: Vec::new(),
-            tracks: Tracks {
-                robot: Track::new(),
-                human: Track::new(),
-                dummy_points: Vec::new(),
-                state_changes: Vec::new(),
-            },
-            records: opts.keep_frame_records.then(Vec::new),
+            overview_tracks: overview_frames.then(|| (Track::new(), Track::new())),
             started: Instant::now(),
         })
+    }
+
+    /// Replaces the controller (before the first tick: a controller made by the caller).
+    pub fn set_controller(&mut self, controller: Box<dyn Controller>) {
+        self.controller = controller;
     }
 
     /// Simulated time, s.
@@ -298,9 +253,18 @@ impl Sim {
         self.world.steps >= self.total_steps()
     }
 
-    /// Every camera frame's detection and label so far (with `keep_frame_records`).
-    pub fn frame_records(&self) -> &[FrameRecord] {
-        self.records.as_deref().unwrap_or(&[])
+    /// The odometry frame's origin in the world: the robot's start pose.
+    pub fn odom_origin(&self) -> Pose2 {
+        let s = &self.scene.robot.start;
+        Pose2::new(s.x, s.y, s.yaw_deg.to_radians())
+    }
+
+    /// Calls `f` on every sink, in order.
+    fn fan(&mut self, mut f: impl FnMut(&mut dyn Sink) -> Result<()>) -> Result<()> {
+        for s in &mut self.sinks {
+            f(s.as_mut())?;
+        }
+        Ok(())
     }
 
     /// One physics step, and the sensors and controller that fall due on it.
@@ -315,39 +279,45 @@ impl Sim {
         self.odometry
             .update(self.world.robot.wheel_angles(&self.world.physics));
         self.stages.add(Stage::Physics, t0);
-        // contacts the robot began this step, into events.jsonl
-        if !self.world.new_contacts.is_empty()
-            && let Some(rec) = self.recorder.as_mut()
-        {
+        // contacts the robot began this step, to the sinks
+        if !self.world.new_contacts.is_empty() {
             let p = self.world.robot_pose();
-            for &kind in &self.world.new_contacts {
-                rec.contact(self.world.time, kind, p.x, p.y)?;
+            let t = self.world.time;
+            for i in 0..self.world.new_contacts.len() {
+                let c = Contact {
+                    t,
+                    kind: self.world.new_contacts[i],
+                    x: p.x,
+                    y: p.y,
+                };
+                self.fan(|s| s.contact(&c))?;
             }
         }
         let step = self.world.steps;
+        let due = self.schedule.due(step);
         // laser.scan(&world) at its rate
-        if step.is_multiple_of(self.laser_every) {
+        if due.laser {
             let t0 = Instant::now();
             self.laser
                 .scan_into(&self.world, self.world.time, &mut self.scan);
             self.stages.add(Stage::Laser, t0);
-            if let Some(rec) = self.recorder.as_mut() {
-                let t0 = Instant::now();
-                rec.scan(&self.scan)?;
-                self.stages.add(Stage::Record, t0);
+            let t0 = Instant::now();
+            for s in &mut self.sinks {
+                s.scan(&self.scan)?;
             }
+            self.stages.add(Stage::Record, t0);
         }
         // camera.render(&gpu, &world) at its rate: labelled and submitted now, read back at
         // the next control tick while the GPU works on
-        if step.is_multiple_of(self.camera_every) {
+        if due.camera {
             self.capture(step)?;
         }
-        if step.is_multiple_of(self.control_every) {
+        if due.control {
             // vision.detect(&frame) on every frame taken before this step
             while self.eyes.has_before(step) {
                 self.see_next()?;
             }
-            // follower.update(&obs) at the control rate
+            // controller.update(&obs) at the control rate
             let t0 = Instant::now();
             let obs = Observation {
                 time: self.world.time,
@@ -359,7 +329,7 @@ impl Sim {
             };
             self.cmd = self.controller.update(&obs);
             self.stages.add(Stage::Control, t0);
-            // recorder.record(): ground truth for logs and metrics only
+            // record(): ground truth for logs and metrics only
             let t0 = Instant::now();
             self.record()?;
             self.stages.add(Stage::Record, t0);
@@ -369,30 +339,29 @@ impl Sim {
 
     /// A camera step: the label, the frame submitted, an overview frame when due.
     fn capture(&mut self, step: u64) -> Result<()> {
-        let index = self.camera_frames;
-        self.camera_frames += 1;
-        let due = index.is_multiple_of(self.frame_every);
+        let index = self.captured;
+        self.captured += 1;
         let t0 = Instant::now();
         let truth = self.eyes.label(&self.world);
+        let save = self.sinks.iter().any(|s| s.wants_camera_frame(index));
+        let overview = self.sinks.iter().any(|s| s.wants_overview_frame(index));
         self.stages.add(Stage::Record, t0);
         while self.eyes.full() {
             self.see_next()?;
         }
         let t0 = Instant::now();
-        self.eyes
-            .capture(&self.world, step, truth, due && self.frames.camera)?;
+        self.eyes.capture(&self.world, step, truth, save)?;
         self.stages.add(Stage::Render, t0);
-        if due && self.frames.overview {
+        if overview && let Some((human, robot)) = &self.overview_tracks {
             let t0 = Instant::now();
-            let frame = self.eyes.overview(
-                &self.world,
-                &self.tracks.human.points,
-                &self.tracks.robot.points,
-            )?;
+            let frame = self
+                .eyes
+                .overview(&self.world, human.points(), robot.points())?;
             self.stages.add(Stage::Render, t0);
-            if let (Some(f), Some(rec)) = (frame, self.recorder.as_mut()) {
+            if let Some(f) = frame {
                 let t0 = Instant::now();
-                rec.frame(Stream::Overview, f)?;
+                let f = Arc::new(f);
+                self.fan(|s| s.overview(&f))?;
                 self.stages.add(Stage::Record, t0);
             }
         }
@@ -413,75 +382,56 @@ impl Sim {
         Ok(true)
     }
 
-    /// A frame read back: its detection becomes the controller's, and it is logged.
-    fn seen(&mut self, mut seen: Seen) -> Result<()> {
+    /// A frame read back: its detection becomes the controller's, and it goes to the sinks.
+    fn seen(&mut self, seen: Seen) -> Result<()> {
         self.frame_time = Some(seen.t);
         self.detection = seen.detection;
         let t0 = Instant::now();
-        let visible = seen.truth.is_some_and(|t| t.visible);
-        self.metrics
-            .camera_frame(seen.t, visible, seen.detection.is_some());
-        if let Some(records) = self.records.as_mut()
-            && let Some(t) = &seen.truth
-        {
-            records.push(FrameRecord {
-                detected: seen.detection,
-                truth: eyes::ground_truth(t),
-            });
-        }
-        if let Some(rec) = self.recorder.as_mut() {
-            rec.vision(&seen)?;
-            if let Some(f) = seen.frame.take() {
-                rec.frame(Stream::Camera, f)?;
-            }
-        }
+        let record = CameraSeen {
+            index: self.seen,
+            t: seen.t,
+            detection: seen.detection,
+            truth: seen.truth,
+            frame: seen.frame.map(Arc::new),
+        };
+        self.seen += 1;
+        self.metrics.camera(&record)?;
+        self.fan(|s| s.camera(&record))?;
         self.stages.add(Stage::Record, t0);
         Ok(())
     }
 
+    /// A control tick to the metrics and the sinks, then the controller's events.
     fn record(&mut self) -> Result<()> {
-        let truth = self.world.robot_pose();
+        let robot = self.world.robot_pose();
         let human = self.world.human_position();
-        let state = self.controller.state_name();
-        let clearance = self.world.robot_clearance();
-        self.metrics
-            .tick(self.world.time, (truth.x, truth.y), human, state, clearance);
-        self.tracks.robot.push((truth.x, truth.y));
-        if let Some(h) = human {
-            self.tracks.human.push(h);
+        let tick = Tick {
+            t: self.world.time,
+            robot,
+            odom: self.odometry.pose(),
+            human,
+            cmd: self.cmd,
+            state: self.controller.state_name(),
+            status: self.controller.status(),
+            clearance: self.world.robot_clearance(),
+        };
+        if let Some((h, r)) = self.overview_tracks.as_mut() {
+            r.push((robot.x, robot.y));
+            if let Some(p) = human {
+                h.push(p);
+            }
         }
+        Sink::tick(&mut self.metrics, &tick)?;
+        self.fan(|s| s.tick(&tick))?;
         self.controller.take_events(&mut self.events);
-        for ev in self.events.drain(..) {
-            tracing::debug!(?ev, "follower event");
-            self.metrics.event(&ev);
-            match &ev {
-                FollowerEvent::State { to, .. } if self.tracks.state_changes.len() < MAX_MARKS => {
-                    self.tracks
-                        .state_changes
-                        .push((truth.x, truth.y, to.name()));
-                }
-                FollowerEvent::DummyPoint { x, y, .. }
-                    if self.tracks.dummy_points.len() < MAX_MARKS =>
-                {
-                    let p = self.odom_origin.transform_point(*x, *y);
-                    self.tracks.dummy_points.push(p);
-                }
-                _ => {}
-            }
-            if let Some(rec) = self.recorder.as_mut() {
-                rec.event(&ev)?;
-            }
+        let events = std::mem::take(&mut self.events);
+        for ev in &events {
+            tracing::debug!(?ev, "controller event");
+            Sink::event(&mut self.metrics, ev, robot)?;
+            self.fan(|s| s.event(ev, robot))?;
         }
-        if let Some(rec) = self.recorder.as_mut() {
-            rec.row(&TrajectoryRow {
-                t: self.world.time,
-                truth,
-                odom: self.odometry.pose(),
-                human: human.unwrap_or((f64::NAN, f64::NAN)),
-                cmd: self.cmd,
-                state,
-            })?;
-        }
+        self.events = events;
+        self.events.clear();
         Ok(())
     }
 
@@ -489,7 +439,7 @@ impl Sim {
     /// hundred steps. Returns the metrics (also written when the run has an output folder).
     pub fn run(mut self, stop: &AtomicBool, progress: impl FnMut(u64, u64)) -> Result<Metrics> {
         let result = self.run_steps(stop, progress);
-        self.close(result).map(|(m, _)| m)
+        self.close(result)
     }
 
     /// Steps to the end or until `stop` is set, without closing the run.
@@ -518,9 +468,9 @@ impl Sim {
     }
 
     /// Closes the run after `result` (the stepping's outcome): the frames still in flight are
-    /// seen (unless the run failed), the metrics are finished and the files written. Returns
-    /// the metrics and the frame counts, or the first error (the run's own, else a file's).
-    pub fn close(mut self, result: Result<()>) -> Result<(Metrics, FramesWritten)> {
+    /// seen (unless the run failed), the metrics are finished and every sink is finished.
+    /// Returns the metrics, or the first error: the run's own, else a sink's.
+    pub fn close(mut self, result: Result<()>) -> Result<Metrics> {
         let mut result = result;
         if result.is_ok() {
             result = self.see_all();
@@ -529,8 +479,19 @@ impl Sim {
             tracing::warn!(error = %e, t = self.world.time, "run ended by an error");
             self.metrics.m.error = Some(e.to_string());
         }
-        let (metrics, frames) = self.finish()?;
-        result.map(|_| (metrics, frames))
+        let metrics = self.finish_metrics();
+        let mut first: Option<Error> = result.err();
+        for s in &mut self.sinks {
+            if let Err(e) = s.finish(&metrics)
+                && first.is_none()
+            {
+                first = Some(e);
+            }
+        }
+        match first {
+            Some(e) => Err(e),
+            None => Ok(metrics),
+        }
     }
 
     /// Reads and detects every frame still in flight.
@@ -539,9 +500,10 @@ impl Sim {
         Ok(())
     }
 
-    /// The metrics as they stand, with the timings and the world's totals filled in.
-    fn finish(mut self) -> Result<(Metrics, FramesWritten)> {
+    /// The metrics with the timings and the world's totals filled in.
+    fn finish_metrics(&mut self) -> Metrics {
         let wall = self.started.elapsed().as_secs_f64();
+        let odom_world = self.odom_origin().compose(&self.odometry.pose());
         let m = &mut self.metrics.m;
         m.sim_seconds = self.world.time;
         m.wall_seconds = wall;
@@ -557,30 +519,8 @@ impl Sim {
             m.path_lengths.human = h.walked;
         }
         let truth = self.world.robot_pose();
-        let odom_world = self.odom_origin.compose(&self.odometry.pose());
         m.odometry_error = odom_world.distance_to(truth.x, truth.y);
         m.stages = self.stages.report();
-        let metrics = self.metrics.finish();
-        let frames = match self.recorder.take() {
-            Some(rec) => {
-                let human: Vec<(f64, f64)> = widen(&self.tracks.human.points);
-                let robot: Vec<(f64, f64)> = widen(&self.tracks.robot.points);
-                let plot = PlotData {
-                    scene: &self.scene,
-                    human: &human,
-                    robot: &robot,
-                    dummy_points: &self.tracks.dummy_points,
-                    state_changes: &self.tracks.state_changes,
-                    title: "",
-                };
-                rec.finish(&metrics, &plot)?
-            }
-            None => FramesWritten::default(),
-        };
-        Ok((metrics, frames))
+        std::mem::take(&mut self.metrics).finish()
     }
-}
-
-fn widen(path: &[(f32, f32)]) -> Vec<(f64, f64)> {
-    path.iter().map(|&(x, y)| (x as f64, y as f64)).collect()
 }

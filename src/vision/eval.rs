@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Detection;
 use crate::geom::wrap_angle;
+use crate::world::truth::ShirtTruth;
 
 /// What was really in view in one camera frame, from geometry (not from the image).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -41,6 +42,21 @@ pub struct GroundTruth {
     pub range: f64,
     /// Estimated visible shirt area, px, when known.
     pub pixels: Option<f64>,
+}
+
+impl GroundTruth {
+    /// The evaluation's view of a frame's label.
+    pub fn from_label(t: &ShirtTruth) -> GroundTruth {
+        GroundTruth {
+            visible: t.visible,
+            cx: t.cx,
+            cy: t.cy,
+            bbox: t.visible.then_some(t.bbox),
+            bearing: t.bearing,
+            range: t.range,
+            pixels: Some(t.area),
+        }
+    }
 }
 
 /// One camera frame: what the detector said and what was true.

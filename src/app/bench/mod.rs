@@ -33,7 +33,7 @@ use crate::sim::{FrameStreams, RunOptions, Sim};
 use crate::{Error, Result};
 
 /// The standard workload, built into the binary so that `followbot bench` runs anywhere.
-pub const STANDARD_SCENE: &str = include_str!("../../scenes/bench_standard.ron");
+pub const STANDARD_SCENE: &str = include_str!("../../../scenes/bench_standard.ron");
 /// The name the standard workload's errors carry.
 pub const STANDARD_SCENE_PATH: &str = "scenes/bench_standard.ron";
 
@@ -334,14 +334,12 @@ pub fn variant_setup(
     mut scene: SceneDef,
     v: Variant,
     duration: Option<f64>,
-    backend: Backend,
     frames_dir: Option<PathBuf>,
 ) -> (SceneDef, RunOptions) {
     if let Some(d) = duration {
         scene.sim.duration = d;
     }
     let mut opts = RunOptions {
-        backend,
         plot: false,
         ..RunOptions::default()
     };
@@ -354,7 +352,7 @@ pub fn variant_setup(
                 overview: false,
             };
         }
-        Variant::Oracle => opts.vision = Some(VisionSource::Oracle),
+        Variant::Oracle => scene.vision.source = VisionSource::Oracle,
         Variant::Obstacles2x => {
             let n = scene.obstacles.len();
             add_free_boxes(&mut scene, n.max(1));
@@ -405,19 +403,21 @@ fn run_variant_in(
     backend: Backend,
     dir: Option<PathBuf>,
 ) -> Result<VariantReport> {
-    let (scene, opts) = variant_setup(scene, v, duration, backend, dir);
+    let (scene, opts) = variant_setup(scene, v, duration, dir.clone());
     crate::scene::validate::validate(&scene).map_err(|e| e.locate("", Path::new(v.name())))?;
     let obstacles = scene.obstacles.len();
     let camera = [scene.camera.width, scene.camera.height];
     let t0 = Instant::now();
-    let mut sim = Sim::new(scene, &opts)?;
+    let gpu = opts.open_gpu(&scene, backend)?;
+    let mut sim = Sim::new(&scene, gpu.as_ref(), &opts)?;
     let setup_seconds = t0.elapsed().as_secs_f64();
     let stop = AtomicBool::new(false);
     let t0 = Instant::now();
     let cpu0 = cpu_time();
     let result = sim.run_steps(&stop, |_, _| {});
-    let (metrics, frames) = sim.close(result)?;
+    let metrics = sim.close(result)?;
     let wall_seconds = t0.elapsed().as_secs_f64();
+    let frames_written = dir.as_deref().map_or(0, count_camera_frames);
     let cpu_seconds = cpu0.zip(cpu_time()).map(|(a, b)| b - a);
     Ok(VariantReport {
         variant: v,
@@ -434,8 +434,18 @@ fn run_variant_in(
         adapter: metrics.adapter,
         obstacles,
         camera,
-        frames_written: frames.camera,
+        frames_written,
         stages: metrics.stages.iter().map(StageFigures::from).collect(),
+    })
+}
+
+/// The camera PNGs in a run folder's `frames/`.
+fn count_camera_frames(dir: &Path) -> u64 {
+    std::fs::read_dir(dir.join("frames")).map_or(0, |entries| {
+        entries
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().starts_with("camera_"))
+            .count() as u64
     })
 }
 

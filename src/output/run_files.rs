@@ -1,4 +1,4 @@
-//! The run folder: every file a run writes, each written atomically (under a hidden temporary
+//! The run folder as a [`Sink`]: every file a run writes, each written atomically (under a hidden temporary
 //! name, renamed into place when the run closes), so that a run stopped by an error or a
 //! signal leaves whole files and never half-written ones.
 //!
@@ -14,14 +14,15 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use super::eyes::Seen;
-use crate::control::FollowerEvent;
+use crate::control::ControlEvent;
 use crate::error::{Error, Result};
-use crate::output::frames::{FrameWriter, FramesWritten, Stream};
-use crate::output::log::{TRAJECTORY_HEADER, TrajectoryRow, create_dir};
+use crate::geom::Pose2;
+use crate::output::frames::{FrameWriter, Stream};
+use crate::output::log::{TRAJECTORY_HEADER, TrajectoryRow, WriteBudget, create_dir};
 use crate::output::metrics::Metrics;
-use crate::output::plot::{PlotData, plot_trajectory, save_png};
+use crate::output::sink::{CameraSeen, Contact, Sink, Tick};
 use crate::output::{AtomicFile, write_atomic};
 use crate::render::Frame;
 use crate::sensors::laser::{LaserScan, write_jsonl};
@@ -46,33 +47,39 @@ struct ContactLine {
 /// Frames the PNG writer may hold before the simulation waits for it.
 const FRAME_QUEUE: usize = 8;
 
-/// Size of `trajectory.png`, px.
-const PLOT_SIZE: (u32, u32) = (960, 720);
-
-/// What the run asks the recorder to write beyond the fixed files.
+/// What the run asks the run folder to hold beyond the fixed files.
 #[derive(Debug, Clone, Default)]
-pub struct RecordOptions {
+pub struct RunFilesOptions {
     /// Write `scans.jsonl`.
     pub scans: bool,
-    /// Write PNG frames (camera or overview).
-    pub frames: bool,
-    /// Write `trajectory.png`.
-    pub plot: bool,
+    /// Write `frames/camera_NNNNNN.png`.
+    pub camera_frames: bool,
+    /// Write `frames/overview_NNNNNN.png`.
+    pub overview_frames: bool,
+    /// Write every N-th frame of each stream (1: all).
+    pub frame_every: u64,
     /// Test hook: the log files fail as on a full disk after this many bytes.
-    pub budget: Option<crate::output::log::WriteBudget>,
+    pub budget: Option<WriteBudget>,
 }
 
 /// The open files of a run.
-pub struct Recorder {
+pub struct RunFiles {
     dir: PathBuf,
+    /// Taken at [`Sink::finish`].
+    files: Option<Files>,
+    frames: Option<FrameWriter>,
+    camera_frames: bool,
+    overview_frames: bool,
+    frame_every: u64,
+    line: String,
+    bytes: Vec<u8>,
+}
+
+struct Files {
     trajectory: AtomicFile,
     events: AtomicFile,
     vision: AtomicFile,
     scans: Option<AtomicFile>,
-    frames: Option<FrameWriter>,
-    plot: bool,
-    line: String,
-    bytes: Vec<u8>,
 }
 
 /// Appends a number to a CSV line, or nothing when it is not finite.
@@ -83,9 +90,9 @@ fn num(line: &mut String, v: f64) {
     }
 }
 
-impl Recorder {
+impl RunFiles {
     /// Creates the folder and opens the files.
-    pub fn new(dir: &Path, opts: RecordOptions) -> Result<Self> {
+    pub fn new(dir: &Path, opts: RunFilesOptions) -> Result<Self> {
         create_dir(dir)?;
         let open = |name: &str| {
             AtomicFile::create(&dir.join(name)).map(|f| f.with_budget(opts.budget.clone()))
@@ -100,19 +107,23 @@ impl Recorder {
         } else {
             None
         };
-        let frames = if opts.frames {
+        let frames = if opts.camera_frames || opts.overview_frames {
             Some(FrameWriter::new(&dir.join("frames"), FRAME_QUEUE)?)
         } else {
             None
         };
         Ok(Self {
             dir: dir.to_path_buf(),
-            trajectory,
-            events,
-            vision,
-            scans,
+            files: Some(Files {
+                trajectory,
+                events,
+                vision,
+                scans,
+            }),
             frames,
-            plot: opts.plot,
+            camera_frames: opts.camera_frames,
+            overview_frames: opts.overview_frames,
+            frame_every: opts.frame_every.max(1),
             line: String::with_capacity(256),
             bytes: Vec::with_capacity(16 * 1024),
         })
@@ -123,48 +134,84 @@ impl Recorder {
         &self.dir
     }
 
-    /// One `trajectory.csv` row.
-    pub fn row(&mut self, row: &TrajectoryRow) -> Result<()> {
-        self.line.clear();
-        row.write_csv(&mut self.line);
-        self.trajectory.write_all(self.line.as_bytes())
+    fn files(&mut self) -> Result<&mut Files> {
+        self.files.as_mut().ok_or_else(|| {
+            Error::io(
+                "writing to",
+                &self.dir,
+                std::io::Error::other("the run's files are already closed"),
+            )
+        })
     }
 
-    /// One `events.jsonl` line.
-    pub fn event(&mut self, ev: &FollowerEvent) -> Result<()> {
+    /// Appends one JSON line to `events.jsonl`.
+    fn event_line<T: serde::Serialize>(&mut self, value: &T) -> Result<()> {
         self.bytes.clear();
-        serde_json::to_writer(&mut self.bytes, ev)
+        serde_json::to_writer(&mut self.bytes, value)
             .map_err(|e| Error::io("encoding", self.dir.join("events.jsonl"), e.into()))?;
         self.bytes.push(b'\n');
-        self.events.write_all(&self.bytes)
+        let bytes = std::mem::take(&mut self.bytes);
+        let r = self.files().and_then(|f| f.events.write_all(&bytes));
+        self.bytes = bytes;
+        r
+    }
+
+    /// Appends `self.line` to a file.
+    fn write_line(&mut self, pick: fn(&mut Files) -> &mut AtomicFile) -> Result<()> {
+        let line = std::mem::take(&mut self.line);
+        let r = self.files().and_then(|f| pick(f).write_all(line.as_bytes()));
+        self.line = line;
+        r
+    }
+}
+
+impl Sink for RunFiles {
+    fn wants_camera_frame(&self, index: u64) -> bool {
+        self.camera_frames && index.is_multiple_of(self.frame_every)
+    }
+
+    fn wants_overview_frame(&self, index: u64) -> bool {
+        self.overview_frames && index.is_multiple_of(self.frame_every)
     }
 
     /// One `events.jsonl` line for a contact the robot began: `{"t", "event": "contact",
     /// "with": "obstacle" | "person", "obstacle": index (obstacles only), "x", "y"}` (the
     /// robot's ground-truth position).
-    pub fn contact(&mut self, t: f64, kind: ColliderKind, x: f64, y: f64) -> Result<()> {
-        let (with, obstacle) = match kind {
+    fn contact(&mut self, c: &Contact) -> Result<()> {
+        let (with, obstacle) = match c.kind {
             ColliderKind::Obstacle(i) => ("obstacle", Some(i)),
             ColliderKind::Human => ("person", None),
             _ => return Ok(()),
         };
-        let line = ContactLine {
-            t,
+        self.event_line(&ContactLine {
+            t: c.t,
             event: "contact",
             with,
             obstacle,
-            x,
-            y,
-        };
-        self.bytes.clear();
-        serde_json::to_writer(&mut self.bytes, &line)
-            .map_err(|e| Error::io("encoding", self.dir.join("events.jsonl"), e.into()))?;
-        self.bytes.push(b'\n');
-        self.events.write_all(&self.bytes)
+            x: c.x,
+            y: c.y,
+        })
     }
 
-    /// One `vision.csv` row.
-    pub fn vision(&mut self, seen: &Seen) -> Result<()> {
+    /// One `scans.jsonl` line, when scans are logged.
+    fn scan(&mut self, scan: &LaserScan) -> Result<()> {
+        if self.files()?.scans.is_none() {
+            return Ok(());
+        }
+        self.bytes.clear();
+        write_jsonl(scan, &mut self.bytes)
+            .map_err(|e| Error::io("encoding", self.dir.join("scans.jsonl"), e))?;
+        let bytes = std::mem::take(&mut self.bytes);
+        let r = match self.files()?.scans.as_mut() {
+            Some(f) => f.write_all(&bytes),
+            None => Ok(()),
+        };
+        self.bytes = bytes;
+        r
+    }
+
+    /// One `vision.csv` row, and the frame to the PNG writer when it is one to write.
+    fn camera(&mut self, seen: &CameraSeen) -> Result<()> {
         let l = &mut self.line;
         l.clear();
         let _ = write!(l, "{:.6}", seen.t);
@@ -190,32 +237,45 @@ impl Recorder {
             None => l.push_str(",,,,,"),
         }
         l.push('\n');
-        self.vision.write_all(self.line.as_bytes())
-    }
-
-    /// One `scans.jsonl` line, when scans are logged.
-    pub fn scan(&mut self, scan: &LaserScan) -> Result<()> {
-        let Some(f) = self.scans.as_mut() else {
-            return Ok(());
-        };
-        self.bytes.clear();
-        write_jsonl(scan, &mut self.bytes)
-            .map_err(|e| Error::io("encoding", self.dir.join("scans.jsonl"), e))?;
-        f.write_all(&self.bytes)
-    }
-
-    /// Hands a frame to the PNG writer (taking its pixels).
-    pub fn frame(&mut self, stream: Stream, frame: Frame) -> Result<()> {
-        if let Some(w) = self.frames.as_mut() {
-            let (width, height) = (frame.width(), frame.height());
-            w.push_rgb(stream, frame.rgb, width, height)?;
+        self.write_line(|f| &mut f.vision)?;
+        if let (Some(frame), true) = (&seen.frame, self.wants_camera_frame(seen.index))
+            && let Some(w) = self.frames.as_mut()
+        {
+            w.push_shared(Stream::Camera, Arc::clone(frame))?;
         }
         Ok(())
     }
 
-    /// Closes the run: waits for the frames, renames every file into place, draws the plot and
-    /// writes `metrics.json` last. Every file is attempted; the first error is returned.
-    pub fn finish(self, metrics: &Metrics, plot: &PlotData) -> Result<FramesWritten> {
+    fn overview(&mut self, frame: &Arc<Frame>) -> Result<()> {
+        if let Some(w) = self.frames.as_mut() {
+            w.push_shared(Stream::Overview, Arc::clone(frame))?;
+        }
+        Ok(())
+    }
+
+    /// One `trajectory.csv` row.
+    fn tick(&mut self, tick: &Tick) -> Result<()> {
+        self.line.clear();
+        TrajectoryRow {
+            t: tick.t,
+            truth: tick.robot,
+            odom: tick.odom,
+            human: tick.human.unwrap_or((f64::NAN, f64::NAN)),
+            cmd: tick.cmd,
+            state: tick.state,
+        }
+        .write_csv(&mut self.line);
+        self.write_line(|f| &mut f.trajectory)
+    }
+
+    /// One `events.jsonl` line.
+    fn event(&mut self, ev: &ControlEvent, _robot: Pose2) -> Result<()> {
+        self.event_line(ev)
+    }
+
+    /// Closes the run: waits for the frames, renames every file into place and writes
+    /// `metrics.json` last. Every file is attempted; the first error is returned.
+    fn finish(&mut self, metrics: &Metrics) -> Result<()> {
         let mut first: Option<Error> = None;
         let mut keep = |r: Result<()>| {
             if let Err(e) = r
@@ -224,25 +284,16 @@ impl Recorder {
                 first = Some(e);
             }
         };
-        let frames = match self.frames {
-            Some(w) => match w.finish() {
-                Ok(n) => n,
-                Err(e) => {
-                    keep(Err(e));
-                    FramesWritten::default()
-                }
-            },
-            None => FramesWritten::default(),
-        };
-        keep(self.trajectory.commit());
-        keep(self.events.commit());
-        keep(self.vision.commit());
-        if let Some(s) = self.scans {
-            keep(s.commit());
+        if let Some(w) = self.frames.take() {
+            keep(w.finish().map(|_| ()));
         }
-        if self.plot {
-            let img = plot_trajectory(plot, PLOT_SIZE.0, PLOT_SIZE.1);
-            keep(save_png(&img, &self.dir.join("trajectory.png")));
+        if let Some(f) = self.files.take() {
+            keep(f.trajectory.commit());
+            keep(f.events.commit());
+            keep(f.vision.commit());
+            if let Some(s) = f.scans {
+                keep(s.commit());
+            }
         }
         let path = self.dir.join("metrics.json");
         keep(
@@ -255,7 +306,7 @@ impl Recorder {
         );
         match first {
             Some(e) => Err(e),
-            None => Ok(frames),
+            None => Ok(()),
         }
     }
 }

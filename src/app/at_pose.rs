@@ -1,15 +1,16 @@
-//! One frame at a pose, for testing the camera pipeline (`followbot render SCENE --pose ...`):
-//! the robot placed by hand, one view rendered, written as F.png, F_depth.png and F.json.
+//! The sensors at a pose, for testing the camera and laser pipelines: the robot placed by hand,
+//! one laser scan taken (`followbot scan SCENE --pose ...`) or one view rendered, written as
+//! F.png, F_depth.png and F.json (`followbot render SCENE --pose ...`).
 
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::camera::{Camera, ViewPose};
-use super::gpu::{Backend, Gpu};
-use super::overview::Overview;
-use super::{Frame, Intrinsics};
+use rapier3d::prelude::Pose;
+
 use crate::geom::Pose2;
+use crate::render::{Camera, Frame, Gpu, Intrinsics, Overview, ViewPose};
+use crate::sensors::laser::{Laser, LaserScan};
 use crate::output::frames::{depth_to_mm, encode_gray16, encode_rgb};
 use crate::output::write_atomic;
 use crate::scene::SceneDef;
@@ -46,31 +47,42 @@ pub struct RenderedView {
     pub truth: Option<ShirtTruth>,
 }
 
-/// Renders one frame of `scene` with the robot placed at `pose` (the person at its start).
+/// Builds the world of `scene`, places the robot's base at `pose` (m, m, yaw in rad) and takes
+/// one scan at time 0, before any physics step. Returns the scan and the laser's world pose
+/// (`followbot scan`; `sensors::laser::scan_report` turns both into its JSON).
+pub fn scan_at_pose(scene: &SceneDef, pose: Pose2) -> Result<(LaserScan, Pose)> {
+    let mut world = World::build(scene)?;
+    world.place_robot(pose);
+    let mut laser = Laser::new(&scene.laser, scene.sim.seed);
+    let scan = laser.scan(&world, world.time);
+    Ok((scan, world.mount_pose(&scene.laser.mount)))
+}
+
+/// Renders one frame of `scene` on `gpu` with the robot placed at `pose` (the person at its
+/// start).
 pub fn render_at_pose(
     scene: &SceneDef,
     pose: Pose2,
     which: Which,
-    backend: Backend,
+    gpu: &Gpu,
 ) -> Result<RenderedView> {
-    let gpu = Gpu::new(backend)?;
     let mut world = World::build(scene)?;
     world.place_robot(pose);
     let (frame, view_pose, truth) = match which {
         Which::Robot => {
-            let mut cam = Camera::new(&gpu, scene)?;
+            let mut cam = Camera::new(gpu, scene)?;
             cam.read_depth = true;
             let truth = shirt_truth(
                 &world,
                 &world.mount_pose(&scene.camera.mount),
                 &cam.intrinsics(),
             );
-            (cam.render(&gpu, &world)?, cam.pose(&world), truth)
+            (cam.render(gpu, &world)?, cam.pose(&world), truth)
         }
         Which::Overview => {
-            let mut ov = Overview::new(&gpu, scene)?;
+            let mut ov = Overview::new(gpu, scene)?;
             ov.read_depth = true;
-            (ov.render(&gpu, &world, &[], &[])?, ov.pose(&world), None)
+            (ov.render(gpu, &world, &[], &[])?, ov.pose(&world), None)
         }
     };
     Ok(RenderedView {

@@ -10,9 +10,15 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde_json::{Value, json};
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::GpuCache;
 use crate::error::{Error, Result};
 use crate::output::metrics::Metrics;
 use crate::output::write_atomic;
+use crate::render::Backend;
+use crate::scene::{self, VisionSource};
+use crate::sim::{RunOptions, Sim};
 
 /// What became of one scene of a suite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -532,3 +538,71 @@ mod tests {
         );
     }
 }
+
+/// How `followbot suite` runs its scenes.
+#[derive(Debug, Clone)]
+pub struct SuiteOptions {
+    /// The folder each run's folder goes under (`<out>/<scene name>`).
+    pub out: PathBuf,
+    /// Replaces each scene's `vision.source`.
+    pub vision: Option<VisionSource>,
+    /// The wgpu backend of the one GPU the runs share.
+    pub backend: Backend,
+}
+
+/// What the suite tells its caller as it goes.
+#[derive(Debug, Clone, Copy)]
+pub enum SuiteProgress<'p> {
+    /// A scene file without an `expect` section, not run.
+    Skipped(&'p Path),
+    /// A scene about to run.
+    Running(&'p Path, &'p str),
+}
+
+/// Runs every scene file in `files` that has an `expect` section, one row each, on one GPU
+/// opened for all of them; a scene that fails to load or run is an error row and the others
+/// still run. Stops between scenes when `stop` is set.
+pub fn run_suite(
+    files: &[PathBuf],
+    opts: &SuiteOptions,
+    stop: &AtomicBool,
+    mut progress: impl FnMut(SuiteProgress),
+) -> Vec<SuiteRow> {
+    let mut gpus = GpuCache::new(opts.backend);
+    let mut rows = Vec::new();
+    for path in files {
+        if stop.load(Ordering::SeqCst) {
+            break;
+        }
+        let started = std::time::Instant::now();
+        let mut scene = match scene::load_file(path) {
+            Ok(s) if s.expect.is_none() => {
+                progress(SuiteProgress::Skipped(path));
+                continue;
+            }
+            Ok(s) => s,
+            Err(e) => {
+                rows.push(SuiteRow::errored(path, &e, 0.0));
+                continue;
+            }
+        };
+        if let Some(v) = opts.vision {
+            scene.vision.source = v;
+        }
+        progress(SuiteProgress::Running(path, &scene.name));
+        let run = RunOptions {
+            out: Some(opts.out.join(&scene.name)),
+            ..RunOptions::default()
+        };
+        let result = gpus
+            .for_run(&scene, &run)
+            .and_then(|gpu| Sim::new(&scene, gpu, &run))
+            .and_then(|sim| sim.run(stop, |_, _| {}));
+        rows.push(match result {
+            Ok(m) => SuiteRow::ran(path, m),
+            Err(e) => SuiteRow::errored(path, &e, started.elapsed().as_secs_f64()),
+        });
+    }
+    rows
+}
+

@@ -1,0 +1,40 @@
+//! Where a run chooses its sinks: one line per output.
+
+use crate::error::Result;
+use crate::output::log::WriteBudget;
+use crate::output::run_files::{RunFiles, RunFilesOptions};
+use crate::output::sink::Sink;
+use crate::output::trajectory_plot::TrajectoryPlot;
+use crate::scene::SceneDef;
+
+use super::RunOptions;
+
+/// The sinks `opts` asks for, in the order they are fed and finished: the plot, then the run
+/// folder's files (whose `metrics.json` is written last of all).
+pub fn standard<'a>(scene: &'a SceneDef, opts: &RunOptions) -> Result<Vec<Box<dyn Sink + 'a>>> {
+    let mut sinks: Vec<Box<dyn Sink + 'a>> = Vec::new();
+    let Some(dir) = &opts.out else {
+        return Ok(sinks);
+    };
+    if opts.plot {
+        sinks.push(Box::new(TrajectoryPlot::new(
+            scene,
+            dir.join("trajectory.png"),
+        )));
+    }
+    let budget: Option<WriteBudget> = opts
+        .faults
+        .disk_bytes
+        .map(|b| std::sync::Arc::new(std::sync::atomic::AtomicU64::new(b)));
+    sinks.push(Box::new(RunFiles::new(
+        dir,
+        RunFilesOptions {
+            scans: opts.log_scans,
+            camera_frames: opts.frames.camera,
+            overview_frames: opts.frames.overview,
+            frame_every: opts.frame_every,
+            budget,
+        },
+    )?));
+    Ok(sinks)
+}
