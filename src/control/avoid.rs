@@ -6,7 +6,7 @@
 //! at the robot's origin; ranges used against thresholds are measured from the laser.
 
 use crate::geom::{Pose2, wrap_angle};
-use crate::sensors::laser::LaserScan;
+use crate::types::LaserScan;
 
 /// One usable laser return, moved into the robot's current base frame.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,8 +1,7 @@
 //! Unit tests of the follower on hand-built observations: no GPU, no physics.
 
 use super::*;
-use crate::sensors::laser::LaserScan;
-use crate::vision::Detection;
+use crate::types::{Detection, LaserScan};
 
 /// The URG-04LX's mount: 0.17 m ahead of the robot's origin.
 const LASER_X: f64 = 0.17;

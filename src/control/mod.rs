@@ -7,25 +7,10 @@ pub mod avoid;
 pub mod follower;
 pub mod script;
 
-use serde::Serialize;
-
 use crate::geom::Pose2;
-use crate::sensors::laser::LaserScan;
-use crate::vision::Detection;
+use crate::types::{Detection, LaserScan};
 
-/// A body velocity command for the differential drive.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct WheelCommand {
-    /// Forward speed, m/s.
-    pub v: f64,
-    /// Turn rate, rad/s, counter-clockwise positive (REP 103: the paper's "turn right" is w < 0).
-    pub w: f64,
-}
-
-impl WheelCommand {
-    /// Standing still.
-    pub const STOP: WheelCommand = WheelCommand { v: 0.0, w: 0.0 };
-}
+pub use crate::types::WheelCommand;
 
 /// What the controller knows at a control tick.
 #[derive(Debug, Clone, Copy)]

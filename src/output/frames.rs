@@ -14,7 +14,7 @@ use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
 use crate::output::write_atomic;
-use crate::render::Frame;
+use crate::types::Frame;
 use crate::{Error, Result};
 
 /// Frames queued for the writer thread before `push` blocks.

@@ -137,7 +137,7 @@ pub struct TrajectoryRow {
     /// Person position, m (NaN when the scene has none).
     pub human: (f64, f64),
     /// Commanded (v, w).
-    pub cmd: crate::control::WheelCommand,
+    pub cmd: crate::types::WheelCommand,
     /// Controller state name.
     pub state: &'static str,
 }

@@ -1,6 +1,6 @@
 use super::*;
-use crate::render::Intrinsics;
 use crate::scene::MountDef;
+use crate::types::Intrinsics;
 use approx::assert_relative_eq;
 
 const W: usize = 320;

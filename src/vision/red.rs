@@ -12,8 +12,8 @@
 use serde::Serialize;
 
 use super::mask::{self, Kernel};
-use crate::render::FrameView;
 use crate::scene::VisionDef;
+use crate::types::FrameView;
 
 /// The per-pixel colour rule: a pixel is red when `r >= r_min && g <= g_max && b <= b_max`
 /// (all bounds inclusive, channels 0..255).

@@ -20,8 +20,8 @@
 
 use glam::{DMat3, DVec3};
 
-use crate::render::Intrinsics;
 use crate::scene::MountDef;
+use crate::types::Intrinsics;
 
 /// Distance from the camera centre to the surface seen at pixel (u, v) (integer indices; the
 /// ray goes through the pixel's centre) whose optical-axis depth is `z`, m.

@@ -3,9 +3,9 @@
 use rapier3d::prelude::*;
 
 use super::{GROUP_FLOOR, GROUP_HUMAN, GROUP_OBSTACLE, GROUP_ROBOT, build::UD_ROBOT};
-use crate::control::WheelCommand;
 use crate::geom::Pose2;
 use crate::scene::RobotDef;
+use crate::types::WheelCommand;
 
 /// Wheel width, m (the P3-DX's tyres are about 5 cm wide).
 pub const WHEEL_WIDTH: f64 = 0.05;

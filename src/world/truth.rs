@@ -6,7 +6,7 @@ use rapier3d::prelude::*;
 use serde::Serialize;
 
 use super::{BodyParts, GROUP_OBSTACLE, World};
-use crate::render::Intrinsics;
+use crate::types::Intrinsics;
 
 /// Samples around the shirt's circumference.
 const AROUND: usize = 48;
