@@ -78,7 +78,7 @@ impl Camera {
     pub fn new(gpu: &Gpu, scene: &SceneDef) -> Result<Camera> {
         let def = scene.camera.clone();
         let painter = Painter::new(gpu, scene)?;
-        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let k = def.intrinsics();
         let target = Target::new(gpu, &painter, k)?;
         Ok(Camera {
             def,

@@ -40,7 +40,7 @@ impl Overview {
     pub fn new(gpu: &Gpu, scene: &SceneDef) -> Result<Overview> {
         let def = scene.overview.clone();
         let painter = Painter::new(gpu, scene)?;
-        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let k = def.intrinsics();
         let target = Target::new(gpu, &painter, k)?;
         let tallest = scene
             .obstacles

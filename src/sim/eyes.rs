@@ -97,11 +97,7 @@ impl Eyes {
         };
         Ok(Eyes {
             source: scene.vision.source,
-            intrinsics: Intrinsics::from_hfov(
-                scene.camera.width,
-                scene.camera.height,
-                scene.camera.hfov_deg,
-            ),
+            intrinsics: scene.camera.intrinsics(),
             mount: scene.camera.mount,
             gpu,
             camera,

@@ -70,7 +70,7 @@ impl Detector {
         Detector {
             labeler: red::Labeler::new(PixelRule::from_def(vision), vision.min_blob_pixels),
             target_rule: TargetRule::default(),
-            mount: target::Mount::from_def(&camera.mount),
+            mount: camera.mount.mount(),
             rays: target::RayTables::default(),
             distances: Vec::new(),
             target: None,
@@ -138,7 +138,7 @@ impl Detector {
         let range = target::median_of_bits(&mut self.distances)?;
         let p = self
             .mount
-            .to_robot(target::pixel_ray(&intr, blob.cx, blob.cy) * range);
+            .to_robot(intr.pixel_ray(blob.cx, blob.cy) * range);
         Some(Detection {
             cx: blob.cx,
             cy: blob.cy,

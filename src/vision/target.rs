@@ -1,10 +1,7 @@
 //! From a blob to a target estimate: bearing, range and the position in the robot frame.
 //!
-//! Frames: the camera frame here is the camera's body frame, REP 103 style (x along the optical
-//! axis, y left, z up), not the optical frame (z forward, x right, y down). A pixel (u, v) with
-//! continuous coordinates looks along `(1, (cx - u) / fx, (cy - v) / fy)` in it. The mount
-//! ([`MountDef`]) places the camera on the robot: rotate by pitch (positive looks up), then by
-//! yaw (counter-clockwise), then translate by (x, y, z).
+//! The camera convention (frames, the pixel's ray, the mount's transform) is
+//! [`crate::types::camera`]'s, the only place it is written; this module uses it.
 //!
 //! * Bearing of a column: `atan((cx - u) / fx)`, left positive ([`Intrinsics::bearing_of`]).
 //! * Ray distance from optical-axis depth: a pixel whose centre is (u + 0.5, v + 0.5) and whose
@@ -18,16 +15,13 @@
 //!   mapped through the mount into the robot frame; its planar (x_t, y_t) feed the paper's
 //!   eq. 1 (theta = atan(y_t / x_t)) and eq. 2 (D = sqrt(x_t² + y_t²)).
 
-use glam::{DMat3, DVec3};
-
-use crate::scene::MountDef;
 use crate::types::Intrinsics;
+pub use crate::types::camera::Mount;
 
 /// Distance from the camera centre to the surface seen at pixel (u, v) (integer indices; the
 /// ray goes through the pixel's centre) whose optical-axis depth is `z`, m.
 pub fn ray_distance(intr: &Intrinsics, u: u32, v: u32, z: f64) -> f64 {
-    let a = (u as f64 + 0.5 - intr.cx) / intr.fx;
-    let b = (v as f64 + 0.5 - intr.cy) / intr.fy;
+    let (a, b) = intr.slopes(u as f64 + 0.5, v as f64 + 0.5);
     z * (1.0 + a * a + b * b).sqrt()
 }
 
@@ -46,40 +40,6 @@ pub fn median_in_place(values: &mut [f64]) -> Option<f64> {
     // The lower middle is the largest of the values below the selected one.
     let below = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Some(0.5 * (below + mid))
-}
-
-/// Unit vector, camera body frame, of the ray through continuous pixel coordinates (u, v).
-pub fn pixel_ray(intr: &Intrinsics, u: f64, v: f64) -> DVec3 {
-    DVec3::new(1.0, (intr.cx - u) / intr.fx, (intr.cy - v) / intr.fy).normalize()
-}
-
-/// Where the camera sits on the robot: a rigid transform from the camera body frame to the
-/// robot base frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mount {
-    /// Camera-to-robot rotation.
-    pub rotation: DMat3,
-    /// Camera centre in the robot frame, m.
-    pub translation: DVec3,
-}
-
-impl Mount {
-    /// The transform of a mount: `p_robot = Rz(yaw) Ry(-pitch) p_camera + (x, y, z)`. Ry(-pitch)
-    /// because with y left a positive rotation about y tips the x axis down, and positive
-    /// pitch looks up.
-    pub fn from_def(def: &MountDef) -> Self {
-        let rotation = DMat3::from_rotation_z(def.yaw_deg.to_radians())
-            * DMat3::from_rotation_y(-def.pitch_deg.to_radians());
-        Self {
-            rotation,
-            translation: DVec3::new(def.x, def.y, def.z),
-        }
-    }
-
-    /// Maps a point from the camera body frame into the robot frame.
-    pub fn to_robot(&self, p: DVec3) -> DVec3 {
-        self.rotation * p + self.translation
-    }
 }
 
 /// Median of positive `f32` values given by their bits (for non-negative floats, the bit
@@ -119,13 +79,14 @@ impl RayTables {
             return;
         }
         self.col.clear();
+        // Pixel centres' rays; the sign of a slope does not matter once squared.
         self.col.extend((0..intr.width).map(|u| {
-            let a = (u as f64 + 0.5 - intr.cx) / intr.fx;
+            let a = intr.slopes(u as f64 + 0.5, intr.cy).0;
             (a * a) as f32
         }));
         self.row.clear();
         self.row.extend((0..intr.height).map(|v| {
-            let b = (v as f64 + 0.5 - intr.cy) / intr.fy;
+            let b = intr.slopes(intr.cx, v as f64 + 0.5).1;
             (1.0 + b * b) as f32
         }));
         self.intr = Some(*intr);
@@ -211,41 +172,6 @@ mod tests {
             .collect();
         assert_eq!(median_of_bits(&mut b), Some(2.5)); // 0.5 2 3 1e6 -> (2 + 3) / 2
         assert_eq!(median_of_bits(&mut []), None);
-    }
-
-    #[test]
-    fn pixel_ray_points_left_and_up() {
-        let i = intr();
-        let r = pixel_ray(&i, i.cx - i.fx, i.cy - i.fy);
-        assert_relative_eq!(r, DVec3::new(1.0, 1.0, 1.0).normalize(), epsilon = 1e-12);
-        assert_relative_eq!(pixel_ray(&i, i.cx, i.cy), DVec3::X);
-    }
-
-    #[test]
-    fn mount_yaw_pitch_and_offset() {
-        let m = Mount::from_def(&MountDef {
-            x: 0.2,
-            y: 0.0,
-            z: 0.5,
-            yaw_deg: 90.0,
-            pitch_deg: 0.0,
-        });
-        // Looking left: a point 2 m ahead of the camera is 2 m left of it.
-        assert_relative_eq!(
-            m.to_robot(DVec3::new(2.0, 0.0, 0.0)),
-            DVec3::new(0.2, 2.0, 0.5),
-            epsilon = 1e-12
-        );
-        let up = Mount::from_def(&MountDef {
-            pitch_deg: 30.0,
-            ..MountDef::default()
-        });
-        let p = up.to_robot(DVec3::X);
-        assert_relative_eq!(
-            p,
-            DVec3::new(30f64.to_radians().cos(), 0.0, 0.5),
-            epsilon = 1e-12
-        );
     }
 
     #[test]

@@ -50,14 +50,10 @@ pub struct ContactCounts {
 }
 
 /// The world pose of a sensor mounted at `m` on a robot whose base frame is at `base`.
-/// Yaw turns about the base's z, then pitch tilts about the sensor's y (positive looks up).
+/// The convention (yaw, then pitch positive looking up) is [`crate::types::camera::Mount`]'s.
 pub fn mount_pose(base: &Pose, m: &crate::scene::MountDef) -> Pose {
-    let local = Pose::from_parts(
-        Vector::new(m.x as Real, m.y as Real, m.z as Real),
-        Rotation::from_rotation_z(m.yaw_deg.to_radians() as Real)
-            * Rotation::from_rotation_y(-(m.pitch_deg.to_radians()) as Real),
-    );
-    *base * local
+    let (t, r) = m.mount().local_f32();
+    *base * Pose::from_parts(t, r)
 }
 
 /// The simulated world.

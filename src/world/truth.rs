@@ -61,15 +61,6 @@ impl ShirtTruth {
     }
 }
 
-/// Projects a camera-frame point (x forward, y left, z up) to pixel coordinates.
-fn project(k: &Intrinsics, p: Vector) -> Option<(f64, f64)> {
-    if p.x <= 1e-6 {
-        return None;
-    }
-    let (x, y, z) = (p.x as f64, p.y as f64, p.z as f64);
-    Some((k.cx - k.fx * y / x, k.cy - k.fy * z / x))
-}
-
 /// The shirt as the camera at `cam` (world pose, looking along its +x) with intrinsics `k`
 /// sees it. `None` when the scene has no person.
 pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTruth> {
@@ -113,7 +104,7 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
                 continue;
             }
             let pc = cam.inverse_transform_point(p);
-            let Some((u, v)) = project(k, pc) else {
+            let Some((u, v)) = k.project(pc.x as f64, pc.y as f64, pc.z as f64) else {
                 continue;
             };
             // Projected area of the patch: solid angle times image area per solid angle, which
@@ -148,12 +139,8 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
     }
     let (cx, cy) = (su / seen_area, sv / seen_area);
     // The centroid's ray, back in the world, meets the shirt's cylinder at its near side.
-    let dir_cam = Vector::new(
-        1.0,
-        ((k.cx - cx) / k.fx) as Real,
-        ((k.cy - cy) / k.fy) as Real,
-    )
-    .normalize();
+    let (left, up) = k.slopes(cx, cy);
+    let dir_cam = Vector::new(1.0, left as Real, up as Real).normalize();
     let dir = cam.rotation * dir_cam;
     let surface_range = ray_cylinder(eye, dir, (hx, hy), r).unwrap_or_else(|| {
         // Grazing the silhouette: fall back to the distance to the axis minus the radius.
@@ -228,7 +215,7 @@ mod tests {
     fn person_ahead_is_centred_at_true_range() {
         let w = world("", 3.0, 0.0);
         let def = crate::scene::CameraDef::default();
-        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let k = def.intrinsics();
         let cam = w.mount_pose(&def.mount);
         let t = shirt_truth(&w, &cam, &k).expect("person");
         assert!(t.visible && t.visible_fraction > 0.99);
@@ -268,7 +255,7 @@ mod tests {
     fn wall_hides_person() {
         let w = world("Wall(from: (1.5, -2.0), to: (1.5, 2.0))", 3.0, 0.0);
         let def = crate::scene::CameraDef::default();
-        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let k = def.intrinsics();
         let t = shirt_truth(&w, &w.mount_pose(&def.mount), &k).expect("person");
         assert!(!t.visible);
     }
@@ -277,7 +264,7 @@ mod tests {
     fn person_left_has_positive_bearing() {
         let w = world("", 2.0, 1.0);
         let def = crate::scene::CameraDef::default();
-        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let k = def.intrinsics();
         let t = shirt_truth(&w, &w.mount_pose(&def.mount), &k).expect("person");
         assert!(t.visible && t.bearing > 0.3 && t.cx < k.cx);
         let behind = world("", -2.0, 0.0);
