@@ -69,11 +69,7 @@ fn gcd(a: u64, b: u64) -> u64 {
 }
 
 pub(super) fn obstacle_center(o: &ObstacleDef) -> [f64; 2] {
-    match o {
-        ObstacleDef::Box(b) => b.center,
-        ObstacleDef::Cylinder(c) => c.center,
-        ObstacleDef::Wall(w) => [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0],
-    }
+    o.solid().center
 }
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {

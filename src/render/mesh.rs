@@ -7,6 +7,7 @@
 
 use glam::{Mat3, Mat4, Quat, Vec3};
 
+use crate::scene::solid::Footprint;
 use crate::scene::{ObstacleDef, Rgb, SceneDef};
 use crate::world::{BodyParts, World, build::FLOOR_THICKNESS, robot};
 
@@ -191,41 +192,22 @@ pub fn sphere(r: f32, color: Rgb) -> MeshData {
     m
 }
 
-/// The mesh of one obstacle, placed in the world as `world::build` places its collider.
+/// The mesh of one obstacle, placed in the world as `world::build` places its collider: its
+/// solid ([`crate::scene::solid`]).
 pub fn obstacle(o: &ObstacleDef) -> MeshData {
-    match o {
-        ObstacleDef::Box(b) => {
-            let h = Vec3::new(b.size[0] as f32, b.size[1] as f32, b.size[2] as f32) / 2.0;
+    let s = o.solid();
+    let (x, y) = (s.center[0] as f32, s.center[1] as f32);
+    match s.footprint {
+        Footprint::Rect { half } => {
+            let h = Vec3::new(half[0] as f32, half[1] as f32, s.half_height() as f32);
             let m = Mat4::from_rotation_translation(
-                Quat::from_rotation_z(b.yaw_deg.to_radians() as f32),
-                Vec3::new(b.center[0] as f32, b.center[1] as f32, h.z),
+                Quat::from_rotation_z(s.yaw as f32),
+                Vec3::new(x, y, h.z),
             );
-            cuboid(h, b.color).transformed(m)
+            cuboid(h, s.color).transformed(m)
         }
-        ObstacleDef::Cylinder(c) => {
-            cylinder(c.radius as f32, 0.0, c.height as f32, c.color).transformed(
-                Mat4::from_translation(Vec3::new(c.center[0] as f32, c.center[1] as f32, 0.0)),
-            )
-        }
-        ObstacleDef::Wall(w) => {
-            let (dx, dy) = (w.to[0] - w.from[0], w.to[1] - w.from[1]);
-            let len = dx.hypot(dy);
-            // As the collider: the slab runs half a thickness past each end, closing corners.
-            let h = Vec3::new(
-                (len + w.thickness) as f32,
-                w.thickness as f32,
-                w.height as f32,
-            ) / 2.0;
-            let m = Mat4::from_rotation_translation(
-                Quat::from_rotation_z(dy.atan2(dx) as f32),
-                Vec3::new(
-                    ((w.from[0] + w.to[0]) / 2.0) as f32,
-                    ((w.from[1] + w.to[1]) / 2.0) as f32,
-                    h.z,
-                ),
-            );
-            cuboid(h, w.color).transformed(m)
-        }
+        Footprint::Disc { radius } => cylinder(radius as f32, 0.0, s.height as f32, s.color)
+            .transformed(Mat4::from_translation(Vec3::new(x, y, 0.0))),
     }
 }
 

@@ -11,7 +11,7 @@ use super::draw::{Globals, Painter, Target, projection};
 use super::gpu::Gpu;
 use super::{Frame, Intrinsics};
 use crate::Result;
-use crate::scene::{ObstacleDef, OverviewDef, OverviewMode, SceneDef};
+use crate::scene::{OverviewDef, OverviewMode, SceneDef};
 use crate::world::World;
 
 /// Near plane of the overview, m.
@@ -45,11 +45,7 @@ impl Overview {
         let tallest = scene
             .obstacles
             .iter()
-            .map(|o| match o {
-                ObstacleDef::Box(b) => b.size[2],
-                ObstacleDef::Cylinder(c) => c.height,
-                ObstacleDef::Wall(w) => w.height,
-            })
+            .map(|o| o.solid().height)
             .chain(scene.human.as_ref().map(|h| h.height))
             .fold(0.0, f64::max);
         Ok(Overview {

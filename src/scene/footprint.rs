@@ -1,11 +1,11 @@
 //! Floor footprints of a scene's bodies, for the validator's "starts inside an obstacle"
 //! checks: discs and rotated rectangles on the floor plane, and whether two overlap.
 //!
-//! The shapes are those `world::build` and `world::robot` give the colliders: a box is its
-//! rectangle rotated by `yaw_deg`; a wall is a slab half a thickness longer at each end; the
-//! robot is the rectangle that holds its chassis (centred `CHASSIS_OFFSET_X` behind the axle)
+//! The shapes are those `world::build` and `world::robot` give the colliders: an obstacle's
+//! is its [`Solid`](super::solid::Solid)'s footprint; the robot is the rectangle that holds its chassis (centred `CHASSIS_OFFSET_X` behind the axle)
 //! and both wheels.
 
+use super::solid::Footprint;
 use super::{HumanDef, ObstacleDef, RobotDef};
 use crate::world::robot::{CHASSIS_OFFSET_X, WHEEL_WIDTH};
 
@@ -26,26 +26,19 @@ pub(crate) enum Shape {
 }
 
 impl Shape {
-    /// The footprint of an obstacle.
+    /// The footprint of an obstacle: its solid's ([`super::solid`]).
     pub(crate) fn obstacle(o: &ObstacleDef) -> Shape {
-        match o {
-            ObstacleDef::Box(b) => Shape::Rect {
-                c: b.center,
-                half: [b.size[0] / 2.0, b.size[1] / 2.0],
-                yaw: b.yaw_deg.to_radians(),
+        let s = o.solid();
+        match s.footprint {
+            Footprint::Rect { half } => Shape::Rect {
+                c: s.center,
+                half,
+                yaw: s.yaw,
             },
-            ObstacleDef::Cylinder(c) => Shape::Disc {
-                c: c.center,
-                r: c.radius,
+            Footprint::Disc { radius } => Shape::Disc {
+                c: s.center,
+                r: radius,
             },
-            ObstacleDef::Wall(w) => {
-                let (dx, dy) = (w.to[0] - w.from[0], w.to[1] - w.from[1]);
-                Shape::Rect {
-                    c: [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0],
-                    half: [(dx.hypot(dy) + w.thickness) / 2.0, w.thickness / 2.0],
-                    yaw: dy.atan2(dx),
-                }
-            }
         }
     }
 

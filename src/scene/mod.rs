@@ -10,6 +10,7 @@
 mod footprint;
 pub mod load;
 mod mount;
+pub mod solid;
 pub mod validate;
 
 pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};

@@ -3,6 +3,7 @@
 use rapier3d::prelude::*;
 
 use super::{GROUP_FLOOR, GROUP_HUMAN, GROUP_OBSTACLE, GROUP_ROBOT, Human, Robot, World};
+use crate::scene::solid::Footprint;
 use crate::scene::{ObstacleDef, SceneDef};
 
 /// Collider user data of the floor.
@@ -22,52 +23,30 @@ pub const PGS_ITERATIONS: usize = 8;
 /// Thickness of the floor slab, m (its top is at z = 0).
 pub const FLOOR_THICKNESS: f64 = 0.1;
 
-/// The planar footprint of an obstacle as a rapier collider builder, placed in the world.
+/// The collider of an obstacle's solid ([`crate::scene::solid`]), placed in the world.
 pub fn obstacle_collider(o: &ObstacleDef) -> ColliderBuilder {
-    match o {
-        ObstacleDef::Box(b) => ColliderBuilder::cuboid(
-            (b.size[0] / 2.0) as Real,
-            (b.size[1] / 2.0) as Real,
-            (b.size[2] / 2.0) as Real,
-        )
-        .position(Pose::from_parts(
-            Vector::new(
-                b.center[0] as Real,
-                b.center[1] as Real,
-                (b.size[2] / 2.0) as Real,
-            ),
-            Rotation::from_rotation_z(b.yaw_deg.to_radians() as Real),
-        )),
-        ObstacleDef::Cylinder(c) => {
-            // parry's cylinders stand along y: tip them up onto z.
-            ColliderBuilder::cylinder((c.height / 2.0) as Real, c.radius as Real).position(
+    let s = o.solid();
+    let (x, y, z) = (
+        s.center[0] as Real,
+        s.center[1] as Real,
+        s.half_height() as Real,
+    );
+    match s.footprint {
+        Footprint::Rect { half } => {
+            ColliderBuilder::cuboid(half[0] as Real, half[1] as Real, s.half_height() as Real)
+                .position(Pose::from_parts(
+                    Vector::new(x, y, z),
+                    Rotation::from_rotation_z(s.yaw as Real),
+                ))
+        }
+        // parry's cylinders stand along y: tip them up onto z.
+        Footprint::Disc { radius } => {
+            ColliderBuilder::cylinder(s.half_height() as Real, radius as Real).position(
                 Pose::from_parts(
-                    Vector::new(
-                        c.center[0] as Real,
-                        c.center[1] as Real,
-                        (c.height / 2.0) as Real,
-                    ),
+                    Vector::new(x, y, z),
                     Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
                 ),
             )
-        }
-        ObstacleDef::Wall(w) => {
-            let (dx, dy) = (w.to[0] - w.from[0], w.to[1] - w.from[1]);
-            let len = dx.hypot(dy);
-            // The slab runs half a thickness past each end so that walls meeting at a corner close it.
-            ColliderBuilder::cuboid(
-                ((len + w.thickness) / 2.0) as Real,
-                (w.thickness / 2.0) as Real,
-                (w.height / 2.0) as Real,
-            )
-            .position(Pose::from_parts(
-                Vector::new(
-                    ((w.from[0] + w.to[0]) / 2.0) as Real,
-                    ((w.from[1] + w.to[1]) / 2.0) as Real,
-                    (w.height / 2.0) as Real,
-                ),
-                Rotation::from_rotation_z(dy.atan2(dx) as Real),
-            ))
         }
     }
 }

@@ -7,6 +7,7 @@ use super::raster::Rect;
 use super::{PERSON_COLOUR, PlotData, ROBOT_COLOUR};
 use crate::output::font::{self, ADVANCE, GLYPH_H};
 use crate::scene::ObstacleDef;
+use crate::scene::solid::Footprint;
 
 /// World-to-pixel mapping: equal scale on both axes, y up.
 #[derive(Debug, Clone, Copy)]
@@ -107,33 +108,12 @@ pub enum Shape {
 }
 
 pub fn shape(o: &ObstacleDef) -> Option<(Shape, [f32; 3])> {
-    let rect = |c: [f64; 2], hx: f64, hy: f64, yaw: f64| {
-        let (s, co) = yaw.sin_cos();
-        [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
-            .map(|(u, v)| (c[0] + co * u - s * v, c[1] + s * u + co * v))
+    let s = o.solid();
+    let sh = match s.footprint {
+        Footprint::Rect { .. } => Shape::Polygon(s.corners()?.map(|[x, y]| (x, y))),
+        Footprint::Disc { radius } => Shape::Circle((s.center[0], s.center[1]), radius),
     };
-    let (sh, colour) = match o {
-        ObstacleDef::Box(b) => (
-            Shape::Polygon(rect(
-                b.center,
-                b.size[0] / 2.0,
-                b.size[1] / 2.0,
-                b.yaw_deg.to_radians(),
-            )),
-            b.color,
-        ),
-        ObstacleDef::Cylinder(c) => (Shape::Circle((c.center[0], c.center[1]), c.radius), c.color),
-        ObstacleDef::Wall(w) => {
-            // As in world::build: the slab runs half a thickness past each end.
-            let (dx, dy) = (w.to[0] - w.from[0], w.to[1] - w.from[1]);
-            let mid = [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0];
-            let hl = (dx.hypot(dy) + w.thickness) / 2.0;
-            (
-                Shape::Polygon(rect(mid, hl, w.thickness / 2.0, dy.atan2(dx))),
-                w.color,
-            )
-        }
-    };
+    let colour = s.color;
     let ok = match &sh {
         Shape::Polygon(p) => p.iter().all(|q| q.0.is_finite() && q.1.is_finite()),
         Shape::Circle(c, r) => c.0.is_finite() && c.1.is_finite() && r.is_finite() && *r > 0.0,
