@@ -6,6 +6,8 @@ pub mod frames;
 pub mod log;
 pub mod metrics;
 pub mod plot;
+pub mod report;
+pub mod stages;
 pub mod verdict;
 
 pub use frames::{FrameWriter, FramesWritten, Stream};

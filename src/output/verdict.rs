@@ -8,70 +8,12 @@
 //! reason says why. A run that ended in an error, or was interrupted, fails whatever the
 //! criteria say: its figures are those of a partial run.
 
-use serde::Serialize;
 use serde_json::{Value, json};
 
-use super::metrics::Metrics;
+use super::report::Metrics;
 use crate::scene::ExpectDef;
 
-/// Whether a run met its criteria.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Outcome {
-    /// Every criterion held.
-    Pass,
-    /// At least one criterion failed.
-    Fail,
-}
-
-impl Outcome {
-    /// `pass` or `fail`, as `metrics.json` spells it.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Outcome::Pass => "pass",
-            Outcome::Fail => "fail",
-        }
-    }
-}
-
-/// One failed criterion.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Failure {
-    /// The criterion's name: the `expect` field (`max_collisions`, `min_clearance`,
-    /// `final_distance`, `must_enter`, `max_lost_seconds`, `reacquire_within`), or `run_error`
-    /// or `interrupted` for a run that did not finish.
-    pub criterion: String,
-    /// The measured value (`null` when it could not be measured).
-    pub value: Value,
-    /// The bound, as text: `<= 0`, `>= 0.1`, `[0.7, 1.3]`, the state that must be entered.
-    pub bound: String,
-    /// Why it failed, in words.
-    pub reason: String,
-}
-
-/// The judgement of a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Verdict {
-    /// `pass` when `failed` is empty.
-    pub outcome: Outcome,
-    /// The criteria checked, in the order of [`ExpectDef`]'s fields.
-    pub checked: Vec<String>,
-    /// The criteria that failed, each with its value and bound.
-    pub failed: Vec<Failure>,
-}
-
-impl Verdict {
-    /// True when the run passed.
-    pub fn passed(&self) -> bool {
-        self.outcome == Outcome::Pass
-    }
-
-    /// The names of the failed criteria, in order, repeated names (one per missing state of
-    /// `must_enter`) kept.
-    pub fn failed_names(&self) -> Vec<&str> {
-        self.failed.iter().map(|f| f.criterion.as_str()).collect()
-    }
-}
+pub use super::report::{Failure, Outcome, Verdict};
 
 /// Collects checks and failures.
 struct Judge {
@@ -250,7 +192,7 @@ pub fn judge(expect: &ExpectDef, m: &Metrics) -> Verdict {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::metrics::{FollowerStats, Metrics};
+    use crate::output::report::{FollowerStats, Metrics};
 
     /// A run that met everything: no contacts, 0.3 m clearance, ended 1.0 m away, followed,
     /// avoided, lost the person once for 2 s and found them again.

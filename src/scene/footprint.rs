@@ -5,9 +5,9 @@
 //! is its [`Solid`](super::solid::Solid)'s footprint; the robot is the rectangle that holds its chassis (centred `CHASSIS_OFFSET_X` behind the axle)
 //! and both wheels.
 
+use super::p3dx::{CHASSIS_OFFSET_X, WHEEL_WIDTH};
 use super::solid::Footprint;
 use super::{HumanDef, ObstacleDef, RobotDef};
-use crate::world::robot::{CHASSIS_OFFSET_X, WHEEL_WIDTH};
 
 /// How deep two footprints must overlap to count, m: shapes that only touch are apart.
 const TOUCH: f64 = 1e-6;

@@ -9,7 +9,9 @@
 
 mod footprint;
 pub mod load;
+mod locate;
 mod mount;
+pub mod p3dx;
 pub mod solid;
 pub mod validate;
 

@@ -41,7 +41,7 @@ pub struct ValidationError {
 impl ValidationError {
     /// Turns this into an [`Error`] placed in `path`, finding the field in `text`.
     pub fn locate(self, text: &str, path: &Path) -> Error {
-        let loc = super::load::find_field(text, &self.field);
+        let loc = super::locate::find_field(text, &self.field);
         if self.limit {
             Error::Limit {
                 path: path.to_path_buf(),

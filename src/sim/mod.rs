@@ -3,7 +3,8 @@
 
 pub mod eyes;
 pub mod recorder;
-pub mod stages;
+// The stage timings are an output; re-exported under their old path (issue 13).
+pub use crate::output::stages;
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};

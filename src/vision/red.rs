@@ -12,37 +12,9 @@
 use serde::Serialize;
 
 use super::mask::{self, Kernel};
-use crate::scene::VisionDef;
+// The rule is the threshold's; re-exported under its old path.
+pub use super::mask::PixelRule;
 use crate::types::FrameView;
-
-/// The per-pixel colour rule: a pixel is red when `r >= r_min && g <= g_max && b <= b_max`
-/// (all bounds inclusive, channels 0..255).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct PixelRule {
-    /// Least red value that passes.
-    pub r_min: u8,
-    /// Greatest green value that passes.
-    pub g_max: u8,
-    /// Greatest blue value that passes.
-    pub b_max: u8,
-}
-
-impl PixelRule {
-    /// The rule of a scene's `vision` section.
-    pub fn from_def(def: &VisionDef) -> Self {
-        Self {
-            r_min: def.r_min,
-            g_max: def.g_max,
-            b_max: def.b_max,
-        }
-    }
-
-    /// Whether one pixel is red. Branchless.
-    #[inline(always)]
-    pub fn is_red(&self, r: u8, g: u8, b: u8) -> bool {
-        (r >= self.r_min) & (g <= self.g_max) & (b <= self.b_max)
-    }
-}
 
 /// Which neighbours join pixels into one blob.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]

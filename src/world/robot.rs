@@ -7,16 +7,9 @@ use crate::geom::Pose2;
 use crate::scene::RobotDef;
 use crate::types::WheelCommand;
 
-/// Wheel width, m (the P3-DX's tyres are about 5 cm wide).
-pub const WHEEL_WIDTH: f64 = 0.05;
-/// Mass of one drive wheel, kg (taken out of the chassis mass).
-pub const WHEEL_MASS: f64 = 0.5;
-/// Radius of the rear caster ball, m.
-pub const CASTER_RADIUS: f64 = 0.04;
-/// Forward offset of the chassis box's centre from the axle, m (negative: behind).
-pub const CHASSIS_OFFSET_X: f64 = -0.04;
-/// Height of the chassis' underside above the floor, m.
-pub const CHASSIS_CLEARANCE: f64 = 0.06;
+pub use crate::scene::p3dx::{
+    CASTER_RADIUS, CHASSIS_CLEARANCE, CHASSIS_OFFSET_X, WHEEL_MASS, WHEEL_WIDTH,
+};
 
 /// Converts a body twist to (left, right) wheel speeds, rad/s, for a differential drive of
 /// wheel radius `r` and track `track`. When a wheel would exceed `max_wheel_speed`, both are

@@ -1,7 +1,7 @@
 //! Per-stage wall-clock timings of the tick, kept in fixed log-spaced histograms so that memory
 //! stays flat however long the run (no sample list grows with duration).
 //!
-//! Every timer sits in [`super::Sim::tick`] and nowhere else: each stage starts a clock before
+//! Every timer sits in [`crate::sim::Sim::tick`] and nowhere else: each stage starts a clock before
 //! it runs and adds the elapsed time after. The one split the tick cannot see is inside a
 //! frame's read: the eyes hand back the instant the pixels were ready, and the tick books the
 //! wait before it as readback and the detection after it as detect. Medians are read off the histogram: bins are
