@@ -257,19 +257,37 @@ mod tests {
         assert_eq!(img.get_pixel(9, 0).0, [255, 255, 255]);
     }
 
+    /// Draws `text` into an 8 x 8 image at (x, y) and into a large one where all of it fits,
+    /// shifted by 400 px: the small image must be the large one's window at (400, 400),
+    /// pixel for pixel. Returns how many pixels of the small image were inked.
+    fn clipped_matches_unclipped(x: i64, y: i64, text: &str, scale: u32, dir: Dir) -> usize {
+        let (white, black) = (Rgb([255, 255, 255]), Rgb([0, 0, 0]));
+        let mut small = RgbImage::from_pixel(8, 8, white);
+        draw_text(&mut small, x, y, text, scale, black, dir);
+        let off = 400;
+        let mut big = RgbImage::from_pixel(900, 900, white);
+        draw_text(&mut big, x + off, y + off, text, scale, black, dir);
+        let mut inked = 0;
+        for (px, py, p) in small.enumerate_pixels() {
+            let q = big.get_pixel(px + off as u32, py + off as u32);
+            assert_eq!(p, q, "{text:?} at ({x}, {y}): pixel ({px}, {py}) differs");
+            inked += usize::from(*p == black);
+        }
+        inked
+    }
+
     #[test]
     fn text_off_the_image_is_clipped() {
+        // Starts 100 px left of the image and 3 px above it: 'p' of "clipped" spans x -4..16
+        // at scale 4, so part of it lands in the image, and only that part.
+        let n = clipped_matches_unclipped(-100, -3, "clipped text", 4, Dir::Right);
+        assert!(n > 0 && n < 64, "{n} pixels inked");
+        // Upward text from inside the image runs off its top and its right side: 'u' fills
+        // font rows 2-6, x 4..14 at scale 2, and climbs from y = 6 to y = -4.
+        let n = clipped_matches_unclipped(0, 6, "up", 2, Dir::Up);
+        assert!(n > 0 && n < 64, "{n} pixels inked");
+        // Text drawn past the end of any image leaves it untouched (and does not overflow).
         let mut img = RgbImage::from_pixel(8, 8, Rgb([255, 255, 255]));
-        draw_text(
-            &mut img,
-            -100,
-            -3,
-            "clipped text",
-            4,
-            Rgb([0, 0, 0]),
-            Dir::Right,
-        );
-        draw_text(&mut img, 5, 3, "up", 2, Rgb([0, 0, 0]), Dir::Up);
         draw_text(
             &mut img,
             i64::MAX / 4,
@@ -279,5 +297,6 @@ mod tests {
             Rgb([0, 0, 0]),
             Dir::Right,
         );
+        assert!(img.pixels().all(|p| *p == Rgb([255, 255, 255])));
     }
 }
