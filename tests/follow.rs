@@ -8,6 +8,12 @@ use followbot::scene::{self, VisionSource};
 use followbot::sim::{RunOptions, Sim};
 
 /// The person starts 1.5 m ahead and walks 6 m straight away, then stops.
+///
+/// The bounds are the shipped scenes' (scenes/follow_simple.ron): `final_distance` is measured
+/// centre to centre from ground truth, while the follower keeps its 1 m to the camera's
+/// estimate, the near surface of the shirt (0.25 m body radius); a robot at rest 1 m from the
+/// person stands 1.25 m from their centre, and (1.0, 1.5) is that +- 0.25 m. A robot 0.45 m
+/// from the shirt (0.7 m centre to centre) fails.
 const WALK_AWAY: &str = r#"(
     name: "walk_away",
     sim: (duration: 16.0, seed: 3),
@@ -16,7 +22,39 @@ const WALK_AWAY: &str = r#"(
         speed: 0.8,
         motion: Path([(x: 7.5, y: 0.0)]),
     ),
+    expect: (
+        max_collisions: 0,
+        final_distance: (1.0, 1.5),
+    ),
 )"#;
+
+/// Checks the final distance against the scene's own bounds, and those bounds against the
+/// definition above: the follow distance plus the body radius, +- 0.25 m.
+fn assert_final_distance(m: &followbot::output::metrics::Metrics) {
+    let s = scene::load_str(WALK_AWAY, Path::new("walk_away.ron")).expect("scene");
+    let [lo, hi] = s
+        .expect
+        .as_ref()
+        .and_then(|e| e.final_distance)
+        .expect("the scene bounds the final distance");
+    let person = s.human.as_ref().expect("a person");
+    let centre = s.follower.follow_distance + person.radius;
+    assert!(
+        (lo - (centre - 0.25)).abs() < 1e-12 && (hi - (centre + 0.25)).abs() < 1e-12,
+        "bounds [{lo}, {hi}] are not {centre} +- 0.25 m"
+    );
+    let d = m.final_distance.expect("distance");
+    eprintln!(
+        "final distance {d:.3} m (centre to centre), collisions {:?}",
+        m.collisions
+    );
+    assert!(
+        (lo..=hi).contains(&d),
+        "final distance {d} m, not in [{lo}, {hi}]"
+    );
+    let v = m.verdict.as_ref().expect("the scene has an expect section");
+    assert!(v.passed(), "{:?}", v.failed);
+}
 
 fn run(source: VisionSource) -> (followbot::output::metrics::Metrics, tempfile::TempDir) {
     let s = scene::load_str(WALK_AWAY, Path::new("walk_away.ron")).expect("scene");
@@ -38,9 +76,7 @@ fn issue_6_person_walking_away_is_followed_to_one_metre() {
     let (m, dir) = run(VisionSource::Camera);
     assert_eq!(m.vision_source, "camera");
     assert!(m.adapter.is_some(), "the camera path must render");
-    let d = m.final_distance.expect("distance");
-    eprintln!("final distance {d:.3} m, collisions {:?}", m.collisions);
-    assert!((0.7..=1.3).contains(&d), "final distance {d} m");
+    assert_final_distance(&m);
     assert_eq!(m.collisions.obstacles + m.collisions.human, 0);
     // The person walked the whole 6 m.
     assert!(
@@ -66,7 +102,6 @@ fn issue_6_person_walking_away_is_followed_to_one_metre() {
 fn same_walk_with_the_oracle() {
     let (m, _dir) = run(VisionSource::Oracle);
     assert_eq!(m.adapter, None, "the oracle renders nothing");
-    let d = m.final_distance.expect("distance");
-    assert!((0.7..=1.3).contains(&d), "final distance {d} m");
+    assert_final_distance(&m);
     assert_eq!(m.collisions.obstacles + m.collisions.human, 0);
 }
