@@ -2,9 +2,10 @@
 //! skip: with no adapter they fail with the adapter error.
 //!
 //! Golden images: `FOLLOWBOT_BLESS=1 cargo test --release --test render golden` rewrites
-//! `tests/golden/*.png` from the current adapter (blessed on llvmpipe, Vulkan/lavapipe).
+//! `tests/golden/*.png` from the current adapter (blessed on llvmpipe, Vulkan/lavapipe). They
+//! are compared by region, tightly inside the bodies' boxes: tests/common/golden.rs.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 
 use followbot::Error;
@@ -13,6 +14,10 @@ use followbot::output::frames::{self, FrameWriter, Stream};
 use followbot::render::{Backend, Camera, Frame, Gpu, GpuOptions, Overview, Which};
 use followbot::scene::{self, SceneDef};
 use followbot::world::{BodyParts, World};
+
+#[path = "common/golden.rs"]
+mod golden_check;
+use golden_check::{body_regions, camera_map, golden, overview_map};
 
 fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
@@ -111,78 +116,6 @@ fn projection_matches_the_pinhole_model() {
     assert!(f.depth[0].is_infinite(), "sky has no depth: {}", f.depth[0]);
 }
 
-struct Diff {
-    differing: usize,
-    max: u8,
-    total: usize,
-}
-
-fn diff(a: &[u8], b: &[u8], tol: u8) -> Diff {
-    let mut d = Diff {
-        differing: 0,
-        max: 0,
-        total: a.len() / 3,
-    };
-    for (p, q) in a.chunks(3).zip(b.chunks(3)) {
-        let m = p
-            .iter()
-            .zip(q)
-            .map(|(x, y)| x.abs_diff(*y))
-            .max()
-            .unwrap_or(0);
-        d.max = d.max.max(m);
-        if m > tol {
-            d.differing += 1;
-        }
-    }
-    d
-}
-
-/// Per-channel tolerance of a pixel, 0..255, and the largest fraction of pixels beyond it.
-/// Measured on Mesa 22.3 llvmpipe: Vulkan (lavapipe) and GL give byte-identical images (the
-/// same rasteriser), so on CI the difference is 0. The bounds leave room for what differs
-/// between drivers and Mesa versions without changing the look: sRGB-encode rounding (a few
-/// counts) and rasterisation tie-breaks along silhouette edges (about 600 edge pixels in these
-/// 320x240 images, 0.5% is a third of them), and still catch any change of geometry, colour
-/// or lighting.
-const GOLDEN_TOL: u8 = 3;
-const GOLDEN_MAX_FRACTION: f64 = 0.005;
-
-fn golden(name: &str, f: &Frame) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/golden")
-        .join(name);
-    if std::env::var("FOLLOWBOT_BLESS").is_ok_and(|v| v == "1") {
-        let png = frames::encode_rgb(&f.rgb, f.width(), f.height(), &path).unwrap();
-        std::fs::write(&path, png).unwrap();
-        eprintln!("blessed {}", path.display());
-        return;
-    }
-    let img = image::open(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (bless with FOLLOWBOT_BLESS=1)", path.display()))
-        .to_rgb8();
-    assert_eq!((img.width(), img.height()), (f.width(), f.height()));
-    let d = diff(img.as_raw(), &f.rgb, GOLDEN_TOL);
-    let frac = d.differing as f64 / d.total as f64;
-    eprintln!(
-        "{name}: {} of {} pixels differ by more than {GOLDEN_TOL} (max {})",
-        d.differing, d.total, d.max
-    );
-    if frac > GOLDEN_MAX_FRACTION {
-        let bad = std::env::temp_dir().join(format!("followbot-{name}"));
-        let _ = std::fs::write(
-            &bad,
-            frames::encode_rgb(&f.rgb, f.width(), f.height(), &bad).unwrap(),
-        );
-        panic!(
-            "{name}: {:.3}% of pixels differ (limit {:.3}%); got {}",
-            frac * 100.0,
-            GOLDEN_MAX_FRACTION * 100.0,
-            bad.display()
-        );
-    }
-}
-
 type Path2 = Vec<(f32, f32)>;
 
 fn overview_paths() -> (Path2, Path2) {
@@ -204,16 +137,30 @@ fn golden_default_scene() {
     let g = gpu();
     let world = World::build(&s).unwrap();
     let mut cam = Camera::new(g, &s).unwrap();
-    golden("default_camera.png", &cam.render(g, &world).unwrap());
+    let to_cam = camera_map(world.mount_pose(&s.camera.mount));
+    let regions = body_regions(&world, &cam.intrinsics(), &to_cam);
+    assert_eq!(
+        regions.len(),
+        1,
+        "the camera sees the person, not the robot: {regions:?}"
+    );
+    golden(
+        "default_camera.png",
+        &cam.render(g, &world).unwrap(),
+        &regions,
+    );
 
     let mut s2 = s.clone();
     s2.overview.width = 320;
     s2.overview.height = 240;
     let mut ov = Overview::new(g, &s2).unwrap();
     let (h, r) = overview_paths();
+    let regions = body_regions(&world, &ov.intrinsics(), &overview_map(ov.eye(&world)));
+    assert_eq!(regions.len(), 2, "the overview sees both: {regions:?}");
     golden(
         "default_overview.png",
         &ov.render(g, &world, &h, &r).unwrap(),
+        &regions,
     );
 }
 
