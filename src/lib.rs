@@ -10,6 +10,7 @@ pub mod render;
 pub mod scene;
 pub mod sensors;
 pub mod sim;
+pub mod types;
 pub mod vision;
 pub mod world;
 

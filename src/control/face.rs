@@ -60,7 +60,7 @@ impl FaceTarget {
 mod tests {
     use super::*;
     use crate::geom::Pose2;
-    use crate::vision::Detection;
+    use crate::types::Detection;
 
     #[test]
     fn turns_toward_the_detection_and_stands() {

@@ -2,8 +2,7 @@
 
 use super::*;
 use crate::control::{AfterAvoid, AvoidEnd};
-use crate::sensors::laser::LaserScan;
-use crate::vision::Detection;
+use crate::types::{Detection, LaserScan};
 
 /// The URG-04LX's mount: 0.17 m ahead of the robot's origin.
 const LASER_X: f64 = 0.17;

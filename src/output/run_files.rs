@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::geom::Pose2;
 use crate::output::frames::{FrameWriter, Stream};
 use crate::output::log::{TRAJECTORY_HEADER, TrajectoryRow, WriteBudget, create_dir};
-use crate::output::metrics::Metrics;
+use crate::output::report::Metrics;
 use crate::output::sink::{CameraSeen, Contact, Sink, Tick};
 use crate::output::{AtomicFile, write_atomic};
 use crate::render::Frame;

@@ -17,7 +17,7 @@ use std::sync::Arc;
 use crate::control::{ControlEvent, Status, WheelCommand};
 use crate::error::Result;
 use crate::geom::Pose2;
-use crate::output::metrics::Metrics;
+use crate::output::report::Metrics;
 use crate::render::Frame;
 use crate::sensors::laser::LaserScan;
 use crate::vision::Detection;

@@ -11,7 +11,7 @@ use super::draw::{Globals, Painter, Target, projection};
 use super::gpu::Gpu;
 use super::{Frame, Intrinsics};
 use crate::Result;
-use crate::scene::{ObstacleDef, OverviewDef, OverviewMode, SceneDef};
+use crate::scene::{OverviewDef, OverviewMode, SceneDef};
 use crate::world::World;
 
 /// Near plane of the overview, m.
@@ -40,16 +40,12 @@ impl Overview {
     pub fn new(gpu: &Gpu, scene: &SceneDef) -> Result<Overview> {
         let def = scene.overview.clone();
         let painter = Painter::new(gpu, scene)?;
-        let k = Intrinsics::from_hfov(def.width, def.height, def.hfov_deg);
+        let k = def.intrinsics();
         let target = Target::new(gpu, &painter, k)?;
         let tallest = scene
             .obstacles
             .iter()
-            .map(|o| match o {
-                ObstacleDef::Box(b) => b.size[2],
-                ObstacleDef::Cylinder(c) => c.height,
-                ObstacleDef::Wall(w) => w.height,
-            })
+            .map(|o| o.solid().height)
             .chain(scene.human.as_ref().map(|h| h.height))
             .fold(0.0, f64::max);
         Ok(Overview {

@@ -9,6 +9,10 @@
 
 mod footprint;
 pub mod load;
+mod locate;
+mod mount;
+pub mod p3dx;
+pub mod solid;
 pub mod validate;
 
 pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};

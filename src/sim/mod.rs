@@ -5,7 +5,8 @@
 pub mod eyes;
 pub mod schedule;
 pub mod sinks;
-pub mod stages;
+// The stage timings are an output; re-exported under their old path (issue 13).
+pub use crate::output::stages;
 
 use std::path::PathBuf;
 use std::sync::Arc;
