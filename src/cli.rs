@@ -81,6 +81,64 @@ pub enum Command {
     /// Run the standard workload and report the real-time factor, peak memory and per-stage
     /// medians; also with camera frames written and with the oracle.
     Bench(BenchArgs),
+    /// Run a sweep: a base scene, axes over its fields, seeds; one folder per run under
+    /// OUT/runs/<id>/, complete runs skipped (a stopped sweep resumes). `sweep merge DIR`
+    /// writes the tables and plots.
+    Sweep(SweepArgs),
+}
+
+/// `followbot sweep`.
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    /// `merge DIR`: results.csv, summary.csv, summary.md and plots/ from a sweep's folder.
+    #[command(subcommand)]
+    pub action: Option<SweepAction>,
+    /// Sweep file (README.md, "Sweeps").
+    #[arg(required = true)]
+    pub file: Option<PathBuf>,
+    /// Output folder [default: out/<sweep name>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs at once, each on a thread of its own [default: the machine's cores].
+    #[arg(long, short, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// Take only shard I of N: I counts from 0 (0/4 .. 3/4). A run goes to shard id % N.
+    /// Without it: SLURM_ARRAY_TASK_ID (less SLURM_ARRAY_TASK_MIN) of
+    /// SLURM_ARRAY_TASK_COUNT, JOB_COMPLETION_INDEX of --shard-count,
+    /// AWS_BATCH_JOB_ARRAY_INDEX of AWS_BATCH_JOB_ARRAY_SIZE, BATCH_TASK_INDEX of
+    /// BATCH_TASK_COUNT; none of them: every run.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// The number of shards when the index is JOB_COMPLETION_INDEX (a Kubernetes Indexed
+    /// Job's completions).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub shard_count: Option<u64>,
+    /// Merge when the runs are done (every shard's, as far as the folder has them).
+    #[arg(long)]
+    pub merge: bool,
+    /// The metric plotted against each axis, by its results.csv column.
+    #[arg(long, default_value = "follower.max_lost_seconds")]
+    pub metric: String,
+    /// wgpu backend.
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+    /// No progress bar and no summary line.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `followbot sweep` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum SweepAction {
+    /// Merge a sweep's folder into results.csv, summary.csv, summary.md and plots/*.png.
+    Merge {
+        /// The sweep's output folder (holding sweep.json and runs/).
+        dir: PathBuf,
+        /// The metric plotted against each axis, by its results.csv column.
+        #[arg(long, default_value = "follower.max_lost_seconds")]
+        metric: String,
+    },
 }
 
 /// `followbot suite`.

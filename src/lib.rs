@@ -11,6 +11,7 @@ pub mod scene;
 pub mod sensors;
 pub mod sim;
 pub mod suite;
+pub mod sweep;
 pub mod vision;
 pub mod world;
 

@@ -49,6 +49,7 @@ fn main() -> ExitCode {
         } => eval_vision(&scene, json, duration, backend),
         Command::Suite(args) => suite(args),
         Command::Bench(args) => bench(args),
+        Command::Sweep(args) => sweep(args),
     };
     match result {
         Ok(code) => code,
@@ -382,4 +383,97 @@ fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
         print!("{}", report.table());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn sweep(args: cli::SweepArgs) -> followbot::Result<ExitCode> {
+    use followbot::sweep::{self, Sweep, merge, run::SweepOptions, shard::Shard};
+    if let Some(cli::SweepAction::Merge { dir, metric }) = &args.action {
+        let r = merge::merge(dir, metric)?;
+        print_merge(&r);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let Some(file) = &args.file else {
+        return Err(followbot::Error::Arg {
+            arg: "FILE",
+            message: "a sweep file, or `merge DIR`".into(),
+        });
+    };
+    let sw = Sweep::load(file)?;
+    let shard = Shard::resolve(args.shard.as_deref(), args.shard_count, |k| {
+        std::env::var(k).ok()
+    })?;
+    let jobs = args.jobs.map(|j| j as usize).unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    });
+    let opts = SweepOptions {
+        out: args
+            .out
+            .clone()
+            .unwrap_or_else(|| Path::new("out").join(&sw.plan.name)),
+        jobs,
+        shard,
+        backend: backend(args.backend),
+    };
+    let stop = stop_flag();
+    let pb = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let pb = ProgressBar::new(0);
+        pb.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs, {msg} ({eta} left)",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        pb
+    });
+    let report = sweep::run::run(&sw, &opts, &stop, |p| {
+        if let Some(pb) = &pb {
+            pb.set_length(p.total as u64);
+            pb.set_position(p.done() as u64);
+            pb.set_message(format!("{} failed, {} skipped", p.failed, p.skipped));
+        }
+    })?;
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    let p = report.progress;
+    if !args.quiet {
+        println!(
+            "{}: shard {}/{}: {} runs: {} ran, {} skipped (complete), {} failed; {:.1} simulated s per wall s; {}",
+            sw.plan.name,
+            shard.index,
+            shard.count,
+            p.total,
+            p.ran,
+            p.skipped,
+            p.failed,
+            report.throughput,
+            opts.out.display()
+        );
+        for (id, e) in &report.failures {
+            eprintln!("run {id} failed: {e}");
+        }
+    }
+    if args.merge && !report.interrupted {
+        let r = merge::merge(&opts.out, &args.metric)?;
+        if !args.quiet {
+            print_merge(&r);
+        }
+    }
+    Ok(if report.interrupted {
+        ExitCode::from(EXIT_INTERRUPTED)
+    } else if p.failed > 0 {
+        ExitCode::from(EXIT_FAILURE)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn print_merge(r: &followbot::sweep::merge::MergeReport) {
+    println!(
+        "merged {} runs: {} ok, {} failed, {} missing",
+        r.runs, r.ok, r.errors, r.missing
+    );
+    for f in &r.files {
+        println!("  {}", f.display());
+    }
 }
