@@ -182,6 +182,13 @@ pub struct BenchArgs {
     /// wgpu backend.
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
     pub backend: BackendArg,
+    /// Instead of the variants: a sweep of the standard workload on --jobs threads, its
+    /// simulated seconds per wall second against one run's real-time factor.
+    #[arg(long)]
+    pub sweep: bool,
+    /// Worker threads of --sweep.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=64))]
+    pub jobs: u64,
     /// Internal: run one variant in this process and print its figures as one JSON line
     /// (the bench runs each variant so, in a child process of its own).
     #[arg(long, hide = true)]

@@ -358,6 +358,15 @@ fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
     use followbot::bench;
     check_duration(args.duration)?;
     let backend = backend(args.backend);
+    if args.sweep {
+        let r = bench::sweep::bench(args.jobs as usize, args.repeat as usize, backend)?;
+        if args.json {
+            println!("{}", to_json(&r)?);
+        } else {
+            print!("{}", r.table());
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     if let Some(name) = &args.variant {
         let v = bench::Variant::parse(name)?;
         let report = bench::run_variant(args.scene.as_deref(), v, args.duration, backend)?;
@@ -402,9 +411,10 @@ fn sweep(args: cli::SweepArgs) -> followbot::Result<ExitCode> {
     let shard = Shard::resolve(args.shard.as_deref(), args.shard_count, |k| {
         std::env::var(k).ok()
     })?;
-    let jobs = args.jobs.map(|j| j as usize).unwrap_or_else(|| {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    });
+    let jobs = args
+        .jobs
+        .map(|j| j as usize)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let opts = SweepOptions {
         out: args
             .out

@@ -20,6 +20,8 @@ use serde::{Deserialize, Serialize};
 
 mod boxes;
 mod judge;
+// issue 18: `followbot bench --sweep`, the sweep's throughput.
+pub mod sweep;
 
 pub use boxes::{OBSTACLE_CLEARANCE, PATH_CLEARANCE, add_free_boxes};
 #[cfg(test)]

@@ -22,7 +22,10 @@ pub struct AxisValue {
 enum Num {
     Int(i128),
     /// `mantissa / 10^scale`, for a decimal without an exponent.
-    Dec { mantissa: i128, scale: u32 },
+    Dec {
+        mantissa: i128,
+        scale: u32,
+    },
     /// Anything with an exponent.
     Float(f64),
 }
@@ -47,7 +50,10 @@ fn parse_num(s: &str) -> Option<Num> {
     if frac.len() > 18 || !frac.bytes().all(|c| c.is_ascii_digit()) {
         return s.parse::<f64>().ok().map(Num::Float);
     }
-    let mantissa = format!("{int}{frac}").replace('_', "").parse::<i128>().ok()?;
+    let mantissa = format!("{int}{frac}")
+        .replace('_', "")
+        .parse::<i128>()
+        .ok()?;
     Some(Num::Dec {
         mantissa,
         scale: frac.len() as u32,
@@ -160,7 +166,9 @@ pub fn parse_axis(src: &str, value: Span) -> Result<Vec<AxisValue>, (usize, Stri
                 "Range takes three numbers: Range(start, end, step)".to_string(),
             )
         };
-        let open = open.filter(|_| rest.trim_start().starts_with('(')).ok_or_else(bad)?;
+        let open = open
+            .filter(|_| rest.trim_start().starts_with('('))
+            .ok_or_else(bad)?;
         let el = text::elements(src, open).ok_or_else(bad)?;
         let [a, b, s] = el.as_slice() else {
             return Err(bad());
@@ -255,11 +263,13 @@ pub fn set_path(scene: &str, path: &str, value: &str) -> Result<String, String> 
         target = Some(f.value);
         if let Some(i) = index {
             let t = f.value;
-            let o = text::bracket_of(scene, t)
-                .ok_or_else(|| format!("{walked} is not a list"))?;
+            let o = text::bracket_of(scene, t).ok_or_else(|| format!("{walked} is not a list"))?;
             let el = text::elements(scene, o).ok_or_else(|| format!("{walked} is not a list"))?;
             let e = el.get(i).ok_or_else(|| {
-                format!("{walked}[{i}] is out of range: it has {} elements", el.len())
+                format!(
+                    "{walked}[{i}] is out of range: it has {} elements",
+                    el.len()
+                )
             })?;
             walked.push_str(&format!("[{i}]"));
             target = Some(*e);
@@ -286,8 +296,14 @@ mod tests {
         assert_eq!(range("0", "10", "5").unwrap(), ["0", "5", "10"]);
         assert_eq!(range("0", "1", "0.25").unwrap().len(), 5);
         // An end off the grid is not reached.
-        assert_eq!(range("0.0", "1.0", "0.3").unwrap(), ["0.0", "0.3", "0.6", "0.9"]);
-        assert_eq!(range("1e-1", "3e-1", "1e-1").unwrap(), ["0.1", "0.2", "0.3"]);
+        assert_eq!(
+            range("0.0", "1.0", "0.3").unwrap(),
+            ["0.0", "0.3", "0.6", "0.9"]
+        );
+        assert_eq!(
+            range("1e-1", "3e-1", "1e-1").unwrap(),
+            ["0.1", "0.2", "0.3"]
+        );
         assert!(range("1", "0", "1").unwrap_err().contains(">= its start"));
         assert!(range("0", "1", "0").unwrap_err().contains("> 0"));
         assert!(range("0", "1", "x").unwrap_err().contains("number"));
@@ -337,15 +353,39 @@ mod tests {
     #[test]
     fn axes_parse_lists_and_ranges() {
         let src = "[1.0, 1.40, Camera]";
-        let v = parse_axis(src, Span { start: 0, end: src.len() }).unwrap();
+        let v = parse_axis(
+            src,
+            Span {
+                start: 0,
+                end: src.len(),
+            },
+        )
+        .unwrap();
         let t: Vec<&str> = v.iter().map(|v| v.text.as_str()).collect();
         assert_eq!(t, ["1.0", "1.4", "Camera"]);
         assert_eq!(v[2].at, 12);
         let src = "Range(0.8, 1.6, 0.2)";
-        let v = parse_axis(src, Span { start: 0, end: src.len() }).unwrap();
+        let v = parse_axis(
+            src,
+            Span {
+                start: 0,
+                end: src.len(),
+            },
+        )
+        .unwrap();
         assert_eq!(v.len(), 5);
         for bad in ["[]", "[1.0, 1.00]", "Range(1, 2)", "1.0", "Ranger(1,2,3)"] {
-            assert!(parse_axis(bad, Span { start: 0, end: bad.len() }).is_err(), "{bad}");
+            assert!(
+                parse_axis(
+                    bad,
+                    Span {
+                        start: 0,
+                        end: bad.len()
+                    }
+                )
+                .is_err(),
+                "{bad}"
+            );
         }
     }
 }

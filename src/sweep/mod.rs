@@ -247,7 +247,10 @@ impl Sweep {
 
     /// A sweep from its text; `path` names it and anchors the base scene's relative path.
     pub fn from_str(source: &str, path: &Path) -> Result<Sweep> {
-        let source = source.strip_prefix('\u{feff}').unwrap_or(source).to_string();
+        let source = source
+            .strip_prefix('\u{feff}')
+            .unwrap_or(source)
+            .to_string();
         let bad = |at: usize, field: &str, message: String| Error::Invalid {
             path: path.to_path_buf(),
             loc: Some(text::location(&source, at)),
@@ -347,10 +350,7 @@ impl Sweep {
             }
             None => Vec::new(),
         };
-        let scene_path = path
-            .parent()
-            .unwrap_or(Path::new(""))
-            .join(&file.scene);
+        let scene_path = path.parent().unwrap_or(Path::new("")).join(&file.scene);
         let scene = crate::scene::load_file(&scene_path)?;
         let seeds = if seeds.is_empty() {
             vec![scene.sim.seed]

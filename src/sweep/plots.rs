@@ -56,9 +56,10 @@ pub fn draw(
     let (w, h) = SIZE;
     let mut buf = vec![0u8; (w * h * 3) as usize];
     let (y0, y1) = y_range.unwrap_or_else(|| {
-        let (lo, hi) = points.iter().flatten().fold((f64::MAX, f64::MIN), |a, p| {
-            (a.0.min(p.0), a.1.max(p.2))
-        });
+        let (lo, hi) = points
+            .iter()
+            .flatten()
+            .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.2)));
         if lo > hi {
             (0.0, 1.0)
         } else {
@@ -69,13 +70,14 @@ pub fn draw(
     {
         let root = BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
+        // A segmented range a..b has the segments a ..= b: one per label.
         let n = labels.len().max(1) as i32;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 22))
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(70)
-            .build_cartesian_2d((0..n).into_segmented(), y0..y1)
+            .build_cartesian_2d((0..n - 1).into_segmented(), y0..y1)
             .map_err(|e| plot_error(path, e))?;
         chart
             .configure_mesh()
@@ -116,7 +118,10 @@ pub fn draw(
             }))
             .map_err(|e| plot_error(path, e))?;
         chart
-            .draw_series(pts.iter().map(|(x, y)| Circle::new((x.clone(), *y), 4, blue.filled())))
+            .draw_series(
+                pts.iter()
+                    .map(|(x, y)| Circle::new((x.clone(), *y), 4, blue.filled())),
+            )
             .map_err(|e| plot_error(path, e))?;
         root.present().map_err(|e| plot_error(path, e))?;
     }
@@ -185,7 +190,11 @@ pub fn write_plots(dir: &Path, plan: &Plan, rows: &[Row], metric: &str) -> Resul
         if values.iter().all(Option::is_none) {
             continue;
         }
-        let p = out.join(format!("{}_{}.png", file_part(metric), file_part(&axis.path)));
+        let p = out.join(format!(
+            "{}_{}.png",
+            file_part(metric),
+            file_part(&axis.path)
+        ));
         let png = draw(
             &p,
             &format!("{}: mean {metric} (95 % interval)", plan.name),

@@ -135,9 +135,8 @@ pub fn run_scene(
 /// `sweep.json` and the runs folder.
 fn prepare(out: &Path, plan: &Plan) -> Result<()> {
     crate::output::log::create_dir(&out.join("runs"))?;
-    let text = serde_json::to_string_pretty(plan).map_err(|e| {
-        Error::io("encoding", out.join("sweep.json"), std::io::Error::other(e))
-    })?;
+    let text = serde_json::to_string_pretty(plan)
+        .map_err(|e| Error::io("encoding", out.join("sweep.json"), std::io::Error::other(e)))?;
     let path = out.join("sweep.json");
     if let Ok(old) = std::fs::read(&path)
         && let Ok(old) = serde_json::from_slice::<Plan>(&old)

@@ -110,9 +110,7 @@ impl Shard {
             if off % step != 0 {
                 return Err(Error::Arg {
                     arg: "SLURM_ARRAY_TASK_ID",
-                    message: format!(
-                        "{id} is not on the array's grid (min {min}, step {step})"
-                    ),
+                    message: format!("{id} is not on the array's grid (min {min}, step {step})"),
                 });
             }
             return checked("SLURM_ARRAY_TASK_ID", off / step, count);
@@ -199,7 +197,10 @@ mod tests {
         assert_eq!(r(&[], None).unwrap(), Shard::ALL);
         let s = |i, n| Shard { index: i, count: n };
         // Slurm, from 0, from an offset, with a step.
-        let slurm = [("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_COUNT", "4")];
+        let slurm = [
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
         assert_eq!(r(&slurm, None).unwrap(), s(2, 4));
         let offset = [
             ("SLURM_ARRAY_TASK_ID", "8"),
@@ -239,7 +240,11 @@ mod tests {
         assert_eq!(r(&aws, None).unwrap(), s(0, 3));
         let gcp = [("BATCH_TASK_INDEX", "9"), ("BATCH_TASK_COUNT", "10")];
         assert_eq!(r(&gcp, None).unwrap(), s(9, 10));
-        let e = r(&[("BATCH_TASK_INDEX", "x"), ("BATCH_TASK_COUNT", "2")], None).unwrap_err();
+        let e = r(
+            &[("BATCH_TASK_INDEX", "x"), ("BATCH_TASK_COUNT", "2")],
+            None,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("BATCH_TASK_INDEX"), "{e}");
         // The flag wins over the environment.
         let f = Shard::resolve(Some("1/2"), None, env(&slurm)).unwrap();

@@ -40,7 +40,12 @@ fn axes_expand_to_every_combination_in_order() {
         .plan
         .axes
         .iter()
-        .map(|a| (a.path.as_str(), a.values.iter().map(String::as_str).collect()))
+        .map(|a| {
+            (
+                a.path.as_str(),
+                a.values.iter().map(String::as_str).collect(),
+            )
+        })
         .collect();
     assert_eq!(
         axes,
@@ -102,9 +107,18 @@ fn ids_are_stable_and_change_with_any_parameter() {
         id,
         run_id(&[("vision.source", "Oracle"), ("human.speed", "1.4")], 7)
     );
-    assert_ne!(id, run_id(&[("human.speed", "1.5"), ("vision.source", "Oracle")], 7));
-    assert_ne!(id, run_id(&[("human.speed", "1.4"), ("vision.source", "Camera")], 7));
-    assert_ne!(id, run_id(&[("human.speed", "1.4"), ("vision.source", "Oracle")], 8));
+    assert_ne!(
+        id,
+        run_id(&[("human.speed", "1.5"), ("vision.source", "Oracle")], 7)
+    );
+    assert_ne!(
+        id,
+        run_id(&[("human.speed", "1.4"), ("vision.source", "Camera")], 7)
+    );
+    assert_ne!(
+        id,
+        run_id(&[("human.speed", "1.4"), ("vision.source", "Oracle")], 8)
+    );
     assert_ne!(id, run_id(&[("human.speed", "1.4")], 7));
     // The same value written two ways is one value.
     let (_d, p) = files(&SWEEP.replace("[1.0, 1.50]", "[1.00, 1.5]"));
@@ -132,19 +146,30 @@ fn bad_axis_values_are_located_in_the_sweep_file() {
     );
     let bad = SWEEP.replace("[Oracle, Camera]", "[Oracle, Kamera]");
     let e = load_err(&bad);
-    assert!(e.starts_with(":6:35: axes[\"vision.source\"] = Kamera: does not fit"), "{e}");
+    assert!(
+        e.starts_with(":6:35: axes[\"vision.source\"] = Kamera: does not fit"),
+        "{e}"
+    );
     assert!(e.contains("Camera"), "{e}");
     let bad = SWEEP.replace("\"human.speed\"", "\"human.sped\"");
     let e = load_err(&bad);
-    assert!(e.starts_with(":5:29: axes[\"human.sped\"] = 0.8: human has no field `sped`"), "{e}");
+    assert!(
+        e.starts_with(":5:23: axes[\"human.sped\"] = 0.8: human has no field `sped`"),
+        "{e}"
+    );
     // Valid alone, not together: the follower's obstacle range must stay under its distance.
     let bad = SWEEP.replace(
         "\"follower.follow_distance\": [1.0, 1.50]",
-        "\"follower.follow_distance\": [0.4, 1.0], \"follower.obstacle_range\": [0.3, 0.5]",
+        "\"follower.follow_distance\": [0.6, 1.0], \"follower.obstacle_range\": [0.3, 0.7]",
     );
     let e = load_err(&bad);
-    assert!(e.contains("the combination") && e.contains("follower.follow_distance = 0.4"), "{e}");
-    assert!(load_err(&SWEEP.replace("Range(0.8, 1.2, 0.2)", "Range(1.2, 0.8, 0.2)")).contains("start"));
+    assert!(
+        e.contains("the combination") && e.contains("follower.follow_distance = 0.6"),
+        "{e}"
+    );
+    assert!(
+        load_err(&SWEEP.replace("Range(0.8, 1.2, 0.2)", "Range(1.2, 0.8, 0.2)")).contains("start")
+    );
     assert!(load_err(&SWEEP.replace("(0, 3)", "(3, 3)")).contains("seeds"));
     assert!(load_err(&SWEEP.replace("name: \"t\"", "name: \"a/b\"")).contains("name"));
     assert!(load_err(&SWEEP.replace("seeds:", "sedes:")).contains("sedes"));

@@ -166,7 +166,10 @@ pub fn fields(text: &str, open: usize) -> Option<Vec<Field>> {
         out.push(Field {
             key,
             key_at: s.start,
-            value: Span { start: v, end: s.end },
+            value: Span {
+                start: v,
+                end: s.end,
+            },
         });
     }
     Some(out)
