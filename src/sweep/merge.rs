@@ -442,6 +442,26 @@ pub struct MergeReport {
 /// flattened metric name, e.g. `follower.max_lost_seconds`) against each axis.
 pub fn merge(dir: &Path, metric: &str) -> Result<MergeReport> {
     let (plan, rows) = read_rows(dir)?;
+    let ok: Vec<&Row> = rows.iter().filter(|r| r.status == "ok").collect();
+    if !ok.is_empty() && !ok.iter().any(|r| r.num(metric).is_some()) {
+        let numeric: BTreeSet<&str> = ok
+            .iter()
+            .flat_map(|r| {
+                r.metrics
+                    .iter()
+                    .filter(|(_, v)| v.is_number())
+                    .map(|(k, _)| k.as_str())
+            })
+            .collect();
+        let names: Vec<&str> = numeric.into_iter().collect();
+        return Err(Error::Arg {
+            arg: "--metric",
+            message: format!(
+                "no finished run has a number `{metric}`; the numeric columns are {}",
+                names.join(", ")
+            ),
+        });
+    }
     let groups = summary_groups(&rows);
     let mut files = Vec::new();
     for (name, text) in [
@@ -604,6 +624,8 @@ mod tests {
         let first = (std::fs::read(&a).expect("a"), std::fs::read(&b).expect("b"));
         assert!(image::load_from_memory(&first.0).is_ok());
         merge(dir.path(), "min_clearance").expect("again");
+        let e = merge(dir.path(), "min_clearence").expect_err("no such metric");
+        assert!(e.to_string().contains("min_clearance"), "{e}");
         assert_eq!(first.0, std::fs::read(&a).expect("a"));
         assert_eq!(first.1, std::fs::read(&b).expect("b"));
     }
