@@ -34,6 +34,12 @@ pub struct SweepRound {
     pub wall_seconds: f64,
     /// `throughput / single_rtf`.
     pub ratio: f64,
+    /// CPU seconds (the whole process: rasteriser threads too) per simulated second of the
+    /// single run, and of the sweep: on a busy host, where wall figures follow the share of
+    /// the cores the process gets, these say whether running side by side costs extra work.
+    pub single_cpu_per_sim: f64,
+    /// See `single_cpu_per_sim`.
+    pub sweep_cpu_per_sim: f64,
 }
 
 /// The bench's report.
@@ -94,7 +100,10 @@ fn bench_in(tmp: &Path, jobs: usize, rounds: usize, backend: Backend) -> Result<
             shard: Shard::ALL,
             backend,
         };
+        let cpu0 = super::cpu_time();
         let r = run(&sweep, &opts, &stop, |_| {})?;
+        let cpu = cpu0.zip(super::cpu_time()).map_or(0.0, |(a, b)| b - a);
+        let sim = r.throughput * r.wall_seconds;
         failed += r.failures.len();
         first_failure = first_failure.or_else(|| r.failures.first().map(|f| f.1.clone()));
         out.push(SweepRound {
@@ -102,6 +111,8 @@ fn bench_in(tmp: &Path, jobs: usize, rounds: usize, backend: Backend) -> Result<
             throughput: r.throughput,
             wall_seconds: r.wall_seconds,
             ratio: r.throughput / single.real_time_factor.max(f64::MIN_POSITIVE),
+            single_cpu_per_sim: single.cpu_seconds.unwrap_or(0.0) / single.sim_seconds.max(1e-9),
+            sweep_cpu_per_sim: cpu / sim.max(1e-9),
         });
     }
     let med = SweepRound {
@@ -109,6 +120,8 @@ fn bench_in(tmp: &Path, jobs: usize, rounds: usize, backend: Backend) -> Result<
         throughput: median(out.iter().map(|r| r.throughput).collect()),
         wall_seconds: median(out.iter().map(|r| r.wall_seconds).collect()),
         ratio: median(out.iter().map(|r| r.ratio).collect()),
+        single_cpu_per_sim: median(out.iter().map(|r| r.single_cpu_per_sim).collect()),
+        sweep_cpu_per_sim: median(out.iter().map(|r| r.sweep_cpu_per_sim).collect()),
     };
     Ok(SweepBench {
         jobs,
@@ -126,29 +139,33 @@ impl SweepBench {
     pub fn table(&self) -> String {
         let mut s = format!(
             "sweep of {} standard-workload runs on {} jobs, {} rounds\n\
-             | round | single-run RTF | sweep sim s / wall s | sweep wall s | ratio |\n\
-             |---|---:|---:|---:|---:|\n",
+             | round | single-run RTF | sweep sim s / wall s | sweep wall s | ratio | single cpu s / sim s | sweep cpu s / sim s |\n\
+             |---|---:|---:|---:|---:|---:|---:|\n",
             self.runs,
             self.jobs,
             self.rounds.len()
         );
         for (i, r) in self.rounds.iter().enumerate() {
             s.push_str(&format!(
-                "| {} | {:.1} | {:.1} | {:.2} | {:.2} |\n",
+                "| {} | {:.1} | {:.1} | {:.2} | {:.2} | {:.4} | {:.4} |\n",
                 i + 1,
                 r.single_rtf,
                 r.throughput,
                 r.wall_seconds,
-                r.ratio
+                r.ratio,
+                r.single_cpu_per_sim,
+                r.sweep_cpu_per_sim
             ));
         }
         let m = &self.median;
         s.push_str(&format!(
-            "| median | {:.1} | {:.1} | {:.2} | {:.2} |\ntarget: ratio >= {THROUGHPUT_RATIO}: {}\n",
+            "| median | {:.1} | {:.1} | {:.2} | {:.2} | {:.4} | {:.4} |\ntarget: ratio >= {THROUGHPUT_RATIO}: {}\n",
             m.single_rtf,
             m.throughput,
             m.wall_seconds,
             m.ratio,
+            m.single_cpu_per_sim,
+            m.sweep_cpu_per_sim,
             if self.pass { "pass" } else { "FAIL" }
         ));
         if let Some(e) = &self.first_failure {
