@@ -189,3 +189,48 @@ fn a_bad_sweep_file_is_an_input_error_with_its_place() {
         "{err}"
     );
 }
+
+#[test]
+fn a_failed_run_is_recorded_and_the_sweep_goes_on() {
+    let tmp = tempfile::tempdir().expect("dir");
+    let file = setup(tmp.path());
+    let text = std::fs::read_to_string(&file)
+        .expect("read")
+        .replace("seeds: (0, 6)", "seeds: (0, 2)")
+        .replace("[30.0]", "[3.0]");
+    std::fs::write(&file, text).expect("write");
+    let plan = Sweep::load(&file).expect("sweep").plan;
+    let out = tmp.path().join("o");
+    // One run cannot write its metrics.json: a folder stands in its place.
+    let victim = plan.runs()[1].id.clone();
+    std::fs::create_dir_all(run_dir(&out, &victim).join("metrics.json")).expect("dir");
+    let o = Command::new(EXE)
+        .args(["sweep", file.to_str().expect("utf-8"), "--out"])
+        .arg(&out)
+        .args(["-j", "2", "--merge"])
+        .output()
+        .expect("runs");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("4 runs: 3 ran, 0 skipped (complete), 1 failed"),
+        "{stdout}"
+    );
+    assert!(
+        stderr.contains(&format!("run {victim} failed: ")),
+        "{stderr}"
+    );
+    assert!(run_dir(&out, &victim).join("failed.json").is_file());
+    // The merge went on without it: three rows ok, the failed one an error with its cause.
+    let results = std::fs::read_to_string(out.join("results.csv")).expect("csv");
+    assert_eq!(results.lines().filter(|l| l.contains(",ok,")).count(), 3);
+    let row = results
+        .lines()
+        .find(|l| l.starts_with(&victim))
+        .expect("the failed run's row");
+    assert!(
+        row.contains(",error,") && row.contains("metrics.json"),
+        "{row}"
+    );
+}
