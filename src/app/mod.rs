@@ -12,6 +12,7 @@ pub mod at_pose;
 pub mod bench;
 pub mod eval;
 pub mod suite;
+pub mod sweep;
 
 use crate::error::Result;
 use crate::render::{Backend, Gpu};
