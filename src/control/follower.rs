@@ -21,6 +21,7 @@ use serde::Serialize;
 
 use super::avoid::{self, Return, Side};
 use super::{Observation, WheelCommand};
+use super::{potential, safety, vfh};
 use crate::geom::{Pose2, wrap_angle};
 use crate::scene::{FollowerDef, RobotDef};
 
@@ -113,6 +114,12 @@ pub struct Follower {
     now: f64,
     /// The command of the latest tick and its time, s: the ramp starts from it.
     last_cmd: (WheelCommand, Option<f64>),
+    // issue 17 (follower_steer.rs): footprint, strategy memories, scan spacing, the track
+    fp: safety::Footprint,
+    vfh: vfh::VfhMemory,
+    pf: potential::PfMemory,
+    scan_spacing: f64,
+    track: std::collections::VecDeque<Pose2>,
 }
 
 impl Follower {
@@ -143,6 +150,11 @@ impl Follower {
             avoid_since: 0.0,
             now: 0.0,
             last_cmd: (WheelCommand::STOP, None),
+            fp: safety::Footprint::of(robot),
+            vfh: vfh::VfhMemory::default(),
+            pf: potential::PfMemory::default(),
+            scan_spacing: 0.0,
+            track: std::collections::VecDeque::new(),
         }
     }
 
@@ -189,11 +201,13 @@ impl Follower {
             let step = match self.state {
                 State::Search => self.search(t, odom, fresh),
                 State::Follow => self.follow(t, odom, &all),
+                State::Avoid if self.steers() => self.steer_avoid(t, odom, &all),
                 State::Avoid => self.avoid(t, odom, &all),
                 State::Reacquire => self.reacquire(t, odom, fresh, &all),
             };
             if let Some(cmd) = step {
                 let cmd = self.limit(cmd, t, &all);
+                let cmd = self.guarded(cmd, t, odom, &all);
                 self.last_cmd = (cmd, Some(t));
                 return cmd;
             }
@@ -232,6 +246,7 @@ impl Follower {
         let Some(scan) = obs.scan else {
             return Vec::new();
         };
+        self.scan_spacing = f64::from(scan.angle_increment).abs();
         let at = match self.scan_ref {
             Some((stamp, pose)) if stamp == scan.stamp => pose,
             _ => {
@@ -314,9 +329,13 @@ impl Follower {
         };
         if cmd.v > 0.0 {
             let obstacles = avoid::without_person(all, Some(p), self.def.person_radius);
-            let sector = self.def.obstacle_sector_deg.to_radians();
-            if let Some(i) = avoid::blocking(&obstacles, self.def.obstacle_range, sector) {
-                self.start_avoid(t, odom, &obstacles, i, Some(p));
+            // issue 17: the trigger is the swept path ahead, not the sector
+            if let Some(i) = self.in_the_way(&obstacles, self.def.obstacle_range) {
+                if self.steers() {
+                    self.start_steer(t, &obstacles[i]);
+                } else {
+                    self.start_avoid(t, odom, &obstacles, i, Some(p));
+                }
                 return None;
             }
         }
@@ -354,8 +373,7 @@ impl Follower {
         let cmd = self.goto(goal);
         if cmd.v > 0.0 {
             // No person exclusion here: the estimate is stale, whatever is there is in the way.
-            let sector = self.def.obstacle_sector_deg.to_radians();
-            if let Some(i) = avoid::blocking(all, self.def.obstacle_range, sector) {
+            if let Some(i) = self.in_the_way(all, self.def.obstacle_range) {
                 // Something person-sized at the last-seen position: it touches the position
                 // and no part of it is farther than a body's width past it. A wall that only
                 // passes near the position (the corner the person went round) is not it.
@@ -370,6 +388,8 @@ impl Follower {
                         "something stands at the last-seen position ({xl:.2}, {yl:.2}) but is not seen as the target"
                     );
                     self.enter(t, State::Search, reason);
+                } else if self.steers() {
+                    self.start_steer(t, &all[i]);
                 } else {
                     self.start_avoid(t, odom, all, i, Some(goal));
                 }
@@ -535,6 +555,9 @@ impl Follower {
 fn polar(p: (f64, f64)) -> (f64, f64) {
     (p.0.hypot(p.1), p.1.atan2(p.0))
 }
+
+#[path = "follower_steer.rs"]
+mod steer;
 
 #[cfg(test)]
 #[path = "follower_tests.rs"]

@@ -298,8 +298,9 @@ fn issue_7_a_wall_beside_the_last_seen_position_is_avoided_not_taken_for_the_per
     following(&mut f, 1.6, 0.0);
     lose(&mut f);
     // a long wall on the left, from 0.45 m from the laser to well past the last-seen
-    // position, 0.3 m beside it: inside person_radius of it, but far longer than a person
-    let s = scan(0.7, &[Shape::Segment((0.5, 0.3), (3.0, 0.3))]);
+    // position, 0.2 m beside it: inside person_radius of it, but far longer than a person
+    // (issue 17: 0.2 m, not 0.3 m, so that it is in the swept path ahead)
+    let s = scan(0.7, &[Shape::Segment((0.5, 0.2), (3.0, 0.2))]);
     f.update(&obs(0.7, HOME, Some(&s), Some(0.7), None));
     assert_eq!(f.state(), State::Avoid, "{:?}", transitions(&mut f));
 }
@@ -639,13 +640,14 @@ fn odd_input_never_gives_nan() {
 
 #[test]
 fn hard_stop_turns_instead_of_driving_into_a_near_return() {
-    // a narrow watched sector: the post at 18 deg is not "in the way", but in the swath
+    // a narrow watched sector: the post at 18 deg is not in the sector, but in the swath;
+    // issue 17: the trigger is the swept path, so it is avoided, turning first
     let mut f = follower_with(|d| d.obstacle_sector_deg = 10.0);
     following(&mut f, 3.0, 0.0);
     let s = scan(0.1, &[Shape::Circle((0.36, 0.12), 0.02)]);
     let d = det(3.0, 0.0);
     let cmd = f.update(&obs(0.1, HOME, Some(&s), Some(0.1), Some(&d)));
-    assert_eq!(f.state(), State::Follow);
+    assert_eq!(f.state(), State::Avoid);
     assert_eq!(cmd.v, 0.0);
 }
 

@@ -5,7 +5,12 @@
 
 pub mod avoid;
 pub mod follower;
+pub mod potential;
+pub mod safety;
 pub mod script;
+#[cfg(test)]
+mod testkit;
+pub mod vfh;
 
 use serde::Serialize;
 

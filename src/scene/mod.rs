@@ -7,10 +7,12 @@
 //!
 //! [`load`] parses and validates a file; [`validate`] holds the range checks.
 
+pub mod avoidance;
 mod footprint;
 pub mod load;
 pub mod validate;
 
+pub use avoidance::{AvoidanceDef, PfDef, SafetyDef, VfhDef};
 pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};
 
 use serde::{Deserialize, Serialize};
@@ -630,6 +632,12 @@ pub struct FollowerDef {
     pub max_accel: f64,
     /// Largest change of turn rate, rad/s². Default 8.
     pub max_turn_accel: f64,
+    /// How obstacles in the way are gone round (issue 17): `DummyPoint` (default, the
+    /// paper's), `Vfh(...)` or `PotentialField(...)`.
+    pub avoidance: AvoidanceDef,
+    /// The safety layer under every strategy (issue 17): stopping distance, swept footprint,
+    /// slowing near obstacles, backing off from a person closing in.
+    pub safety: SafetyDef,
 }
 
 impl Default for FollowerDef {
@@ -654,6 +662,8 @@ impl Default for FollowerDef {
             avoid_timeout: 10.0,
             max_accel: 1.0,
             max_turn_accel: 8.0,
+            avoidance: AvoidanceDef::DummyPoint,
+            safety: SafetyDef::default(),
         }
     }
 }

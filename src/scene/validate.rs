@@ -602,6 +602,48 @@ pub fn validate(s: &SceneDef) -> VResult {
     positive("follower.avoid_timeout", f.avoid_timeout)?;
     positive("follower.max_accel", f.max_accel)?;
     positive("follower.max_turn_accel", f.max_turn_accel)?;
+    // issue 17: the avoidance strategy and the safety layer
+    match &f.avoidance {
+        AvoidanceDef::DummyPoint => {}
+        AvoidanceDef::Vfh(v) => {
+            positive("follower.avoidance.sector_deg", v.sector_deg)?;
+            at_most("follower.avoidance.sector_deg", v.sector_deg, 90.0)?;
+            positive("follower.avoidance.window", v.window)?;
+            non_negative("follower.avoidance.safety_distance", v.safety_distance)?;
+            positive("follower.avoidance.block_distance", v.block_distance)?;
+            positive("follower.avoidance.free_distance", v.free_distance)?;
+            if v.free_distance < v.block_distance {
+                return fail(
+                    "follower.avoidance.free_distance",
+                    format!(
+                        "must be >= follower.avoidance.block_distance = {}, got {}",
+                        v.block_distance, v.free_distance
+                    ),
+                );
+            }
+            for (n, w) in [
+                ("target_weight", v.target_weight),
+                ("heading_weight", v.heading_weight),
+                ("previous_weight", v.previous_weight),
+            ] {
+                non_negative(&format!("follower.avoidance.{n}"), w)?;
+            }
+        }
+        AvoidanceDef::PotentialField(p) => {
+            positive("follower.avoidance.influence", p.influence)?;
+            non_negative("follower.avoidance.repulsion", p.repulsion)?;
+            non_negative("follower.avoidance.minimum_force", p.minimum_force)?;
+        }
+    }
+    let g = &f.safety;
+    positive("follower.safety.decel", g.decel)?;
+    non_negative("follower.safety.latency", g.latency)?;
+    non_negative("follower.safety.horizon", g.horizon)?;
+    at_most("follower.safety.horizon", g.horizon, 10.0)?;
+    non_negative("follower.safety.margin", g.margin)?;
+    non_negative("follower.safety.slow_distance", g.slow_distance)?;
+    non_negative("follower.safety.back_off_distance", g.back_off_distance)?;
+    non_negative("follower.safety.back_speed", g.back_speed)?;
 
     if let Some(e) = &s.expect {
         if let Some(v) = e.min_clearance {

@@ -1,0 +1,169 @@
+//! The follower's side of issue 17: the swept-path trigger, `Avoid` steered by VFH+ or the
+//! potential field, and the safety layer applied to every command.
+//!
+//! A child module of `follower`, so that the state machine there changes only by a few calls.
+
+use super::{Follower, STOP_SWATH_MARGIN, State, polar};
+use crate::control::avoid::{self, Return};
+use crate::control::safety::{self, Action, Situation};
+use crate::control::{WheelCommand, potential, vfh};
+use crate::geom::Pose2;
+use crate::scene::AvoidanceDef;
+
+/// Odometry poses kept for the known-clear way behind: 5 s at 30 Hz.
+const TRACK_LEN: usize = 150;
+impl Follower {
+    /// The return that blocks the robot's footprint swept straight ahead for `range` m past
+    /// its front (the bare rectangle grown by the hard stop's margin): the paper's obstacle
+    /// trigger, measured along the way the robot is going rather than all round a sector, so
+    /// that walls alongside (a corridor, a doorway's posts) do not trigger it. The nearest such
+    /// return's index into `returns`.
+    pub(super) fn in_the_way(&self, returns: &[Return], range: f64) -> Option<usize> {
+        let fp = self.fp.grown(STOP_SWATH_MARGIN);
+        let mut best: Option<(usize, f64)> = None;
+        for (i, r) in returns.iter().enumerate() {
+            let ahead = r.x - fp.front;
+            if r.y.abs() <= fp.half_width
+                && r.x > fp.back
+                && ahead <= range
+                && best.is_none_or(|(_, d)| r.range < d)
+            {
+                best = Some((i, r.range));
+            }
+        }
+        best.map(|b| b.0)
+    }
+
+    /// Whether `Avoid` is steered by a strategy (VFH+, potential field) rather than a dummy
+    /// point.
+    pub(super) fn steers(&self) -> bool {
+        !matches!(self.def.avoidance, AvoidanceDef::DummyPoint)
+    }
+
+    /// Enters `Avoid`, steered by the strategy, for the obstacle return `seed`.
+    pub(super) fn start_steer(&mut self, t: f64, seed: &Return) {
+        let name = match self.def.avoidance {
+            AvoidanceDef::Vfh(_) => "VFH+",
+            _ => "the potential field",
+        };
+        let reason = format!(
+            "obstacle {:.2} m away at {:.1} deg in the swept path; steering round it by {name}",
+            seed.range,
+            seed.bearing.to_degrees()
+        );
+        self.vfh = vfh::VfhMemory::default();
+        self.pf = potential::PfMemory::default();
+        self.enter(t, State::Avoid, reason);
+    }
+
+    /// `Avoid` steered by VFH+ or the potential field toward the target while in view, else
+    /// toward its last-seen position; left when the straight way there is free and faced.
+    pub(super) fn steer_avoid(
+        &mut self,
+        t: f64,
+        odom: Pose2,
+        all: &[Return],
+    ) -> Option<WheelCommand> {
+        let visible = self.visible(t);
+        let Some(goal) = self.target_here(odom) else {
+            self.leave_avoid(t, "no goal to steer for".into());
+            return None;
+        };
+        let (d, bearing) = polar(goal);
+        if visible && d <= self.def.follow_distance {
+            self.leave_avoid(t, "the target is within the follow distance".into());
+            return None;
+        }
+        if !visible && d <= self.def.arrive_radius {
+            self.leave_avoid(t, "reached the last-seen position".into());
+            return None;
+        }
+        if t - self.avoid_since > self.def.avoid_timeout {
+            let why = format!("gave up steering after {:.1} s", t - self.avoid_since);
+            self.leave_avoid(t, why);
+            return None;
+        }
+        let person = Some(goal).filter(|_| visible);
+        let obstacles = avoid::without_person(all, person, self.def.person_radius);
+        let corridor = self.half_width + STOP_SWATH_MARGIN;
+        let way = 2.0 * self.def.obstacle_range;
+        let free = avoid::path_blocked(&obstacles, goal, way, corridor).is_none();
+        if free && bearing.abs() < self.def.heading_tolerance_deg.to_radians() {
+            self.leave_avoid(t, "the way to the goal is free".into());
+            return None;
+        }
+        let pts: Vec<(f64, f64)> = obstacles.iter().map(|r| (r.x, r.y)).collect();
+        let heading = match &self.def.avoidance {
+            AvoidanceDef::Vfh(def) => {
+                let input = vfh::VfhInput {
+                    target: bearing,
+                    yaw: odom.yaw,
+                    half_width: self.fp.half_width,
+                    speed: self.last_cmd.0.v,
+                    max_turn_rate: self.def.max_turn_rate,
+                };
+                vfh::choose(&pts, &input, def, &mut self.vfh)
+            }
+            AvoidanceDef::PotentialField(def) => {
+                let s = potential::steer(
+                    &pts,
+                    self.scan_spacing,
+                    goal,
+                    free,
+                    &self.fp,
+                    def,
+                    &mut self.pf,
+                );
+                Some(s.heading)
+            }
+            AvoidanceDef::DummyPoint => Some(bearing),
+        };
+        let Some(h) = heading else {
+            // every direction blocked: turn toward the goal in place (the safety layer
+            // withholds a turn that would touch)
+            return Some(WheelCommand {
+                v: 0.0,
+                w: self.def.turn_gain * bearing,
+            });
+        };
+        let gate = (1.0 - h.abs() / 45f64.to_radians()).max(0.0);
+        Some(WheelCommand {
+            v: self.def.fast_speed * gate,
+            w: self.def.turn_gain * h,
+        })
+    }
+
+    /// The safety layer over the command of this tick (see [`safety`]); also keeps the
+    /// odometry track the way behind is judged by.
+    pub(super) fn guarded(
+        &mut self,
+        cmd: WheelCommand,
+        t: f64,
+        odom: Pose2,
+        all: &[Return],
+    ) -> WheelCommand {
+        if self.track.len() == TRACK_LEN {
+            self.track.pop_front();
+        }
+        self.track.push_back(odom);
+        let points: Vec<(f64, f64)> = all.iter().map(|r| (r.x, r.y)).collect();
+        let person = self.target_here(odom).filter(|_| self.visible(t));
+        let track: Vec<Pose2> = self.track.iter().copied().collect();
+        let situation = Situation {
+            points: &points,
+            person,
+            behind: safety::track_behind(&track, odom, 0.05),
+            max_speed: self.max_speed,
+        };
+        let (mut out, action) = safety::guard(&self.def.safety, &self.fp, cmd, &situation);
+        if let Action::BackOff { .. } = action {
+            // ramp into reverse as forward speed is ramped
+            let (last, at) = self.last_cmd;
+            let dt = at.map_or(0.0, |a| (t - a).clamp(0.0, 0.5));
+            if self.def.max_accel.is_finite() {
+                out.v = out.v.max(last.v - self.def.max_accel * dt);
+            }
+        }
+        out
+    }
+}

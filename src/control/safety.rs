@@ -1,0 +1,319 @@
+//! The safety layer under every avoidance strategy (issue 17): whatever the strategy asks, the
+//! chassis does not drive into what the laser sees.
+//!
+//! - **Swept footprint.** The robot's rectangle (chassis and wheels) is moved along the commanded arc, (v, w) held, for the horizon or the stopping time if
+//!   longer; the first instant a scan point comes nearer the rectangle than the margin gives
+//!   the free length ahead. When something is already nearer than the margin (a wall
+//!   alongside), the bound is the clearance it has now: the robot may drive on along it, but
+//!   not turn into it.
+//! - **Stopping distance.** The forward speed is cut to the largest v with
+//!   `v * latency + v^2 / (2 decel)` within the free length, and in proportion to the free
+//!   length under `slow_distance` (slowing near obstacles). A turn in place whose swept
+//!   rectangle hits a point within the next fraction of a second is not made.
+//! - **Backing off.** When the tracked person is nearer than `back_off_distance` and ahead,
+//!   the robot reverses, but only as far as the way behind is known to be clear.
+//!   The URG-04LX sees 240 degrees: the 120 degrees behind it are blind, and the ground right
+//!   behind the chassis is never in view. "Known clear" is therefore the length of the
+//!   robot's own recent track straight behind it (ground its body has just covered, see
+//!   [`track_behind`]), cut by any scan point the backward sweep would touch. A robot that has
+//!   not driven forward does not back off; it stands. Something that moved into the blind
+//!   sector since the robot passed is not seen: that is the layer's known limit.
+//!
+//! Every function is pure: scan points and the target in the robot frame, odometry poses.
+
+use super::WheelCommand;
+use crate::geom::{Pose2, wrap_angle};
+use crate::scene::{RobotDef, SafetyDef};
+
+/// The robot's footprint in its own frame (x forward from the axle, y left), m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Footprint {
+    /// Rear edge, m (negative).
+    pub back: f64,
+    /// Front edge, m.
+    pub front: f64,
+    /// Half the width, m.
+    pub half_width: f64,
+}
+
+impl Footprint {
+    /// The rectangle that holds the chassis (centred `CHASSIS_OFFSET_X` from the axle) and
+    /// both wheels of `robot`; the P3-DX's 0.455 x 0.381 m body when a size is not positive.
+    pub fn of(robot: &RobotDef) -> Footprint {
+        use crate::world::robot::{CHASSIS_OFFSET_X, WHEEL_WIDTH};
+        let pos = |v: f64, d: f64| if v.is_finite() && v > 0.0 { v } else { d };
+        let len = pos(robot.body_size[0], 0.455);
+        let width = pos(robot.body_size[1], 0.381);
+        let r = pos(robot.wheel_radius, 0.0975);
+        let track = pos(robot.track, 0.33);
+        Footprint {
+            back: (CHASSIS_OFFSET_X - len / 2.0).min(-r),
+            front: (CHASSIS_OFFSET_X + len / 2.0).max(r),
+            half_width: (width / 2.0).max(track / 2.0 + WHEEL_WIDTH / 2.0),
+        }
+    }
+
+    /// The rectangle grown by `m` on every side.
+    pub fn grown(&self, m: f64) -> Footprint {
+        let m = m.max(0.0);
+        Footprint {
+            back: self.back - m,
+            front: self.front + m,
+            half_width: self.half_width + m,
+        }
+    }
+
+    /// Whether the point (robot frame) is inside.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.back && x <= self.front && y.abs() <= self.half_width
+    }
+
+    /// Distance from the axle to the farthest corner, m.
+    pub fn reach(&self) -> f64 {
+        self.back.abs().max(self.front.abs()).hypot(self.half_width)
+    }
+}
+
+/// The pose after `t` s of (v, w) from the origin (exact arc).
+pub fn arc_pose(v: f64, w: f64, t: f64) -> Pose2 {
+    let th = w * t;
+    if w.abs() < 1e-9 {
+        return Pose2::new(v * t, 0.0, 0.0);
+    }
+    let r = v / w;
+    Pose2::new(r * th.sin(), r * (1.0 - th.cos()), th)
+}
+
+/// Distance from (x, y) to the rectangle `fp`, m (0 inside).
+pub fn clearance_to(fp: &Footprint, x: f64, y: f64) -> f64 {
+    let dx = (fp.back - x).max(x - fp.front).max(0.0);
+    let dy = (y.abs() - fp.half_width).max(0.0);
+    dx.hypot(dy)
+}
+
+/// The first time in (0, `t_max`] at which the footprint, driven at (v, w), comes nearer one
+/// of `points` (robot frame) than `margin`, or, when something is already nearer than that
+/// (a wall alongside), nearer than it is now: a robot may drive along a wall a few
+/// centimetres off, not into it. A point inside the footprint is always a contact. `None`:
+/// clear all the way. The arc is sampled every centimetre and every degree.
+pub fn first_contact(
+    points: &[(f64, f64)],
+    v: f64,
+    w: f64,
+    fp: &Footprint,
+    margin: f64,
+    t_max: f64,
+) -> Option<f64> {
+    if !(v.is_finite() && w.is_finite() && t_max.is_finite()) || t_max <= 0.0 {
+        return None;
+    }
+    let margin = margin.max(0.0);
+    let travel = v.abs() * t_max;
+    let reach = fp.reach() + margin + travel;
+    let near: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite() && p.0.hypot(p.1) <= reach)
+        .copied()
+        .collect();
+    let now = near
+        .iter()
+        .map(|p| clearance_to(fp, p.0, p.1))
+        .fold(f64::INFINITY, f64::min);
+    // a millimetre of slack, so that sampling a wall alongside does not read as closing in
+    let limit = (margin.min(now) - 1e-3).max(0.0);
+    let steps = ((travel / 0.01)
+        .max((w * t_max).abs() / 1f64.to_radians())
+        .ceil() as usize)
+        .clamp(1, 400);
+    for k in 1..=steps {
+        let t = t_max * k as f64 / steps as f64;
+        let q = arc_pose(v, w, t);
+        let hit = near.iter().any(|p| {
+            let (x, y) = q.inverse_transform_point(p.0, p.1);
+            let c = clearance_to(fp, x, y);
+            c <= 0.0 || c < limit
+        });
+        if hit {
+            return Some(t);
+        }
+    }
+    None
+}
+
+/// The free length ahead along (v, w) for up to `t_max` s, m: `v * t` at the first contact,
+/// or the whole travel when there is none.
+pub fn free_length(
+    points: &[(f64, f64)],
+    v: f64,
+    w: f64,
+    fp: &Footprint,
+    margin: f64,
+    t_max: f64,
+) -> f64 {
+    let t = first_contact(points, v, w, fp, margin, t_max).unwrap_or(t_max);
+    v.abs() * t
+}
+
+/// How far the robot can reverse straight over ground it has just covered, m: walking its
+/// odometry `track` (oldest first) back from the newest pose, the farthest pose that lies
+/// behind the current one within `lateral` of its centre line and within 20 degrees of its
+/// heading, every pose on the way included. 0 when it has not driven forward.
+pub fn track_behind(track: &[Pose2], now: Pose2, lateral: f64) -> f64 {
+    let mut best: f64 = 0.0;
+    for p in track.iter().rev() {
+        let (x, y) = now.inverse_transform_point(p.x, p.y);
+        let turned = wrap_angle(p.yaw - now.yaw).abs();
+        if x > 0.01 || y.abs() > lateral || turned > 20f64.to_radians() {
+            break;
+        }
+        best = best.max(-x);
+    }
+    best
+}
+
+/// What the safety layer did to a command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action {
+    /// Passed unchanged.
+    Clear,
+    /// Forward speed cut (stopping distance or slowing near an obstacle).
+    Slowed {
+        /// The strategy's speed, m/s.
+        from: f64,
+        /// The speed let through, m/s.
+        to: f64,
+        /// Free length along the arc, m.
+        free: f64,
+    },
+    /// A turn in place withheld: the swept rectangle would touch a point.
+    TurnWithheld,
+    /// Reversing away from the person.
+    BackOff {
+        /// The person's distance D, m.
+        person: f64,
+        /// How far back is known clear, m.
+        room: f64,
+    },
+}
+
+/// What the guard knows besides the command.
+#[derive(Debug, Clone, Copy)]
+pub struct Situation<'a> {
+    /// Every scan point (robot frame), the person's included: the person is not to be touched.
+    pub points: &'a [(f64, f64)],
+    /// The tracked person (robot frame, the shirt's surface) while in view.
+    pub person: Option<(f64, f64)>,
+    /// Known clear ground straight behind, m ([`track_behind`]).
+    pub behind: f64,
+    /// The top forward speed, m/s.
+    pub max_speed: f64,
+}
+
+/// The command let through, and what was done to it.
+pub fn guard(
+    def: &SafetyDef,
+    fp: &Footprint,
+    cmd: WheelCommand,
+    s: &Situation,
+) -> (WheelCommand, Action) {
+    if !def.enabled {
+        return (cmd, Action::Clear);
+    }
+    if let Some(out) = back_off(def, fp, cmd, s) {
+        return out;
+    }
+    let (mut v, w) = (cmd.v, cmd.w);
+    if v > 0.0 {
+        let a = def.decel.max(1e-3);
+        let from = v;
+        let mut free = f64::INFINITY;
+        // the arc tightens as v falls with w held: check again at the new speed
+        for _ in 0..3 {
+            let stop_time = v / a + def.latency;
+            let t_max = def
+                .horizon
+                .max(stop_time)
+                .max(def.slow_distance / v.max(0.05));
+            free = free_length(s.points, v, w, fp, def.margin, t_max);
+            let l = def.latency;
+            let v_stop = a * (-l + (l * l + 2.0 * free / a).sqrt());
+            let v_slow = if def.slow_distance > 0.0 {
+                s.max_speed * free / def.slow_distance
+            } else {
+                f64::INFINITY
+            };
+            let allowed = v_stop.min(v_slow);
+            if allowed >= v - 1e-9 {
+                break;
+            }
+            v = if allowed < 0.02 { 0.0 } else { allowed };
+            if v == 0.0 {
+                break;
+            }
+        }
+        if v < from {
+            let cmd = WheelCommand {
+                v,
+                w: turn(def, fp, v, w, s),
+            };
+            return (cmd, Action::Slowed { from, to: v, free });
+        }
+        return (cmd, Action::Clear);
+    }
+    let w2 = turn(def, fp, v.max(0.0), w, s);
+    if w2 != w {
+        return (
+            WheelCommand {
+                v: v.max(0.0),
+                w: w2,
+            },
+            Action::TurnWithheld,
+        );
+    }
+    (cmd, Action::Clear)
+}
+
+/// The turn rate let through at forward speed `v`: with the robot (nearly) standing, a turn
+/// whose swept rectangle touches a point within a quarter of the horizon is withheld.
+fn turn(def: &SafetyDef, fp: &Footprint, v: f64, w: f64, s: &Situation) -> f64 {
+    if v > 0.05 || w == 0.0 {
+        return w;
+    }
+    let t = (0.25 * def.horizon).max(0.1);
+    match first_contact(s.points, v, w, fp, 0.0, t) {
+        Some(_) => 0.0,
+        None => w,
+    }
+}
+
+/// Reversing from a person who closes in, when the way behind is known clear.
+fn back_off(
+    def: &SafetyDef,
+    fp: &Footprint,
+    cmd: WheelCommand,
+    s: &Situation,
+) -> Option<(WheelCommand, Action)> {
+    let p = s.person?;
+    let d = p.0.hypot(p.1);
+    if !(d < def.back_off_distance) || p.0 <= 0.0 || p.1.atan2(p.0).abs() > 60f64.to_radians() {
+        return None;
+    }
+    if def.back_speed <= 0.0 || cmd.v > 0.0 {
+        return None;
+    }
+    let v = -def.back_speed;
+    let w = cmd.w.clamp(-0.5, 0.5);
+    // the way behind: the track, and whatever the laser does see there
+    let want = (def.back_off_distance - d) + 0.1;
+    let t_max = want / def.back_speed;
+    let seen = free_length(s.points, v, w, fp, def.margin, t_max);
+    let room = s.behind.min(seen) - def.margin;
+    if room < 0.03 {
+        return None;
+    }
+    Some((WheelCommand { v, w }, Action::BackOff { person: d, room }))
+}
+
+#[cfg(test)]
+#[path = "safety_tests.rs"]
+mod tests;

@@ -1,0 +1,169 @@
+//! The safety layer on hand-made scans.
+
+use super::*;
+use crate::control::testkit::{Shape, corridor, points};
+use crate::geom::Pose2;
+
+fn fp() -> Footprint {
+    Footprint::of(&RobotDef::default())
+}
+
+fn situation(points: &[(f64, f64)]) -> Situation<'_> {
+    Situation {
+        points,
+        person: None,
+        behind: 0.0,
+        max_speed: 1.2,
+    }
+}
+
+#[test]
+fn the_footprint_is_the_p3dx_body_round_the_axle() {
+    let f = fp();
+    assert!((f.front - f.back - 0.455).abs() < 1e-9, "{f:?}");
+    assert!((f.half_width - 0.1905).abs() < 1e-9, "{f:?}");
+    assert!(f.front < 0.2 && f.back < -0.25, "{f:?}");
+}
+
+#[test]
+fn arcs_are_exact() {
+    let q = arc_pose(1.0, 1.0, std::f64::consts::PI);
+    assert!(q.x.abs() < 1e-9 && (q.y - 2.0).abs() < 1e-9, "{q:?}");
+    let q = arc_pose(0.5, 0.0, 2.0);
+    assert!((q.x - 1.0).abs() < 1e-12 && q.y == 0.0);
+}
+
+/// The strategy drives full speed at a box; the robot, braking at the layer's deceleration
+/// with a tick of latency, stops short of it.
+#[test]
+fn the_safety_layer_stops_before_a_box_the_strategy_drives_at() {
+    let def = SafetyDef::default();
+    let f = fp();
+    let face = 2.0; // the box's near face, world x
+    let (mut x, mut v) = (0.0f64, 1.2f64);
+    let dt = 1.0 / 30.0;
+    let mut pending = WheelCommand { v, w: 0.0 }; // one tick of latency
+    let mut stopped_at = None;
+    for tick in 0..300 {
+        let shapes = [Shape::Segment((face - x, -0.3), (face - x, 0.3))];
+        let pts = points(&shapes);
+        let (cmd, _) = guard(&def, &f, WheelCommand { v: 1.2, w: 0.0 }, &situation(&pts));
+        // the wheels follow the previous command, braking at most at `decel`
+        let target = pending.v;
+        v = if target < v {
+            (v - def.decel * dt).max(target)
+        } else {
+            target
+        };
+        pending = cmd;
+        x += v * dt;
+        assert!(
+            x + f.front < face,
+            "tick {tick}: the front at {} touches {face}",
+            x + f.front
+        );
+        if v == 0.0 && stopped_at.is_none() {
+            stopped_at = Some(x + f.front);
+        }
+    }
+    let front = stopped_at.expect("the robot stopped");
+    // and not absurdly early: within the margin and a few centimetres of slack
+    assert!(
+        face - front < def.margin + 0.15,
+        "stopped {} short",
+        face - front
+    );
+}
+
+#[test]
+fn walls_alongside_do_not_slow_the_robot() {
+    let def = SafetyDef::default();
+    let pts = points(&corridor(1.0));
+    let cmd = WheelCommand { v: 0.6, w: 0.0 };
+    let (out, action) = guard(&def, &fp(), cmd, &situation(&pts));
+    assert_eq!(action, Action::Clear);
+    assert_eq!(out, cmd);
+}
+
+#[test]
+fn a_wall_within_the_margin_alongside_does_not_freeze_it_but_turning_into_it_does() {
+    let def = SafetyDef::default();
+    // a wall 3 cm from the left side
+    let y = fp().half_width + 0.03;
+    let pts = points(&[Shape::Segment((-3.0, y), (6.0, y))]);
+    let (out, _) = guard(
+        &def,
+        &fp(),
+        WheelCommand { v: 0.5, w: 0.0 },
+        &situation(&pts),
+    );
+    assert!(out.v > 0.4, "{out:?}");
+    let (out, _) = guard(
+        &def,
+        &fp(),
+        WheelCommand { v: 0.5, w: 1.5 },
+        &situation(&pts),
+    );
+    assert!(out.v < 0.1, "turning into the wall: {out:?}");
+}
+
+#[test]
+fn a_turn_in_place_that_sweeps_a_corner_into_a_post_is_withheld() {
+    let def = SafetyDef::default();
+    let f = fp();
+    // a thin post beside the front left corner: turning left swings the corner into it,
+    // turning right swings it away (and the rear corner's first quarter second misses it)
+    let pts = points(&[Shape::Circle((0.16, 0.229), 0.02)]);
+    assert!(!pts.is_empty(), "the laser sees the post");
+    let s = situation(&pts);
+    let (out, action) = guard(&def, &f, WheelCommand { v: 0.0, w: 1.0 }, &s);
+    assert_eq!(action, Action::TurnWithheld, "{out:?}");
+    assert_eq!(out.w, 0.0);
+    let (out, action) = guard(&def, &f, WheelCommand { v: 0.0, w: -1.0 }, &s);
+    assert_eq!((out.w, action), (-1.0, Action::Clear));
+}
+
+#[test]
+fn track_behind_is_the_straight_ground_just_covered() {
+    let track: Vec<Pose2> = (0..=10)
+        .map(|k| Pose2::new(0.1 * f64::from(k), 0.0, 0.0))
+        .collect();
+    let now = Pose2::new(1.0, 0.0, 0.0);
+    assert!((track_behind(&track, now, 0.05) - 1.0).abs() < 1e-9);
+    // turned round since: nothing behind is known
+    let now = Pose2::new(1.0, 0.0, std::f64::consts::PI);
+    assert_eq!(track_behind(&track, now, 0.05), 0.0);
+    // standing at the start: nothing
+    assert_eq!(
+        track_behind(&[Pose2::default()], Pose2::default(), 0.05),
+        0.0
+    );
+}
+
+#[test]
+fn a_person_closing_in_is_backed_away_from_only_over_known_ground() {
+    let def = SafetyDef::default();
+    let person = (0.35, 0.0);
+    let pts = points(&[Shape::Circle((person.0 + 0.25 + 0.17, 0.0), 0.25)]);
+    let mut s = situation(&pts);
+    s.person = Some(person);
+    // never driven: stands
+    let (out, action) = guard(&def, &fp(), WheelCommand::STOP, &s);
+    assert_eq!((out, action), (WheelCommand::STOP, Action::Clear));
+    // 1 m of its own track behind it: backs off
+    s.behind = 1.0;
+    let (out, action) = guard(&def, &fp(), WheelCommand::STOP, &s);
+    assert!(matches!(action, Action::BackOff { .. }), "{action:?}");
+    assert!((out.v + def.back_speed).abs() < 1e-12, "{out:?}");
+    // the laser cannot see straight behind the chassis (its blind 120 degrees): the same
+    // scan with a wall right behind the robot has no return there, which is why the layer
+    // trusts only the track
+    let mut shapes = vec![Shape::Circle((person.0 + 0.25 + 0.17, 0.0), 0.25)];
+    shapes.push(Shape::Segment((-0.35, -0.2), (-0.35, 0.2)));
+    assert!(points(&shapes).iter().all(|p| p.0 > -0.3));
+    // far enough away: no back-off
+    s.points = &[];
+    s.person = Some((0.9, 0.0));
+    let (_, action) = guard(&def, &fp(), WheelCommand::STOP, &s);
+    assert_eq!(action, Action::Clear);
+}
