@@ -78,6 +78,9 @@ pub enum Command {
     /// Run every scene with an `expect` section and judge it: prints a table, writes
     /// summary.json and summary.md, exits 1 when any scene fails.
     Suite(SuiteArgs),
+    /// Run every scene with every avoidance strategy: prints one table, writes compare.json,
+    /// compare.md and the trajectories of one scene side by side (issue 17).
+    Compare(CompareArgs),
     /// Run the standard workload and report the real-time factor, peak memory and per-stage
     /// medians; also with camera frames written and with the oracle.
     Bench(BenchArgs),
@@ -92,6 +95,33 @@ pub struct SuiteArgs {
     #[arg(long, default_value = "out/suite")]
     pub out: PathBuf,
     /// Detection source for every scene (replaces vision.source).
+    #[arg(long, value_enum)]
+    pub vision: Option<VisionArg>,
+    /// wgpu backend.
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+    /// No progress lines.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `followbot compare` (issue 17).
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// Scene files or folders of them [default: scenes/]; scenes without `expect` are run too.
+    pub scenes: Vec<PathBuf>,
+    /// Strategies, comma-separated: dummy (the paper's dummy point), vfh (VFH+), pf
+    /// (potential field).
+    #[arg(long, default_value = "dummy,vfh,pf")]
+    pub strategies: String,
+    /// Output folder: OUT/<scene>/<strategy>/ per run, compare.json, compare.md and
+    /// trajectories.png.
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+    /// The scene (by name) whose trajectories are drawn side by side [default: the first].
+    #[arg(long)]
+    pub plot: Option<String>,
+    /// Detection source for every run (replaces vision.source).
     #[arg(long, value_enum)]
     pub vision: Option<VisionArg>,
     /// wgpu backend.

@@ -48,6 +48,7 @@ fn main() -> ExitCode {
             backend,
         } => eval_vision(&scene, json, duration, backend),
         Command::Suite(args) => suite(args),
+        Command::Compare(args) => compare(args),
         Command::Bench(args) => bench(args),
     };
     match result {
@@ -347,6 +348,83 @@ fn suite(args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
     Ok(if stop.load(Ordering::SeqCst) {
         ExitCode::from(EXIT_INTERRUPTED)
     } else if suite::all_passed(&rows) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_FAILURE)
+    })
+}
+
+/// `followbot compare` (issue 17): the runs and files are the library's (`compare.rs`).
+fn compare(args: cli::CompareArgs) -> followbot::Result<ExitCode> {
+    use followbot::compare;
+    let strategies = compare::parse_strategies(&args.strategies)?;
+    let files = followbot::suite::scene_files(&args.scenes)?;
+    let stop = stop_flag();
+    let base = RunOptions {
+        vision: args.vision.map(vision_source),
+        backend: backend(args.backend),
+        ..RunOptions::default()
+    };
+    let mut rows = Vec::new();
+    let mut plotted: Option<(followbot::scene::SceneDef, Vec<compare::CompareRow>)> = None;
+    for path in &files {
+        let scene = match scene::load_file(path) {
+            Ok(s) => s,
+            Err(e) => {
+                for s in &strategies {
+                    let row = followbot::suite::SuiteRow::errored(path, &e, 0.0);
+                    rows.push(compare::CompareRow { strategy: s.short_name(), row, dir: None });
+                }
+                continue;
+            }
+        };
+        let mut these = Vec::new();
+        for s in &strategies {
+            if stop.load(Ordering::SeqCst) {
+                break;
+            }
+            if !args.quiet {
+                eprintln!("{}: {} with {} ...", path.display(), scene.name, s.short_name());
+            }
+            these.push(compare::run_one(path, &scene, s, &base, Some(&args.out), &stop));
+        }
+        let wanted = args.plot.as_deref().is_none_or(|p| p == scene.name);
+        if plotted.is_none() && wanted {
+            plotted = Some((scene.clone(), these.clone()));
+        }
+        rows.extend(these);
+    }
+    print!("{}", compare::table(&rows));
+    followbot::output::log::create_dir(&args.out)?;
+    compare::write_summary(&args.out, &rows)?;
+    if let Some((scene, runs)) = plotted {
+        let mut tracks = Vec::new();
+        for r in &runs {
+            if let Some(dir) = &r.dir {
+                tracks.push((r.strategy, compare::read_track(dir)?));
+            }
+        }
+        let img = compare::side_by_side(&scene, &tracks, 640, 480);
+        let png = args.out.join("trajectories.png");
+        followbot::output::plot::save_png(&img, &png)?;
+        println!("trajectories of {}: {}", scene.name, png.display());
+    } else if let Some(p) = &args.plot {
+        return Err(followbot::Error::Arg {
+            arg: "--plot",
+            message: format!("no scene named {p:?} among those run"),
+        });
+    }
+    println!(
+        "summary: {}, {}",
+        args.out.join("compare.json").display(),
+        args.out.join("compare.md").display()
+    );
+    let passed = rows
+        .iter()
+        .all(|r| matches!(r.row.outcome(), followbot::suite::RowOutcome::Pass | followbot::suite::RowOutcome::Untested));
+    Ok(if stop.load(Ordering::SeqCst) {
+        ExitCode::from(EXIT_INTERRUPTED)
+    } else if passed {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(EXIT_FAILURE)

@@ -255,8 +255,9 @@ pub fn choose_side(obstacle: &Obstacle, goal: Option<(f64, f64)>, all: &[Return]
 /// robot passes that return `clearance` away (asin(clearance / distance)); the extreme return
 /// fixes it. Its distance is the foot of that path beside the extreme return, or wherever the
 /// path leaves every return's `clearance` disc if later, plus `forward` so that the body gets
-/// past the edge. So the point, and the whole straight path to it, clear every return of the
-/// obstacle by at least `clearance` (half the robot's width plus the margin).
+/// past the edge; and never short of abreast of the edge point itself. So the point, and the
+/// whole straight path to it, clear every return of the obstacle by at least `clearance`
+/// (half the robot's width plus the margin).
 pub fn dummy_point(obstacle: &Obstacle, side: Side, clearance: f64, forward: f64) -> (f64, f64) {
     let sign = match side {
         Side::Left => 1.0,
@@ -290,6 +291,12 @@ pub fn dummy_point(obstacle: &Obstacle, side: Side, clearance: f64, forward: f64
             dist = dist.max(along + (c * c - across * across).sqrt());
         }
     }
+    // issue 17: at least abreast of the edge being passed (Fig. 4 puts the point beside the
+    // edge): with the trigger on the swept path, the robot can be beside a long wall when it
+    // plans, and the returns alongside alone would put the point short of the wall's end
+    let (right, left) = obstacle.edges();
+    let edge = if sign > 0.0 { left } else { right };
+    let dist = dist.max(edge.x * ux + edge.y * uy);
     let dist = dist + forward.max(0.0);
     (dist * ux, dist * uy)
 }

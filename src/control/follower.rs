@@ -120,6 +120,7 @@ pub struct Follower {
     pf: potential::PfMemory,
     scan_spacing: f64,
     track: std::collections::VecDeque<Pose2>,
+    person_vel: Option<((f64, f64), (f64, f64), f64)>,
 }
 
 impl Follower {
@@ -155,6 +156,7 @@ impl Follower {
             pf: potential::PfMemory::default(),
             scan_spacing: 0.0,
             track: std::collections::VecDeque::new(),
+            person_vel: None,
         }
     }
 
@@ -232,6 +234,7 @@ impl Follower {
             return false;
         };
         self.target = Some(odom.transform_point(d.x, d.y));
+        self.person_moved(stamp); // issue 17: the person's velocity, for the safety layer
         self.seen_at = Some(stamp);
         let bearing = d.y.atan2(d.x);
         if bearing.abs() > 1f64.to_radians() {

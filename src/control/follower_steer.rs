@@ -133,6 +133,36 @@ impl Follower {
         })
     }
 
+    /// Updates the person's velocity estimate (odometry frame) from the target position just
+    /// taken at frame time `stamp`: the change since the last sighting over the time between,
+    /// smoothed over about two frames; reset after a gap of more than half a second.
+    pub(super) fn person_moved(&mut self, stamp: f64) {
+        let Some(p) = self.target else { return };
+        self.person_vel = match self.person_vel {
+            Some((q, v, at)) if stamp > at && stamp - at <= 0.5 => {
+                let dt = stamp - at;
+                let m = ((p.0 - q.0) / dt, (p.1 - q.1) / dt);
+                Some((p, (0.5 * (v.0 + m.0), 0.5 * (v.1 + m.1)), stamp))
+            }
+            Some((_, _, at)) if stamp == at => self.person_vel,
+            _ => Some((p, (0.0, 0.0), stamp)),
+        };
+    }
+
+    /// How fast the person walks toward the robot (odometry frame), m/s; 0 without an
+    /// estimate.
+    fn person_closing(&self, odom: Pose2) -> f64 {
+        let Some((p, v, _)) = self.person_vel else {
+            return 0.0;
+        };
+        let (dx, dy) = (odom.x - p.0, odom.y - p.1);
+        let d = dx.hypot(dy);
+        if d < 1e-6 {
+            return 0.0;
+        }
+        (v.0 * dx + v.1 * dy) / d
+    }
+
     /// The safety layer over the command of this tick (see [`safety`]); also keeps the
     /// odometry track the way behind is judged by.
     pub(super) fn guarded(
@@ -154,6 +184,11 @@ impl Follower {
             person,
             behind: safety::track_behind(&track, odom, 0.05),
             max_speed: self.max_speed,
+            closing: if person.is_some() {
+                self.person_closing(odom)
+            } else {
+                0.0
+            },
         };
         let (mut out, action) = safety::guard(&self.def.safety, &self.fp, cmd, &situation);
         if let Action::BackOff { .. } = action {

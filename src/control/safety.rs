@@ -10,6 +10,9 @@
 //!   `v * latency + v^2 / (2 decel)` within the free length, and in proportion to the free
 //!   length under `slow_distance` (slowing near obstacles). A turn in place whose swept
 //!   rectangle hits a point within the next fraction of a second is not made.
+//! - **Yielding.** A tracked person within `yield_distance` ahead who walks toward the robot
+//!   faster than `yield_speed` (their own velocity, estimated from the target's positions in
+//!   the odometry frame) is not driven at: the robot stands and turns to face them.
 //! - **Backing off.** When the tracked person is nearer than `back_off_distance` and ahead,
 //!   the robot reverses, but only as far as the way behind is known to be clear.
 //!   The URG-04LX sees 240 degrees: the 120 degrees behind it are blind, and the ground right
@@ -20,6 +23,8 @@
 //!   sector since the robot passed is not seen: that is the layer's known limit.
 //!
 //! Every function is pure: scan points and the target in the robot frame, odometry poses.
+
+use std::f64::consts::FRAC_PI_2;
 
 use super::WheelCommand;
 use crate::geom::{Pose2, wrap_angle};
@@ -187,6 +192,11 @@ pub enum Action {
     },
     /// A turn in place withheld: the swept rectangle would touch a point.
     TurnWithheld,
+    /// Not driving at a person who walks toward the robot.
+    Yield {
+        /// Their closing speed, m/s.
+        closing: f64,
+    },
     /// Reversing away from the person.
     BackOff {
         /// The person's distance D, m.
@@ -207,6 +217,9 @@ pub struct Situation<'a> {
     pub behind: f64,
     /// The top forward speed, m/s.
     pub max_speed: f64,
+    /// How fast the person walks toward the robot, m/s (their own motion, not the robot's;
+    /// 0 when unknown).
+    pub closing: f64,
 }
 
 /// The command let through, and what was done to it.
@@ -223,6 +236,13 @@ pub fn guard(
         return out;
     }
     let (mut v, w) = (cmd.v, cmd.w);
+    if let Some(p) = s.person.filter(|p| p.0 > 0.0 && p.0.hypot(p.1) < def.yield_distance) {
+        // a person walking at the robot: driving at them only closes the gap faster
+        if v > 0.0 && s.closing > def.yield_speed && p.1.atan2(p.0).abs() < FRAC_PI_2 {
+            let w2 = turn(def, fp, 0.0, w, s);
+            return (WheelCommand { v: 0.0, w: w2 }, Action::Yield { closing: s.closing });
+        }
+    }
     if v > 0.0 {
         let a = def.decel.max(1e-3);
         let from = v;

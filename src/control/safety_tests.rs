@@ -14,6 +14,7 @@ fn situation(points: &[(f64, f64)]) -> Situation<'_> {
         person: None,
         behind: 0.0,
         max_speed: 1.2,
+        closing: 0.0,
     }
 }
 

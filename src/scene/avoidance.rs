@@ -140,6 +140,11 @@ pub struct SafetyDef {
     pub back_off_distance: f64,
     /// Speed of backing off, m/s. Default 0.3.
     pub back_speed: f64,
+    /// A person nearer than this (D, m) who walks toward the robot faster than
+    /// `yield_speed` is not driven at: the robot stands. Default 5.0 (the laser's range).
+    pub yield_distance: f64,
+    /// Closing speed of the person's own walk above which the robot yields, m/s. Default 0.3.
+    pub yield_speed: f64,
 }
 
 impl Default for SafetyDef {
@@ -153,6 +158,8 @@ impl Default for SafetyDef {
             slow_distance: 0.8,
             back_off_distance: 0.55,
             back_speed: 0.3,
+            yield_distance: 5.0,
+            yield_speed: 0.3,
         }
     }
 }

@@ -644,6 +644,8 @@ pub fn validate(s: &SceneDef) -> VResult {
     non_negative("follower.safety.slow_distance", g.slow_distance)?;
     non_negative("follower.safety.back_off_distance", g.back_off_distance)?;
     non_negative("follower.safety.back_speed", g.back_speed)?;
+    non_negative("follower.safety.yield_distance", g.yield_distance)?;
+    non_negative("follower.safety.yield_speed", g.yield_speed)?;
 
     if let Some(e) = &s.expect {
         if let Some(v) = e.min_clearance {
