@@ -373,7 +373,11 @@ fn compare(args: cli::CompareArgs) -> followbot::Result<ExitCode> {
             Err(e) => {
                 for s in &strategies {
                     let row = followbot::suite::SuiteRow::errored(path, &e, 0.0);
-                    rows.push(compare::CompareRow { strategy: s.short_name(), row, dir: None });
+                    rows.push(compare::CompareRow {
+                        strategy: s.short_name(),
+                        row,
+                        dir: None,
+                    });
                 }
                 continue;
             }
@@ -384,9 +388,21 @@ fn compare(args: cli::CompareArgs) -> followbot::Result<ExitCode> {
                 break;
             }
             if !args.quiet {
-                eprintln!("{}: {} with {} ...", path.display(), scene.name, s.short_name());
+                eprintln!(
+                    "{}: {} with {} ...",
+                    path.display(),
+                    scene.name,
+                    s.short_name()
+                );
             }
-            these.push(compare::run_one(path, &scene, s, &base, Some(&args.out), &stop));
+            these.push(compare::run_one(
+                path,
+                &scene,
+                s,
+                &base,
+                Some(&args.out),
+                &stop,
+            ));
         }
         let wanted = args.plot.as_deref().is_none_or(|p| p == scene.name);
         if plotted.is_none() && wanted {
@@ -419,9 +435,12 @@ fn compare(args: cli::CompareArgs) -> followbot::Result<ExitCode> {
         args.out.join("compare.json").display(),
         args.out.join("compare.md").display()
     );
-    let passed = rows
-        .iter()
-        .all(|r| matches!(r.row.outcome(), followbot::suite::RowOutcome::Pass | followbot::suite::RowOutcome::Untested));
+    let passed = rows.iter().all(|r| {
+        matches!(
+            r.row.outcome(),
+            followbot::suite::RowOutcome::Pass | followbot::suite::RowOutcome::Untested
+        )
+    });
     Ok(if stop.load(Ordering::SeqCst) {
         ExitCode::from(EXIT_INTERRUPTED)
     } else if passed {

@@ -121,6 +121,7 @@ pub struct Follower {
     scan_spacing: f64,
     track: std::collections::VecDeque<Pose2>,
     person_vel: Option<((f64, f64), (f64, f64), f64)>,
+    steer_blind: bool,
 }
 
 impl Follower {
@@ -157,6 +158,7 @@ impl Follower {
             scan_spacing: 0.0,
             track: std::collections::VecDeque::new(),
             person_vel: None,
+            steer_blind: false,
         }
     }
 

@@ -53,6 +53,7 @@ impl Follower {
         );
         self.vfh = vfh::VfhMemory::default();
         self.pf = potential::PfMemory::default();
+        self.steer_blind = !self.visible(t);
         self.enter(t, State::Avoid, reason);
     }
 
@@ -88,6 +89,13 @@ impl Follower {
         let corridor = self.half_width + STOP_SWATH_MARGIN;
         let way = 2.0 * self.def.obstacle_range;
         let free = avoid::path_blocked(&obstacles, goal, way, corridor).is_none();
+        if self.steer_blind && visible && free {
+            // steering for the last-seen position and the target shows up with the way to it
+            // free: follow it
+            self.steer_blind = false;
+            self.leave_avoid(t, "the target is seen again".into());
+            return None;
+        }
         if free && bearing.abs() < self.def.heading_tolerance_deg.to_radians() {
             self.leave_avoid(t, "the way to the goal is free".into());
             return None;
@@ -191,7 +199,7 @@ impl Follower {
             },
         };
         let (mut out, action) = safety::guard(&self.def.safety, &self.fp, cmd, &situation);
-        if let Action::BackOff { .. } = action {
+        if let Action::BackOff { .. } | Action::Reverse = action {
             // ramp into reverse as forward speed is ramped
             let (last, at) = self.last_cmd;
             let dt = at.map_or(0.0, |a| (t - a).clamp(0.0, 0.5));

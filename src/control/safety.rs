@@ -9,7 +9,9 @@
 //! - **Stopping distance.** The forward speed is cut to the largest v with
 //!   `v * latency + v^2 / (2 decel)` within the free length, and in proportion to the free
 //!   length under `slow_distance` (slowing near obstacles). A turn in place whose swept
-//!   rectangle hits a point within the next fraction of a second is not made.
+//!   rectangle comes within the margin of a point in the next fraction of a second is made
+//!   while creeping forward if that arc is clear, or while reversing slowly if that arc is
+//!   clear and the ground behind known clear, else not at all.
 //! - **Yielding.** A tracked person within `yield_distance` ahead who walks toward the robot
 //!   faster than `yield_speed` (their own velocity, estimated from the target's positions in
 //!   the odometry frame) is not driven at: the robot stands and turns to face them.
@@ -192,6 +194,10 @@ pub enum Action {
     },
     /// A turn in place withheld: the swept rectangle would touch a point.
     TurnWithheld,
+    /// A turn in place that would touch, made while creeping forward instead.
+    Creep,
+    /// A turn in place that would touch, made while reversing over known ground instead.
+    Reverse,
     /// Not driving at a person who walks toward the robot.
     Yield {
         /// Their closing speed, m/s.
@@ -236,11 +242,17 @@ pub fn guard(
         return out;
     }
     let (mut v, w) = (cmd.v, cmd.w);
-    if let Some(p) = s.person.filter(|p| p.0 > 0.0 && p.0.hypot(p.1) < def.yield_distance) {
+    if let Some(p) = s
+        .person
+        .filter(|p| p.0 > 0.0 && p.0.hypot(p.1) < def.yield_distance)
+    {
         // a person walking at the robot: driving at them only closes the gap faster
         if v > 0.0 && s.closing > def.yield_speed && p.1.atan2(p.0).abs() < FRAC_PI_2 {
             let w2 = turn(def, fp, 0.0, w, s);
-            return (WheelCommand { v: 0.0, w: w2 }, Action::Yield { closing: s.closing });
+            return (
+                WheelCommand { v: 0.0, w: w2 },
+                Action::Yield { closing: s.closing },
+            );
         }
     }
     if v > 0.0 {
@@ -282,25 +294,36 @@ pub fn guard(
     }
     let w2 = turn(def, fp, v.max(0.0), w, s);
     if w2 != w {
-        return (
-            WheelCommand {
-                v: v.max(0.0),
-                w: w2,
-            },
-            Action::TurnWithheld,
-        );
+        // a turn in place that would touch: turn while creeping forward if that arc is
+        // clear, or while reversing if the arc back is clear and on ground the robot has
+        // just covered
+        let creep = 0.5 * def.back_speed;
+        let t = (0.25 * def.horizon).max(0.1);
+        let clear = |v: f64| first_contact(s.points, v, w, fp, def.margin, 4.0 * t).is_none();
+        if creep > 0.0 && clear(creep) {
+            return (WheelCommand { v: creep, w }, Action::Creep);
+        }
+        if creep > 0.0 && s.behind > def.margin + creep * t && clear(-creep) {
+            return (WheelCommand { v: -creep, w }, Action::Reverse);
+        }
+        let cmd = WheelCommand {
+            v: v.max(0.0),
+            w: w2,
+        };
+        return (cmd, Action::TurnWithheld);
     }
     (cmd, Action::Clear)
 }
 
 /// The turn rate let through at forward speed `v`: with the robot (nearly) standing, a turn
-/// whose swept rectangle touches a point within a quarter of the horizon is withheld.
+/// whose swept rectangle comes within the margin of a point within a quarter of the horizon
+/// is withheld (a turn in place does not follow the arc exactly: the caster drags the axle).
 fn turn(def: &SafetyDef, fp: &Footprint, v: f64, w: f64, s: &Situation) -> f64 {
     if v > 0.05 || w == 0.0 {
         return w;
     }
     let t = (0.25 * def.horizon).max(0.1);
-    match first_contact(s.points, v, w, fp, 0.0, t) {
+    match first_contact(s.points, v, w, fp, def.margin, t) {
         Some(_) => 0.0,
         None => w,
     }
