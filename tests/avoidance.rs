@@ -128,7 +128,12 @@ fn issue_17_strategies_steer_differently_in_the_slalom() {
 #[test]
 fn issue_17_walls_alongside_do_not_trigger_avoidance() {
     for (name, duration) in [("doorway", None), ("corridor_turn", Some(6.0))] {
-        let r = run_for(name, &AvoidanceDef::DummyPoint, VisionSource::Oracle, duration);
+        let r = run_for(
+            name,
+            &AvoidanceDef::DummyPoint,
+            VisionSource::Oracle,
+            duration,
+        );
         let m = r.row.metrics.expect("metrics");
         assert_eq!(m.follower.avoid_count, 0, "{name}: the robot weaved");
         assert!(m.path_lengths.robot > 2.0, "{name}: it drove");

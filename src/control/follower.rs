@@ -120,7 +120,7 @@ pub struct Follower {
     pf: potential::PfMemory,
     scan_spacing: f64,
     track: std::collections::VecDeque<Pose2>,
-    person_vel: Option<((f64, f64), (f64, f64), f64)>,
+    person_vel: Option<steer::PersonTrack>,
     steer_blind: bool,
 }
 

@@ -10,6 +10,9 @@ use crate::control::{WheelCommand, potential, vfh};
 use crate::geom::Pose2;
 use crate::scene::AvoidanceDef;
 
+/// The person's last position (odometry frame), velocity (m/s) and frame time (s).
+pub(super) type PersonTrack = ((f64, f64), (f64, f64), f64);
+
 /// Odometry poses kept for the known-clear way behind: 5 s at 30 Hz.
 const TRACK_LEN: usize = 150;
 impl Follower {

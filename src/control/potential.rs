@@ -81,7 +81,7 @@ pub fn steer(
     let (mut rx, mut ry) = (0.0, 0.0);
     for &(x, y) in points {
         let (rho, n) = clearance(fp, x, y);
-        if !(rho < rho0) {
+        if rho.is_nan() || rho >= rho0 {
             continue;
         }
         let g = ((rho0 - rho) / rho0).powi(2) * def.repulsion * spacing;

@@ -338,7 +338,11 @@ fn back_off(
 ) -> Option<(WheelCommand, Action)> {
     let p = s.person?;
     let d = p.0.hypot(p.1);
-    if !(d < def.back_off_distance) || p.0 <= 0.0 || p.1.atan2(p.0).abs() > 60f64.to_radians() {
+    if d.is_nan()
+        || d >= def.back_off_distance
+        || p.0 <= 0.0
+        || p.1.atan2(p.0).abs() > 60f64.to_radians()
+    {
         return None;
     }
     if def.back_speed <= 0.0 || cmd.v > 0.0 {

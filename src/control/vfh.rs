@@ -57,7 +57,7 @@ pub fn choose(
     memory: &mut VfhMemory,
 ) -> Option<f64> {
     let alpha = def.sector_deg.to_radians();
-    if !(alpha.is_finite() && alpha > 0.0) || !input.yaw.is_finite() {
+    if !(alpha.is_finite() && alpha > 0.0 && input.yaw.is_finite()) {
         return None;
     }
     let n = ((TAU / alpha).round() as usize).clamp(4, 3600);
