@@ -317,7 +317,7 @@ mod tests {
     #[test]
     fn a_scene_keeps_its_own_parameters_for_its_own_strategy() {
         let mut scene = crate::scene::load_str(
-            "(name: \"s\", follower: (avoidance: Vfh((window: 3.0))))",
+            "(name: \"s\", follower: (avoidance: Vfh(window: 3.0)))",
             Path::new("s.ron"),
         )
         .expect("valid scene");

@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 
 /// How the follower goes round an obstacle in its way. Default: the paper's dummy point.
 ///
-/// In a scene: `avoidance: DummyPoint`, `avoidance: Vfh(())` (VFH+ with its defaults) or
-/// `avoidance: PotentialField((influence: 0.8))`.
+/// In a scene: `avoidance: DummyPoint`, `avoidance: Vfh()` (VFH+ with its defaults) or
+/// `avoidance: PotentialField(influence: 0.8)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub enum AvoidanceDef {
     /// The paper's dummy point (Fig. 4): a point past the obstacle's edge nearer the target,
@@ -161,5 +161,55 @@ impl Default for SafetyDef {
             yield_distance: 5.0,
             yield_speed: 0.3,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::load_str;
+    use std::path::Path;
+
+    fn follower(text: &str) -> crate::Result<crate::scene::FollowerDef> {
+        let scene = format!("(name: \"a\", follower: ({text}))");
+        load_str(&scene, Path::new("a.ron")).map(|s| s.follower)
+    }
+
+    #[test]
+    fn strategies_parse_with_defaults_and_the_dummy_point_stays_the_default() {
+        let f = follower("").expect("empty follower");
+        assert_eq!(f.avoidance, AvoidanceDef::DummyPoint);
+        assert_eq!(f.safety, SafetyDef::default());
+        let f = follower("avoidance: Vfh()").expect("VFH+ defaults");
+        assert_eq!(f.avoidance, AvoidanceDef::Vfh(VfhDef::default()));
+        let f = follower("avoidance: PotentialField(influence: 0.5)").expect("one field set");
+        let AvoidanceDef::PotentialField(p) = f.avoidance else {
+            panic!("{:?}", f.avoidance)
+        };
+        assert_eq!(
+            (p.influence, p.repulsion),
+            (0.5, PfDef::default().repulsion)
+        );
+        let f = follower("safety: (enabled: false)").expect("safety off");
+        assert!(!f.safety.enabled);
+    }
+
+    #[test]
+    fn bad_values_name_the_field_and_the_place() {
+        let e = follower("avoidance: Vfh(block_distance: 1.2, free_distance: 1.0)")
+            .expect_err("free under block");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("follower.avoidance.free_distance must be >= follower.avoidance.block_distance = 1.2, got 1"),
+            "{msg}"
+        );
+        assert!(msg.starts_with("a.ron:1:"), "{msg}");
+        let e = follower("safety: (decel: -1.0)").expect_err("negative braking");
+        assert!(
+            e.to_string().contains("follower.safety.decel must be > 0"),
+            "{e}"
+        );
+        let e = follower("avoidance: Vfh(sectors: 3)").expect_err("unknown field");
+        assert!(e.to_string().contains("sectors"), "{e}");
     }
 }
