@@ -588,7 +588,9 @@ pub struct FollowerDef {
     /// Laser returns nearer than this are obstacles, m. Default 0.5 (the paper's); must stay
     /// under `follow_distance`, or the person is taken for an obstacle.
     pub obstacle_range: f64,
-    /// Half-width of the sector ahead watched for obstacles, degrees. Default 45.
+    /// Half-width of the sector ahead watched for obstacles, degrees. Default 45. Since
+    /// issue 17 the trigger is the swept path ahead (`obstacle_range` past the front, the
+    /// robot's width): this field is validated but no longer read.
     pub obstacle_sector_deg: f64,
     /// Heading error under which the robot drives forward, degrees. Default 10.
     pub heading_tolerance_deg: f64,
