@@ -91,7 +91,12 @@ impl Follower {
         let obstacles = avoid::without_person(all, person, self.def.person_radius);
         let corridor = self.half_width + STOP_SWATH_MARGIN;
         let way = 2.0 * self.def.obstacle_range;
-        let free = avoid::path_blocked(&obstacles, goal, way, corridor).is_none();
+        // free: nothing on the straight way to the goal, and (so that Follow does not turn
+        // straight back to Avoid) nothing in the swept path straight ahead either
+        let free = avoid::path_blocked(&obstacles, goal, way, corridor).is_none()
+            && self
+                .in_the_way(&obstacles, self.def.obstacle_range)
+                .is_none();
         if self.steer_blind && visible && free {
             // steering for the last-seen position and the target shows up with the way to it
             // free: follow it
