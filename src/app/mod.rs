@@ -10,6 +10,7 @@
 
 pub mod at_pose;
 pub mod bench;
+pub mod compare;
 pub mod eval;
 pub mod suite;
 pub mod sweep;

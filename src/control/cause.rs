@@ -61,6 +61,16 @@ pub enum Cause {
         /// The dummy point, odometry frame, m.
         dummy: (f64, f64),
     },
+    /// An obstacle in the swept path: the robot steers round it by a strategy (VFH+ or the
+    /// potential field).
+    Steer {
+        /// Range of the return that triggered it, m.
+        range: f64,
+        /// Bearing of that return, rad.
+        bearing: f64,
+        /// The strategy's name as logged (`VFH+`, `the potential field`).
+        by: &'static str,
+    },
     /// An avoidance manoeuvre ended (`end`), and what the robot does next (`next`).
     AvoidEnded {
         /// How the manoeuvre ended.
@@ -87,6 +97,21 @@ pub enum AvoidEnd {
         /// Time spent in `Avoid`, s.
         after: f64,
     },
+    /// Steering: no goal to steer for.
+    NoSteerGoal,
+    /// Steering: the target came within the follow distance.
+    WithinFollowDistance,
+    /// Steering: the last-seen position was reached.
+    SteeredToLastSeen,
+    /// Steering was given up after `after` seconds (`avoid_timeout`).
+    SteerGaveUp {
+        /// Time spent in `Avoid`, s.
+        after: f64,
+    },
+    /// Steering for the last-seen position, the target was seen again with the way free.
+    SteerSeenAgain,
+    /// Steering: the straight way to the goal is free and faced.
+    WayFree,
 }
 
 /// Where the robot goes when an avoidance manoeuvre ends.
@@ -115,10 +140,17 @@ impl Cause {
             Cause::ReachedLastSeen { .. } => "reached_last_seen",
             Cause::SomethingAtLastSeen { .. } => "something_at_last_seen",
             Cause::Obstacle { .. } => "obstacle",
+            Cause::Steer { .. } => "obstacle_steer",
             Cause::AvoidEnded { end, .. } => match end {
                 AvoidEnd::NoDummyPoint => "avoid_no_dummy_point",
                 AvoidEnd::Reached { .. } => "avoid_reached_dummy_point",
                 AvoidEnd::GaveUp { .. } => "avoid_gave_up",
+                AvoidEnd::NoSteerGoal => "steer_no_goal",
+                AvoidEnd::WithinFollowDistance => "steer_within_follow_distance",
+                AvoidEnd::SteeredToLastSeen => "steer_reached_last_seen",
+                AvoidEnd::SteerGaveUp { .. } => "steer_gave_up",
+                AvoidEnd::SteerSeenAgain => "steer_target_seen_again",
+                AvoidEnd::WayFree => "steer_way_free",
             },
         }
     }
@@ -169,6 +201,12 @@ impl fmt::Display for Cause {
                 bearing.to_degrees(),
                 side.name()
             ),
+            Cause::Steer { range, bearing, by } => write!(
+                f,
+                "obstacle {range:.2} m away at {:.1} deg in the swept path; steering round it \
+                 by {by}",
+                bearing.to_degrees()
+            ),
             Cause::AvoidEnded { end, next } => {
                 match end {
                     AvoidEnd::NoDummyPoint => f.write_str("no dummy point")?,
@@ -179,6 +217,16 @@ impl fmt::Display for Cause {
                         f,
                         "gave up on the dummy point ({x:.2}, {y:.2}) after {after:.1} s"
                     )?,
+                    AvoidEnd::NoSteerGoal => f.write_str("no goal to steer for")?,
+                    AvoidEnd::WithinFollowDistance => {
+                        f.write_str("the target is within the follow distance")?
+                    }
+                    AvoidEnd::SteeredToLastSeen => f.write_str("reached the last-seen position")?,
+                    AvoidEnd::SteerGaveUp { after } => {
+                        write!(f, "gave up steering after {after:.1} s")?
+                    }
+                    AvoidEnd::SteerSeenAgain => f.write_str("the target is seen again")?,
+                    AvoidEnd::WayFree => f.write_str("the way to the goal is free")?,
                 }
                 match next {
                     AfterAvoid::TargetInView => f.write_str("; target in view"),

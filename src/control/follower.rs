@@ -20,6 +20,7 @@
 use super::avoid::{self, Return, Side};
 use super::cause::{AfterAvoid, AvoidEnd, Cause};
 use super::{ControlEvent, Controller, Observation, State, Status, WheelCommand};
+use super::{potential, safety, vfh};
 use crate::geom::{Pose2, wrap_angle};
 use crate::scene::{FollowerDef, RobotDef};
 
@@ -61,6 +62,14 @@ pub struct Follower {
     now: f64,
     /// The command of the latest tick and its time, s: the ramp starts from it.
     last_cmd: (WheelCommand, Option<f64>),
+    // issue 17 (follower_steer.rs): footprint, strategy memories, scan spacing, the track
+    fp: safety::Footprint,
+    vfh: vfh::VfhMemory,
+    pf: potential::PfMemory,
+    scan_spacing: f64,
+    track: std::collections::VecDeque<Pose2>,
+    person_vel: Option<steer::PersonTrack>,
+    steer_blind: bool,
 }
 
 impl Follower {
@@ -91,6 +100,13 @@ impl Follower {
             avoid_since: 0.0,
             now: 0.0,
             last_cmd: (WheelCommand::STOP, None),
+            fp: safety::Footprint::of(robot),
+            vfh: vfh::VfhMemory::default(),
+            pf: potential::PfMemory::default(),
+            scan_spacing: 0.0,
+            track: std::collections::VecDeque::new(),
+            person_vel: None,
+            steer_blind: false,
         }
     }
 
@@ -137,11 +153,13 @@ impl Follower {
             let step = match self.state {
                 State::Search => self.search(t, odom, fresh),
                 State::Follow => self.follow(t, odom, &all),
+                State::Avoid if self.steers() => self.steer_avoid(t, odom, &all),
                 State::Avoid => self.avoid(t, odom, &all),
                 State::Reacquire => self.reacquire(t, odom, fresh, &all),
             };
             if let Some(cmd) = step {
                 let cmd = self.limit(cmd, t, &all);
+                let cmd = self.guarded(cmd, t, odom, &all);
                 self.last_cmd = (cmd, Some(t));
                 return cmd;
             }
@@ -166,6 +184,7 @@ impl Follower {
             return false;
         };
         self.target = Some(odom.transform_point(d.x, d.y));
+        self.person_moved(stamp); // issue 17: the person's velocity, for the safety layer
         self.seen_at = Some(stamp);
         let bearing = d.y.atan2(d.x);
         if bearing.abs() > 1f64.to_radians() {
@@ -180,6 +199,7 @@ impl Follower {
         let Some(scan) = obs.scan else {
             return Vec::new();
         };
+        self.scan_spacing = f64::from(scan.angle_increment).abs();
         let at = match self.scan_ref {
             Some((stamp, pose)) if stamp == scan.stamp => pose,
             _ => {
@@ -258,9 +278,13 @@ impl Follower {
         };
         if cmd.v > 0.0 {
             let obstacles = avoid::without_person(all, Some(p), self.def.person_radius);
-            let sector = self.def.obstacle_sector_deg.to_radians();
-            if let Some(i) = avoid::blocking(&obstacles, self.def.obstacle_range, sector) {
-                self.start_avoid(t, odom, &obstacles, i, Some(p));
+            // issue 17: the trigger is the swept path ahead, not the sector
+            if let Some(i) = self.in_the_way(&obstacles, self.def.obstacle_range) {
+                if self.steers() {
+                    self.start_steer(t, &obstacles[i]);
+                } else {
+                    self.start_avoid(t, odom, &obstacles, i, Some(p));
+                }
                 return None;
             }
         }
@@ -291,8 +315,7 @@ impl Follower {
         let cmd = self.goto(goal);
         if cmd.v > 0.0 {
             // No person exclusion here: the estimate is stale, whatever is there is in the way.
-            let sector = self.def.obstacle_sector_deg.to_radians();
-            if let Some(i) = avoid::blocking(all, self.def.obstacle_range, sector) {
+            if let Some(i) = self.in_the_way(all, self.def.obstacle_range) {
                 // Something person-sized at the last-seen position: it touches the position
                 // and no part of it is farther than a body's width past it. A wall that only
                 // passes near the position (the corner the person went round) is not it.
@@ -304,6 +327,8 @@ impl Follower {
                     });
                 if occupied {
                     self.enter(t, State::Search, Cause::SomethingAtLastSeen { last });
+                } else if self.steers() {
+                    self.start_steer(t, &all[i]);
                 } else {
                     self.start_avoid(t, odom, all, i, Some(goal));
                 }
@@ -467,6 +492,9 @@ impl Follower {
 fn polar(p: (f64, f64)) -> (f64, f64) {
     (p.0.hypot(p.1), p.1.atan2(p.0))
 }
+
+#[path = "follower_steer.rs"]
+mod steer;
 
 #[cfg(test)]
 #[path = "follower_tests.rs"]

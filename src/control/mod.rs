@@ -8,8 +8,13 @@ pub mod cause;
 pub mod event;
 pub mod face;
 pub mod follower;
+pub mod potential;
 pub mod registry;
+pub mod safety;
 pub mod script;
+#[cfg(test)]
+mod testkit;
+pub mod vfh;
 
 use crate::geom::Pose2;
 use crate::types::{Detection, LaserScan};

@@ -7,6 +7,7 @@
 //!
 //! [`load`] parses and validates a file; [`validate`] holds the range checks.
 
+pub mod avoidance;
 mod footprint;
 pub mod load;
 mod locate;
@@ -15,6 +16,7 @@ pub mod p3dx;
 pub mod solid;
 pub mod validate;
 
+pub use avoidance::{AvoidanceDef, PfDef, SafetyDef, VfhDef};
 pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};
 
 use serde::{Deserialize, Serialize};
@@ -593,7 +595,9 @@ pub struct FollowerDef {
     /// Laser returns nearer than this are obstacles, m. Default 0.5 (the paper's); must stay
     /// under `follow_distance`, or the person is taken for an obstacle.
     pub obstacle_range: f64,
-    /// Half-width of the sector ahead watched for obstacles, degrees. Default 45.
+    /// Half-width of the sector ahead watched for obstacles, degrees. Default 45. Since
+    /// issue 17 the trigger is the swept path ahead (`obstacle_range` past the front, the
+    /// robot's width): this field is validated but no longer read.
     pub obstacle_sector_deg: f64,
     /// Heading error under which the robot drives forward, degrees. Default 10.
     pub heading_tolerance_deg: f64,
@@ -637,6 +641,12 @@ pub struct FollowerDef {
     pub max_accel: f64,
     /// Largest change of turn rate, rad/s². Default 8.
     pub max_turn_accel: f64,
+    /// How obstacles in the way are gone round (issue 17): `DummyPoint` (default, the
+    /// paper's), `Vfh(...)` or `PotentialField(...)`.
+    pub avoidance: AvoidanceDef,
+    /// The safety layer under every strategy (issue 17): stopping distance, swept footprint,
+    /// slowing near obstacles, backing off from a person closing in.
+    pub safety: SafetyDef,
 }
 
 impl Default for FollowerDef {
@@ -661,6 +671,8 @@ impl Default for FollowerDef {
             avoid_timeout: 10.0,
             max_accel: 1.0,
             max_turn_accel: 8.0,
+            avoidance: AvoidanceDef::DummyPoint,
+            safety: SafetyDef::default(),
         }
     }
 }
