@@ -201,6 +201,13 @@ pub struct RunArgs {
     /// Extra logs, comma-separated: scans.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub log: Vec<LogArg>,
+    /// Record the run as MCAP for Foxglove: `--mcap` writes run.mcap in the output folder,
+    /// `--mcap=FILE` writes FILE.
+    #[arg(long, value_name = "FILE", num_args = 0..=1, require_equals = true)]
+    pub mcap: Option<Option<PathBuf>>,
+    /// Record every N-th camera image in the MCAP file (annotations: every frame).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub mcap_every: u64,
     /// wgpu backend.
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
     pub backend: BackendArg,

@@ -10,8 +10,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Parser;
 use cli::{BackendArg, CameraArg, Cli, Command, FrameArg, LogArg, RunArgs, VisionArg};
-use followbot::geom::Pose2;
 use followbot::app::at_pose::{self, Which};
+use followbot::geom::Pose2;
+use followbot::output::mcap::McapOptions;
 use followbot::render::{Backend, Gpu};
 use followbot::scene::{self, VisionSource};
 use followbot::sim::{FrameStreams, Overrides, RunOptions, Sim};
@@ -137,6 +138,10 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
         },
         frame_every: args.frame_every,
         log_scans: args.log.contains(&LogArg::Scans),
+        mcap: args.mcap.map(|file| McapOptions {
+            path: file.unwrap_or_else(|| out.join("run.mcap")),
+            image_every: args.mcap_every,
+        }),
         ..RunOptions::default()
     };
     let stop = stop_flag();

@@ -5,6 +5,7 @@
 mod font;
 pub mod frames;
 pub mod log;
+pub mod mcap;
 pub mod metrics;
 pub mod plot;
 pub mod run_files;

@@ -94,6 +94,8 @@ pub struct RunOptions {
     pub plot: bool,
     /// Faults to inject (tests).
     pub faults: FaultHooks,
+    /// Record the run as MCAP (issue 19), to this file.
+    pub mcap: Option<crate::output::mcap::McapOptions>,
 }
 
 impl Default for RunOptions {
@@ -105,6 +107,7 @@ impl Default for RunOptions {
             log_scans: false,
             plot: true,
             faults: FaultHooks::default(),
+            mcap: None,
         }
     }
 }
@@ -122,7 +125,7 @@ impl RunOptions {
     /// True when a run of `scene` with these options renders, and so must be lent a GPU.
     pub fn needs_gpu(&self, scene: &SceneDef) -> bool {
         let f = self.streams();
-        eyes::renders(scene, f.camera, f.overview)
+        eyes::renders(scene, f.camera || self.mcap.is_some(), f.overview)
     }
 
     /// Opens a GPU on `backend` when a run of `scene` needs one.

@@ -9,10 +9,14 @@ use crate::scene::SceneDef;
 
 use super::RunOptions;
 
-/// The sinks `opts` asks for, in the order they are fed and finished: the plot, then the run
-/// folder's files (whose `metrics.json` is written last of all).
+/// The sinks `opts` asks for, in the order they are fed and finished: the MCAP recording (its
+/// own file, with or without a run folder), the plot, then the run folder's files (whose
+/// `metrics.json` is written last of all).
 pub fn standard<'a>(scene: &'a SceneDef, opts: &RunOptions) -> Result<Vec<Box<dyn Sink + 'a>>> {
     let mut sinks: Vec<Box<dyn Sink + 'a>> = Vec::new();
+    if let Some(m) = &opts.mcap {
+        sinks.push(Box::new(crate::output::mcap::McapSink::new(scene, m)?));
+    }
     let Some(dir) = &opts.out else {
         return Ok(sinks);
     };

@@ -67,6 +67,9 @@ pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
     }) {
         at_most("wall time, 2x obstacles / standard", r, OBSTACLES_RATIO);
     }
+    if let Some(r) = paired(Variant::Mcap, Variant::Standard, &|r| Some(r.wall_seconds)) {
+        at_most("wall time, MCAP recording / standard", r, MCAP_RATIO);
+    }
     // A frame's GPU work lands in `render` where the backend runs it at submit (GL on
     // llvmpipe) and in `readback` where it runs it asynchronously (Vulkan on lavapipe): the
     // target is judged on the two together; the render stage alone, and the whole camera

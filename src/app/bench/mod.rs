@@ -26,6 +26,7 @@ pub use boxes::{OBSTACLE_CLEARANCE, PATH_CLEARANCE, add_free_boxes};
 use boxes::{obstacle_center, segment_distance};
 pub use judge::{judge, median_rows};
 
+use crate::output::mcap::McapOptions;
 use crate::render::Backend;
 use crate::scene::{MotionDef, SceneDef, VisionSource};
 use crate::sim::stages::StageReport;
@@ -53,6 +54,8 @@ pub mod targets {
     pub const OBSTACLES_RATIO: f64 = 1.15;
     /// Render-stage median at 640x480 over that at 320x240, at most.
     pub const RENDER_RATIO: f64 = 2.5;
+    /// Wall time recording everything as MCAP over the standard's, at most (issue 19).
+    pub const MCAP_RATIO: f64 = 1.25;
 }
 
 /// One configuration of the workload.
@@ -72,17 +75,21 @@ pub enum Variant {
     /// Ten times the duration (600 s for the standard scene), the person's path walked ten
     /// times over, for memory growth.
     Long,
+    /// Everything recorded as MCAP, every camera frame's image included (to a temporary
+    /// folder, without the run's logs).
+    Mcap,
 }
 
 impl Variant {
     /// Every variant, in the order the bench runs them.
-    pub const ALL: [Variant; 6] = [
+    pub const ALL: [Variant; 7] = [
         Variant::Standard,
         Variant::Frames,
         Variant::Oracle,
         Variant::Obstacles2x,
         Variant::Camera640,
         Variant::Long,
+        Variant::Mcap,
     ];
 
     /// The variant's name, as `--variant` takes it.
@@ -94,6 +101,7 @@ impl Variant {
             Variant::Obstacles2x => "obstacles_2x",
             Variant::Camera640 => "camera_640",
             Variant::Long => "long",
+            Variant::Mcap => "mcap",
         }
     }
 
@@ -353,6 +361,12 @@ pub fn variant_setup(
             };
         }
         Variant::Oracle => scene.vision.source = VisionSource::Oracle,
+        Variant::Mcap => {
+            opts.mcap = frames_dir.map(|d| McapOptions {
+                path: d.join("run.mcap"),
+                image_every: 1,
+            });
+        }
         Variant::Obstacles2x => {
             let n = scene.obstacles.len();
             add_free_boxes(&mut scene, n.max(1));
@@ -386,7 +400,7 @@ pub fn run_variant(
     backend: Backend,
 ) -> Result<VariantReport> {
     let scene = load_scene(scene_path)?;
-    let dir = (v == Variant::Frames)
+    let dir = matches!(v, Variant::Frames | Variant::Mcap)
         .then(|| std::env::temp_dir().join(format!("followbot-bench-{}", std::process::id())));
     let result = run_variant_in(scene, v, duration, backend, dir.clone());
     if let Some(d) = &dir {
