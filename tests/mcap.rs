@@ -67,7 +67,10 @@ struct Msg {
     data: Vec<u8>,
 }
 
-fn read(path: &Path) -> (Vec<Msg>, BTreeMap<String, (String, String, String)>) {
+/// Each channel's topic with its schema's name and encoding and its message encoding.
+type Channels = BTreeMap<String, (String, String, String)>;
+
+fn read(path: &Path) -> (Vec<Msg>, Channels) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let summary = mcap::Summary::read(&bytes)
         .expect("a readable summary")
@@ -214,7 +217,7 @@ fn issue_19_the_recording_matches_the_run_and_changes_nothing_else() {
         assert_eq!(on(&msgs, topic).len(), n, "{topic}");
     }
     // Time is simulated time: never back within a channel, log = publish time, within the run.
-    for (topic, _) in &channels {
+    for topic in channels.keys() {
         let ts: Vec<u64> = on(&msgs, topic).iter().map(|m| m.log_time).collect();
         assert!(ts.windows(2).all(|w| w[0] <= w[1]), "{topic} goes back");
         // The scene's dt is 0.016666667 s: 120 steps end a little past 2 s.

@@ -56,12 +56,6 @@ pub struct McapOptions {
     pub image_every: u64,
 }
 
-/// A control tick waiting for the events logged after it (so that its `/follower` message
-/// carries the reason of a state change made at that tick).
-struct Pending {
-    tick: Tick,
-}
-
 /// The MCAP recording of a run.
 pub struct McapSink<'a> {
     scene: &'a SceneDef,
@@ -70,7 +64,9 @@ pub struct McapSink<'a> {
     ticks: u64,
     robot_path: Vec<(f64, f64)>,
     human_path: Vec<(f64, f64)>,
-    pending: Option<Pending>,
+    /// The last control tick, waiting for the events logged after it (so that its
+    /// `/follower` message carries the reason of a state change made at that tick).
+    pending: Option<Tick>,
     reason: Option<String>,
 }
 
@@ -115,9 +111,9 @@ impl<'a> McapSink<'a> {
     }
 
     fn flush_follower(&mut self) -> Result<()> {
-        if let Some(p) = self.pending.take() {
-            let data = schemas::follower_json(&p.tick, self.reason.as_deref());
-            self.send(Topic::Follower, p.tick.t, data)?;
+        if let Some(tick) = self.pending.take() {
+            let data = schemas::follower_json(&tick, self.reason.as_deref());
+            self.send(Topic::Follower, tick.t, data)?;
         }
         Ok(())
     }
@@ -173,7 +169,7 @@ impl Sink for McapSink<'_> {
             self.send(Topic::Paths, t, schemas::encode(&paths))?;
         }
         self.ticks += 1;
-        self.pending = Some(Pending { tick: *tick });
+        self.pending = Some(*tick);
         Ok(())
     }
 
@@ -235,13 +231,14 @@ mod tests {
     fn paths_keep_points_apart() {
         let mut p = Vec::new();
         for i in 0..100 {
-            keep(&mut p, (i as f64 * 0.01, 0.0));
+            let x = i as f64 * 0.01;
+            keep(&mut p, (x, 0.0));
+            // Every point walked is within the spacing of the last one kept.
+            let last = p.last().expect("the first point is kept").0;
+            assert!(x - last < PATH_SPACING, "{x} vs {last}");
         }
-        // 0.99 m in 1 cm steps, a point every 5 cm.
-        assert_eq!(p.len(), 20);
-        assert!(
-            p.windows(2)
-                .all(|w| w[1].0 - w[0].0 >= PATH_SPACING - 1e-12)
-        );
+        // 0.99 m in 1 cm steps: a point every 5 or 6 cm (rounding decides at 5).
+        assert!((17..=20).contains(&p.len()), "{}", p.len());
+        assert!(p.windows(2).all(|w| w[1].0 - w[0].0 >= PATH_SPACING));
     }
 }
