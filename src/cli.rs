@@ -221,7 +221,11 @@ fn parse_pose(s: &str) -> Result<(f64, f64, f64), String> {
             _ => Err(format!("{name} must be a finite number, got `{v}`")),
         }
     };
-    Ok((num("X", x)?, num("Y", y)?, num("YAW_DEG", yaw)?))
+    let (x, y, yaw) = (num("X", x)?, num("Y", y)?, num("YAW_DEG", yaw)?);
+    // The scene's own bounds on poses (issue 14): `--pose 1e300,0,0` is not a place.
+    followbot::scene::bounds::pose("pose", x, y, yaw)
+        .map_err(|e| format!("{} {}", e.field, e.message))?;
+    Ok((x, y, yaw))
 }
 
 #[cfg(test)]

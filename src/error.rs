@@ -74,6 +74,14 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// A scene file could not be read: missing, unreadable, not a regular file (bad input).
+    #[error("reading {}: {message}", path.display())]
+    SceneFile {
+        /// The scene file.
+        path: PathBuf,
+        /// What is wrong: the OS error, or what the path is instead of a file.
+        message: String,
+    },
     /// No GPU adapter or device could be had, or the GPU failed during a run.
     #[error("GPU: {0}")]
     Gpu(String),
@@ -104,7 +112,11 @@ impl Error {
     pub fn is_input_error(&self) -> bool {
         matches!(
             self,
-            Error::Parse { .. } | Error::Invalid { .. } | Error::Limit { .. } | Error::Arg { .. }
+            Error::Parse { .. }
+                | Error::Invalid { .. }
+                | Error::Limit { .. }
+                | Error::Arg { .. }
+                | Error::SceneFile { .. }
         )
     }
 }

@@ -22,14 +22,13 @@ pub struct AtomicFile {
 pub type WriteBudget = Arc<AtomicU64>;
 
 impl AtomicFile {
-    /// Starts writing `path` (through `.<name>.tmp` beside it).
+    /// Starts writing `path` (through `.<name>.<pid>.<n>.tmp` beside it, created
+    /// exclusively and never through a symlink: see [`crate::output::rundir`]).
     pub fn create(path: &Path) -> Result<Self> {
         // A hidden name beside the target, so that the rename stays on one file system.
-        let mut name = std::ffi::OsString::from(".");
-        name.push(path.file_name().unwrap_or_default());
-        name.push(".tmp");
-        let tmp = path.with_file_name(name);
-        let f = File::create(&tmp).map_err(|e| Error::io("creating", path, e))?;
+        let tmp = crate::output::rundir::temp_path(path);
+        let f = crate::output::rundir::create_exclusive(&tmp)
+            .map_err(|e| Error::io("creating", &tmp, e))?;
         Ok(Self {
             path: path.to_path_buf(),
             tmp,

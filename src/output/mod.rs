@@ -6,6 +6,7 @@ pub mod frames;
 pub mod log;
 pub mod metrics;
 pub mod plot;
+pub mod rundir;
 pub mod verdict;
 
 pub use frames::{FrameWriter, FramesWritten, Stream};

@@ -132,6 +132,9 @@ impl Gpu {
     /// Opens a headless GPU on `backend`. No adapter is an [`Error::Gpu`] that lists what was
     /// tried and how to fix it.
     pub fn new(backend: Backend) -> Result<Gpu> {
+        if matches!(backend, Backend::Auto) {
+            super::gpu_env::check_wgpu_backend()?; // issue 14: a named error, not "install Mesa"
+        }
         Self::with_options(&GpuOptions::from_backend(backend))
     }
 

@@ -12,6 +12,7 @@ pub mod camera;
 pub mod draw;
 pub mod frame;
 pub mod gpu;
+pub mod gpu_env;
 pub mod mesh;
 pub mod overview;
 

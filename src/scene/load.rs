@@ -41,18 +41,11 @@ pub fn load_str(text: &str, path: &Path) -> Result<SceneDef> {
     Ok(scene)
 }
 
-/// Reads, parses and validates a scene file.
+/// Reads, parses and validates a scene file. The read itself is capped at
+/// [`MAX_SCENE_BYTES`] (a file's reported length is not trusted), and only regular files are
+/// read: a FIFO, a device or a folder is refused without blocking (issue 14).
 pub fn load_file(path: &Path) -> Result<SceneDef> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io("reading", path, e))?;
-    if meta.len() > MAX_SCENE_BYTES {
-        return Err(Error::Limit {
-            path: path.to_path_buf(),
-            loc: None,
-            field: "file size".into(),
-            message: format!("{} bytes, at most {MAX_SCENE_BYTES}", meta.len()),
-        });
-    }
-    let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
+    let bytes = super::read::read_capped(path, MAX_SCENE_BYTES)?;
     load_bytes(&bytes, path)
 }
 

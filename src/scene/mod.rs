@@ -7,8 +7,10 @@
 //!
 //! [`load`] parses and validates a file; [`validate`] holds the range checks.
 
+pub mod bounds;
 mod footprint;
 pub mod load;
+pub mod read;
 pub mod validate;
 
 pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};

@@ -632,7 +632,8 @@ pub fn validate(s: &SceneDef) -> VResult {
             non_negative("expect.reacquire_within", v)?;
         }
     }
-    Ok(())
+    // Bounds the physics, laser and renderer hold (issue 14).
+    super::bounds::check(s)
 }
 
 #[cfg(test)]

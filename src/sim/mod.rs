@@ -209,6 +209,8 @@ impl Sim {
     /// Builds a simulation of `scene` with `opts` applied.
     pub fn new(mut scene: SceneDef, opts: &RunOptions) -> Result<Sim> {
         opts.apply(&mut scene);
+        // The overrides (--duration, --seed, --vision) pass the scene's own checks (issue 14).
+        crate::scene::validate::validate(&scene).map_err(crate::scene::bounds::override_error)?;
         let world = World::build(&scene)?;
         let odometry = Odometry::new(scene.robot.wheel_radius, scene.robot.track);
         let controller = Controller::from_scene(&scene);

@@ -73,6 +73,8 @@ pub struct Recorder {
     plot: bool,
     line: String,
     bytes: Vec<u8>,
+    /// Held until the run's files are closed (issue 14).
+    _lock: crate::output::rundir::RunLock,
 }
 
 /// Appends a number to a CSV line, or nothing when it is not finite.
@@ -87,6 +89,9 @@ impl Recorder {
     /// Creates the folder and opens the files.
     pub fn new(dir: &Path, opts: RecordOptions) -> Result<Self> {
         create_dir(dir)?;
+        // Issue 14: one run per folder; what dead or earlier runs left is removed.
+        let lock = crate::output::rundir::RunLock::acquire(dir)?;
+        lock.prune(opts.scans, opts.plot);
         let open = |name: &str| {
             AtomicFile::create(&dir.join(name)).map(|f| f.with_budget(opts.budget.clone()))
         };
@@ -115,6 +120,7 @@ impl Recorder {
             plot: opts.plot,
             line: String::with_capacity(256),
             bytes: Vec::with_capacity(16 * 1024),
+            _lock: lock,
         })
     }
 
@@ -245,17 +251,20 @@ impl Recorder {
             keep(save_png(&img, &self.dir.join("trajectory.png")));
         }
         let path = self.dir.join("metrics.json");
-        keep(
-            serde_json::to_vec_pretty(metrics)
-                .map_err(|e| Error::io("encoding", &path, e.into()))
-                .and_then(|mut json| {
-                    json.push(b'\n');
-                    write_atomic(&path, &json)
-                }),
-        );
-        match first {
-            Some(e) => Err(e),
-            None => Ok(frames),
+        // Issue 14: a file that failed to close is the run's error in metrics.json too.
+        let mut metrics = metrics.clone();
+        if let (Some(e), None) = (&first, &metrics.error) {
+            metrics.error = Some(e.to_string());
+        }
+        let written = serde_json::to_vec_pretty(&metrics)
+            .map_err(|e| Error::io("encoding", &path, e.into()))
+            .and_then(|mut json| {
+                json.push(b'\n');
+                write_atomic(&path, &json)
+            });
+        match (first, written) {
+            (Some(e), _) | (None, Err(e)) => Err(e),
+            (None, Ok(())) => Ok(frames),
         }
     }
 }

@@ -25,12 +25,8 @@ pub const FLOOR_THICKNESS: f64 = 0.1;
 /// The planar footprint of an obstacle as a rapier collider builder, placed in the world.
 pub fn obstacle_collider(o: &ObstacleDef) -> ColliderBuilder {
     match o {
-        ObstacleDef::Box(b) => ColliderBuilder::cuboid(
-            (b.size[0] / 2.0) as Real,
-            (b.size[1] / 2.0) as Real,
-            (b.size[2] / 2.0) as Real,
-        )
-        .position(Pose::from_parts(
+        // Sides over tiles::PIECE become a compound of pieces (issue 14: f32 contacts).
+        ObstacleDef::Box(b) => super::tiles::cuboid(b.size[0], b.size[1], b.size[2]).position(Pose::from_parts(
             Vector::new(
                 b.center[0] as Real,
                 b.center[1] as Real,
@@ -55,12 +51,7 @@ pub fn obstacle_collider(o: &ObstacleDef) -> ColliderBuilder {
             let (dx, dy) = (w.to[0] - w.from[0], w.to[1] - w.from[1]);
             let len = dx.hypot(dy);
             // The slab runs half a thickness past each end so that walls meeting at a corner close it.
-            ColliderBuilder::cuboid(
-                ((len + w.thickness) / 2.0) as Real,
-                (w.thickness / 2.0) as Real,
-                (w.height / 2.0) as Real,
-            )
-            .position(Pose::from_parts(
+            super::tiles::cuboid(len + w.thickness, w.thickness, w.height).position(Pose::from_parts(
                 Vector::new(
                     ((w.from[0] + w.to[0]) / 2.0) as Real,
                     ((w.from[1] + w.to[1]) / 2.0) as Real,

@@ -7,6 +7,7 @@
 pub mod build;
 pub mod human;
 pub mod robot;
+pub mod tiles;
 pub mod truth;
 
 use rapier3d::prelude::*;
