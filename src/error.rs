@@ -88,6 +88,9 @@ pub enum Error {
     /// The physics state became non-finite.
     #[error("physics: {0}")]
     Physics(String),
+    /// A bug: code that should not fail did (a panic caught by `suite`).
+    #[error("internal error: {0}")]
+    Internal(String),
     /// A command-line argument is malformed.
     #[error("argument {arg}: {message}")]
     Arg {

@@ -11,6 +11,7 @@ pub mod scene;
 pub mod sensors;
 pub mod sim;
 pub mod suite;
+pub mod suite_guard;
 pub mod vision;
 pub mod world;
 

@@ -1,6 +1,8 @@
 //! The `followbot` binary: parses arguments, calls the library, prints, picks exit codes.
 
 mod cli;
+#[macro_use]
+mod stdio;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -24,6 +26,8 @@ const EXIT_FAILURE: u8 = 1;
 const EXIT_INTERRUPTED: u8 = 130;
 
 fn main() -> ExitCode {
+    // Before any thread or GPU: Mesa's "XDG_RUNTIME_DIR is invalid" line (issue 14).
+    stdio::private_runtime_dir();
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
@@ -67,7 +71,7 @@ fn validate(scenes: &[PathBuf]) -> ExitCode {
     let mut bad = 0;
     for path in scenes {
         match scene::load_file(path) {
-            Ok(s) => println!("{}: ok ({})", path.display(), s.name),
+            Ok(s) => say!("{}: ok ({})", path.display(), s.name),
             Err(e) => {
                 eprintln!("{e}");
                 bad += 1;
@@ -141,7 +145,7 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
     let total = sim.total_steps();
     let metrics = with_progress(args.quiet, total, |p| sim.run(&stop, p))?;
     if !args.quiet {
-        println!(
+        say!(
             "{}: {:.1} s simulated in {:.2} s ({:.1}x real time); collisions: {} obstacle, {} person; output in {}",
             metrics.scene,
             metrics.sim_seconds,
@@ -154,13 +158,13 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
         if let Some(v) = &metrics.verdict {
             let failed = v.failed_names();
             if failed.is_empty() {
-                println!("verdict: {}", v.outcome.name());
+                say!("verdict: {}", v.outcome.name());
             } else {
-                println!("verdict: {} ({})", v.outcome.name(), failed.join(", "));
+                say!("verdict: {} ({})", v.outcome.name(), failed.join(", "));
             }
         }
         if metrics.interrupted {
-            println!(
+            say!(
                 "interrupted: the files hold the run up to {:.2} s",
                 metrics.sim_seconds
             );
@@ -214,7 +218,7 @@ fn scan(path: &Path, pose: (f64, f64, f64)) -> followbot::Result<ExitCode> {
     let scene = scene::load_file(path)?;
     let (scan, origin) = followbot::sensors::laser::scan_at_pose(&scene, pose2(pose))?;
     let report = followbot::sensors::laser::scan_report(&scan, &origin);
-    println!("{}", to_json(&report)?);
+    say!("{}", to_json(&report)?);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -249,7 +253,7 @@ fn render(
         serde_json::to_value(view.truth).unwrap_or_default(),
     );
     let paths = followbot::render::write_outputs(&view, out, extra)?;
-    println!(
+    say!(
         "wrote {}, {}, {} ({} on {})",
         paths.rgb.display(),
         paths.depth.display(),
@@ -285,9 +289,9 @@ fn eval_vision(
         &followbot::vision::eval::EvalConfig::default(),
     );
     if json {
-        println!("{}", to_json(&report)?);
+        say!("{}", to_json(&report)?);
     } else {
-        println!("{}", report.table());
+        say!("{}", report.table());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -297,6 +301,7 @@ fn suite(args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
     let files = suite::scene_files(&args.scenes)?;
     let stop = stop_flag();
     let mut rows = Vec::new();
+    let mut folders = followbot::suite_guard::FolderNames::default();
     for path in &files {
         if stop.load(Ordering::SeqCst) {
             break;
@@ -319,12 +324,15 @@ fn suite(args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
             eprintln!("{}: running {} ...", path.display(), scene.name);
         }
         let opts = RunOptions {
-            out: Some(args.out.join(&scene.name)),
+            out: Some(args.out.join(folders.next(&scene.name))),
             vision: args.vision.map(vision_source),
             backend: backend(args.backend),
             ..RunOptions::default()
         };
-        let result = Sim::new(scene, &opts).and_then(|sim| sim.run(&stop, |_, _| {}));
+        // A run that panics is that scene's error row; the suite goes on (issue 14).
+        let result = followbot::suite_guard::catch("the run", || {
+            Sim::new(scene, &opts).and_then(|sim| sim.run(&stop, |_, _| {}))
+        });
         rows.push(match result {
             Ok(m) => SuiteRow::ran(path, m),
             Err(e) => SuiteRow::errored(path, &e, started.elapsed().as_secs_f64()),
@@ -336,10 +344,10 @@ fn suite(args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
             message: "no scene with an `expect` section to run".into(),
         });
     }
-    print!("{}", suite::table(&rows));
+    say_raw!("{}", suite::table(&rows));
     followbot::output::log::create_dir(&args.out)?;
     suite::write_summary(&args.out, &rows)?;
-    println!(
+    say!(
         "summary: {}, {}",
         args.out.join("summary.json").display(),
         args.out.join("summary.md").display()
@@ -359,15 +367,22 @@ fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
     let backend = backend(args.backend);
     if let Some(name) = &args.variant {
         let v = bench::Variant::parse(name)?;
-        let report = bench::run_variant(args.scene.as_deref(), v, args.duration, backend)?;
+        // Ctrl-C reaches the child too: it stops, removes its temporary folder (issue 14).
+        let stop = stop_flag();
+        let report = bench::run_variant(args.scene.as_deref(), v, args.duration, backend, &stop)?;
+        if stop.load(Ordering::SeqCst) {
+            return Ok(ExitCode::from(EXIT_INTERRUPTED));
+        }
         let line = serde_json::to_string(&report).map_err(|e| {
             followbot::Error::io("encoding JSON for", "<stdout>", std::io::Error::other(e))
         })?;
-        println!("{line}");
+        say!("{line}");
         return Ok(ExitCode::SUCCESS);
     }
     let exe = std::env::current_exe()
         .map_err(|e| followbot::Error::io("finding the running program", "<self>", e))?;
+    // The parent waits for the child it is running to clean up, then reports the interrupt.
+    let stop = stop_flag();
     let report = bench::run(&bench::BenchOptions {
         scene: args.scene,
         duration: args.duration,
@@ -375,11 +390,15 @@ fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
         repeat: args.repeat as usize,
         backend,
         exe,
-    })?;
+    });
+    if stop.load(Ordering::SeqCst) {
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
+    let report = report?;
     if args.json {
-        println!("{}", to_json(&report)?);
+        say!("{}", to_json(&report)?);
     } else {
-        print!("{}", report.table());
+        say_raw!("{}", report.table());
     }
     Ok(ExitCode::SUCCESS)
 }

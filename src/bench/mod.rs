@@ -386,16 +386,39 @@ pub fn run_variant(
     v: Variant,
     duration: Option<f64>,
     backend: Backend,
+    stop: &AtomicBool,
 ) -> Result<VariantReport> {
     let scene = load_scene(scene_path)?;
+    clean_dead_bench_dirs();
     let dir = (v == Variant::Frames)
         .then(|| std::env::temp_dir().join(format!("followbot-bench-{}", std::process::id())));
-    let result = run_variant_in(scene, v, duration, backend, dir.clone());
+    let result = run_variant_in(scene, v, duration, backend, dir.clone(), stop);
     if let Some(d) = &dir {
         // Frames are the bench's by-product only; a failure to remove them is not the run's.
         let _ = std::fs::remove_dir_all(d);
     }
     result
+}
+
+/// Removes `followbot-bench-<pid>` folders in the temp folder whose process is gone (a
+/// bench killed with SIGKILL leaves its frames there; issue 14).
+fn clean_dead_bench_dirs() {
+    let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix("followbot-bench-"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if !crate::output::rundir::pid_alive(pid) && e.file_type().is_ok_and(|t| t.is_dir()) {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
 }
 
 fn run_variant_in(
@@ -404,6 +427,7 @@ fn run_variant_in(
     duration: Option<f64>,
     backend: Backend,
     dir: Option<PathBuf>,
+    stop: &AtomicBool,
 ) -> Result<VariantReport> {
     let (scene, opts) = variant_setup(scene, v, duration, backend, dir);
     crate::scene::validate::validate(&scene).map_err(|e| e.locate("", Path::new(v.name())))?;
@@ -412,10 +436,9 @@ fn run_variant_in(
     let t0 = Instant::now();
     let mut sim = Sim::new(scene, &opts)?;
     let setup_seconds = t0.elapsed().as_secs_f64();
-    let stop = AtomicBool::new(false);
     let t0 = Instant::now();
     let cpu0 = cpu_time();
-    let result = sim.run_steps(&stop, |_, _| {});
+    let result = sim.run_steps(stop, |_, _| {});
     let (metrics, frames) = sim.close(result)?;
     let wall_seconds = t0.elapsed().as_secs_f64();
     let cpu_seconds = cpu0.zip(cpu_time()).map(|(a, b)| b - a);

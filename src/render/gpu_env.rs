@@ -44,8 +44,13 @@ mod tests {
 
     #[test]
     fn issue14_wgpu_backend_nonsense_is_named() {
-        let e = check_backend_list("nonsense").expect_err("nonsense").to_string();
-        assert!(e.contains("WGPU_BACKEND") && e.contains("\"nonsense\""), "{e}");
+        let e = check_backend_list("nonsense")
+            .expect_err("nonsense")
+            .to_string();
+        assert!(
+            e.contains("WGPU_BACKEND") && e.contains("\"nonsense\""),
+            "{e}"
+        );
         assert!(e.contains("vulkan") && e.contains("gl"), "{e}");
         assert!(!e.contains("install"), "{e}");
         check_backend_list("gl").expect("gl");

@@ -49,7 +49,11 @@ fn within(field: &str, v: f64, max: f64, unit: &str) -> VResult {
     if v.abs() <= max {
         Ok(())
     } else {
-        err(field, format!("must be within ±{max} {unit}, got {v}"), false)
+        err(
+            field,
+            format!("must be within ±{max} {unit}, got {v}"),
+            false,
+        )
     }
 }
 
@@ -73,14 +77,24 @@ fn at_most(field: &str, v: f64, max: f64) -> VResult {
 pub fn pose(field: &str, x: f64, y: f64, yaw_deg: f64) -> VResult {
     within(&format!("{field}.x"), x, MAX_COORD, "m")?;
     within(&format!("{field}.y"), y, MAX_COORD, "m")?;
-    within(&format!("{field}.yaw_deg"), yaw_deg, MAX_ANGLE_DEG, "degrees")
+    within(
+        &format!("{field}.yaw_deg"),
+        yaw_deg,
+        MAX_ANGLE_DEG,
+        "degrees",
+    )
 }
 
 fn mount(field: &str, m: &MountDef) -> VResult {
     within(&format!("{field}.x"), m.x, MAX_MOUNT, "m")?;
     within(&format!("{field}.y"), m.y, MAX_MOUNT, "m")?;
     within(&format!("{field}.z"), m.z, MAX_MOUNT, "m")?;
-    within(&format!("{field}.yaw_deg"), m.yaw_deg, MAX_ANGLE_DEG, "degrees")
+    within(
+        &format!("{field}.yaw_deg"),
+        m.yaw_deg,
+        MAX_ANGLE_DEG,
+        "degrees",
+    )
 }
 
 /// Checks the bounds of this module. Runs after the range checks, so every number is finite.

@@ -61,7 +61,10 @@ pub fn read_capped(path: &Path, limit: u64) -> Result<Vec<u8>> {
         ));
     }
     if meta.len() > limit {
-        return Err(too_big(path, format!("{} bytes, at most {limit}", meta.len())));
+        return Err(too_big(
+            path,
+            format!("{} bytes, at most {limit}", meta.len()),
+        ));
     }
     let mut bytes = Vec::with_capacity(meta.len().min(limit) as usize);
     file.take(limit + 1)
@@ -69,7 +72,10 @@ pub fn read_capped(path: &Path, limit: u64) -> Result<Vec<u8>> {
         .map_err(|e| unreadable(path, e.to_string()))?;
     if bytes.len() as u64 > limit {
         // The file grew after it was looked at, or its length was not its size.
-        return Err(too_big(path, format!("more than {limit} bytes, at most {limit}")));
+        return Err(too_big(
+            path,
+            format!("more than {limit} bytes, at most {limit}"),
+        ));
     }
     Ok(bytes)
 }

@@ -26,14 +26,16 @@ pub const FLOOR_THICKNESS: f64 = 0.1;
 pub fn obstacle_collider(o: &ObstacleDef) -> ColliderBuilder {
     match o {
         // Sides over tiles::PIECE become a compound of pieces (issue 14: f32 contacts).
-        ObstacleDef::Box(b) => super::tiles::cuboid(b.size[0], b.size[1], b.size[2]).position(Pose::from_parts(
-            Vector::new(
-                b.center[0] as Real,
-                b.center[1] as Real,
-                (b.size[2] / 2.0) as Real,
-            ),
-            Rotation::from_rotation_z(b.yaw_deg.to_radians() as Real),
-        )),
+        ObstacleDef::Box(b) => {
+            super::tiles::cuboid(b.size[0], b.size[1], b.size[2]).position(Pose::from_parts(
+                Vector::new(
+                    b.center[0] as Real,
+                    b.center[1] as Real,
+                    (b.size[2] / 2.0) as Real,
+                ),
+                Rotation::from_rotation_z(b.yaw_deg.to_radians() as Real),
+            ))
+        }
         ObstacleDef::Cylinder(c) => {
             // parry's cylinders stand along y: tip them up onto z.
             ColliderBuilder::cylinder((c.height / 2.0) as Real, c.radius as Real).position(
@@ -51,14 +53,16 @@ pub fn obstacle_collider(o: &ObstacleDef) -> ColliderBuilder {
             let (dx, dy) = (w.to[0] - w.from[0], w.to[1] - w.from[1]);
             let len = dx.hypot(dy);
             // The slab runs half a thickness past each end so that walls meeting at a corner close it.
-            super::tiles::cuboid(len + w.thickness, w.thickness, w.height).position(Pose::from_parts(
-                Vector::new(
-                    ((w.from[0] + w.to[0]) / 2.0) as Real,
-                    ((w.from[1] + w.to[1]) / 2.0) as Real,
-                    (w.height / 2.0) as Real,
+            super::tiles::cuboid(len + w.thickness, w.thickness, w.height).position(
+                Pose::from_parts(
+                    Vector::new(
+                        ((w.from[0] + w.to[0]) / 2.0) as Real,
+                        ((w.from[1] + w.to[1]) / 2.0) as Real,
+                        (w.height / 2.0) as Real,
+                    ),
+                    Rotation::from_rotation_z(dy.atan2(dx) as Real),
                 ),
-                Rotation::from_rotation_z(dy.atan2(dx) as Real),
-            ))
+            )
         }
     }
 }
@@ -135,5 +139,12 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
     // Rapier's query structures are empty until updated: without this, a scan taken before
     // the first step would see nothing.
     world.refresh_queries();
+    // Issue 14: a start pose touching an obstacle (validation allows it) is not a contact the
+    // robot began: what it touches at the start is "touching" before the first step.
+    world.touching = super::touch::touching_at_start(
+        &world.physics.colliders,
+        &world.robot.colliders,
+        &world.obstacles,
+    );
     Ok(world)
 }

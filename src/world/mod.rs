@@ -8,6 +8,7 @@ pub mod build;
 pub mod human;
 pub mod robot;
 pub mod tiles;
+pub mod touch;
 pub mod truth;
 
 use rapier3d::prelude::*;
@@ -233,12 +234,17 @@ impl World {
         self.scratch.clear();
         for &part in &self.robot.colliders {
             for pair in self.physics.narrow_phase.contact_pairs_with(part) {
-                if pair.has_any_active_contact() {
-                    let other = if pair.collider1 == part {
-                        pair.collider2
-                    } else {
-                        pair.collider1
-                    };
+                let other = if pair.collider1 == part {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                // Issue 14: real touches only, with hysteresis (see world::touch).
+                let was = self
+                    .touching
+                    .binary_search_by_key(&other.into_raw_parts(), |h| h.into_raw_parts())
+                    .is_ok();
+                if touch::touches(&self.physics.colliders, pair, self.floor, was) {
                     self.scratch.push(other);
                 }
             }
