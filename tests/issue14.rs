@@ -23,16 +23,26 @@ fn oracle(duration: f64) -> RunOptions {
 }
 
 /// The person walks from (0, 0) towards (6, 0) through `obstacle`, whose face is at x = 3:
-/// returns how far they walked in 8 s (2.75 m when the face stops them).
+/// returns how far they walked in 8 s (2.75 m when the face stops them). Such a path fails
+/// validation (it leads through an obstacle), so the world is built and stepped directly.
 fn walked_into(obstacle: &str) -> f64 {
-    let s = load(&format!(
+    let mut s = load(&format!(
         "(name: \"w\", robot: (start: (x: -5.0, y: 0.0)), obstacles: [{obstacle}], \
-         human: (start: (x: 0.0, y: 0.0), motion: Path([(x: 6.0, y: 0.0)])))"
+         human: (start: (x: 0.0, y: 0.0), motion: Stand))"
     ))
     .expect("scene loads");
-    let sim = Sim::new(s, &oracle(8.0)).expect("sim");
-    let m = sim.run(&AtomicBool::new(false), |_, _| {}).expect("run");
-    m.path_lengths.human
+    if let Some(h) = s.human.as_mut() {
+        h.motion = followbot::scene::MotionDef::Path(vec![followbot::scene::WaypointDef {
+            x: 6.0,
+            y: 0.0,
+            pause: 0.0,
+        }]);
+    }
+    let mut w = World::build(&s).expect("world");
+    for _ in 0..480 {
+        w.step(1.0 / 60.0);
+    }
+    w.human_position().expect("a person").0
 }
 
 #[test]
@@ -276,4 +286,20 @@ fn issue14_a_robot_2cm_from_a_box_counts_no_collision() {
         .run(&AtomicBool::new(false), |_, _| {})
         .expect("run");
     assert_eq!(m.collisions.obstacles, 1);
+}
+
+#[test]
+fn issue14_a_path_through_an_obstacle_is_rejected() {
+    // Before, it was accepted and the person stalled against the box for the whole run.
+    let text = "(name: \"p\", robot: (start: (x: -3.0, y: 0.0)), obstacles: [Box(center: (3.0, 0.0), size: (1.0, 1.0, 1.0))], human: (start: (x: 0.0, y: 0.0), motion: Path([WP])))";
+    let e = load(&text.replace("WP", "(x: 6.0, y: 0.0)")).expect_err("through the box");
+    assert!(matches!(e, Error::Invalid { .. }), "{e}");
+    assert!(
+        e.to_string().contains("human.motion[0]") && e.to_string().contains("obstacles[0]"),
+        "{e}"
+    );
+    // Round it, and past it brushing the body: accepted.
+    load(&text.replace("WP", "(x: 3.0, y: 2.0), (x: 6.0, y: 0.0)")).expect("round the box");
+    load(&text.replace("WP", "(x: 0.0, y: 0.6), (x: 6.0, y: 0.6)"))
+        .expect("the body brushes the box");
 }

@@ -4,7 +4,7 @@
 //! Measured, not guessed (tests/issue14.rs holds each): rapier and parry run in f32, where a
 //! coordinate of 1e300 is infinite (the wall vanishes from the laser and from contacts) and a
 //! wall of 1e20 m panics inside parry's EPA. Within these bounds every obstacle stops the
-//! person within 5 cm of its face (sides over 10 m are built of 10 m pieces, see
+//! person within 5 cm of its face (sides over 20 m are built of pieces, see
 //! [`crate::world::tiles`]), the laser sees it, and f32 rendering keeps about 1 mm of
 //! precision at the largest coordinate.
 
@@ -158,6 +158,7 @@ pub fn check(s: &SceneDef) -> VResult {
         pose("human.start", h.start.x, h.start.y, h.start.yaw_deg)?;
         at_most("human.radius", h.radius, MAX_BODY)?;
         at_most("human.height", h.height, MAX_PERSON_HEIGHT)?;
+        super::path_check::check(h, &s.obstacles)?;
     }
     mount("laser.mount", &s.laser.mount)?;
     mount("camera.mount", &s.camera.mount)?;

@@ -10,6 +10,7 @@
 pub mod bounds;
 mod footprint;
 pub mod load;
+mod path_check;
 pub mod read;
 pub mod validate;
 

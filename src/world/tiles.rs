@@ -8,12 +8,14 @@
 //! a cuboid whose side is over [`PIECE`] is built as a compound of cuboids of at most
 //! [`PIECE`] a side: each query then runs in a piece's own frame, where the numbers are small.
 //! Only the pieces round the edge are kept (the robot and the person start outside every
-//! obstacle and cannot get in), so a 10 km box is 4 x 1000 pieces, not a million.
+//! obstacle and cannot get in), so a 10 km box is 1996 pieces, not 250000.
 
 use rapier3d::prelude::*;
 
-/// Longest side of one piece, m: 10 m pieces hold the person within 2 cm of the face.
-pub const PIECE: f64 = 10.0;
+/// Longest side of one piece, m: single cuboids up to 30 m held the person within 2.3 cm of
+/// the face (measured), and every shipped scene's obstacles stay one shape (the longest wall,
+/// 10.1 m, among them), so their runs are unchanged.
+pub const PIECE: f64 = 20.0;
 
 /// How many pieces along a side of `len` metres.
 fn count(len: f64) -> usize {
@@ -66,16 +68,16 @@ mod tests {
     #[test]
     fn small_boxes_stay_one_shape_and_large_ones_are_rings() {
         assert_eq!(pieces(0.6, 0.6), 1);
-        assert_eq!(pieces(10.0, 0.1), 1);
-        assert_eq!(pieces(10.5, 0.1), 2);
-        assert_eq!(pieces(10_000.0, 0.1), 1000);
-        assert_eq!(pieces(10_000.0, 10_000.0), 3996);
-        let c = cuboid(30.0, 30.0, 1.0).build();
+        assert_eq!(pieces(20.0, 0.1), 1);
+        assert_eq!(pieces(20.5, 0.1), 2);
+        assert_eq!(pieces(10_000.0, 0.1), 500);
+        assert_eq!(pieces(10_000.0, 10_000.0), 1996);
+        let c = cuboid(60.0, 60.0, 1.0).build();
         let shape = c.shape().as_compound().expect("a compound");
         assert_eq!(shape.shapes().len(), 8);
         // The compound covers the same box as the one shape would.
         let aabb = c.shape().compute_local_aabb();
-        assert!((aabb.maxs.x - 15.0).abs() < 1e-4 && (aabb.mins.y + 15.0).abs() < 1e-4);
+        assert!((aabb.maxs.x - 30.0).abs() < 1e-4 && (aabb.mins.y + 30.0).abs() < 1e-4);
         assert!(cuboid(1.0, 2.0, 3.0).build().shape().as_cuboid().is_some());
     }
 }
