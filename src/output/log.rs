@@ -28,7 +28,7 @@ impl AtomicFile {
         // A hidden name beside the target, so that the rename stays on one file system.
         let tmp = crate::output::rundir::temp_path(path);
         let f = crate::output::rundir::create_exclusive(&tmp)
-            .map_err(|e| Error::io("creating", &tmp, e))?;
+            .map_err(|e| Error::io("creating", path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
             tmp,

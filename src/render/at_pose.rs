@@ -146,6 +146,9 @@ pub fn write_outputs(
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| Error::io("creating folder", dir, e))?;
     }
+    // Issue 14: temporary files that killed renders left beside the outputs.
+    let here = out.parent().filter(|d| !d.as_os_str().is_empty());
+    crate::output::rundir::clean_stale_temps(here.unwrap_or(Path::new(".")), false);
     let f = &view.frame;
     let (w, h) = (f.width(), f.height());
     write_atomic(&paths.rgb, &encode_rgb(&f.rgb, w, h, &paths.rgb)?)?;

@@ -137,11 +137,13 @@ mod tests {
             yaw: std::f64::consts::FRAC_PI_2,
         };
         assert!(crosses(&rect, [-2.0, 0.0], [2.0, 0.0]));
-        assert!(
-            !crosses(&rect, [-2.0, 0.6], [2.0, 0.6]),
-            "past the turned rectangle's end"
-        );
+        assert!(crosses(&rect, [-2.0, 0.6], [2.0, 0.6]), "it reaches y = 1");
+        assert!(!crosses(&rect, [-2.0, 1.1], [2.0, 1.1]), "past its end");
         assert!(crosses(&rect, [0.0, -2.0], [0.0, 2.0]));
         assert!(!crosses(&rect, [0.5, -2.0], [0.5, 2.0]), "along its side");
+        assert!(
+            !crosses(&rect, [0.2, 1.0], [0.2, 3.0]),
+            "from its end outwards"
+        );
     }
 }

@@ -204,7 +204,11 @@ fn narrow_images_put_the_legend_inside() {
 #[test]
 fn degenerate_input_does_not_panic() {
     // Validation rejects a zero-length wall and NaN sizes; the plot must cope with them anyway.
-    let mut sc = scene("Box(center: (1e12, 0.0)), Wall(from: (0.0, 0.0), to: (1.0, 0.0))");
+    // (The far box is out of the coordinate bound since issue 14: it is moved after loading.)
+    let mut sc = scene("Box(center: (1.0, 3.0)), Wall(from: (0.0, 0.0), to: (1.0, 0.0))");
+    if let ObstacleDef::Box(b) = &mut sc.obstacles[0] {
+        b.center[0] = 1e12;
+    }
     let mut zero = sc.obstacles[1].clone();
     if let ObstacleDef::Wall(w) = &mut zero {
         w.to = w.from;
