@@ -128,14 +128,23 @@ fn person_is_blocked_by_wall_across_path() {
         sim: (duration: 8.0),
         obstacles: [ Wall(from: (2.0, -5.0), to: (2.0, 5.0)) ],
         robot: (start: (x: -6.0, y: -6.0)),
-        human: (start: (x: 0.0, y: 0.0), motion: Path([(x: 4.0, y: 0.5)])),
+        human: (start: (x: 0.0, y: 0.0), motion: Stand),
         controller: Script([]),
     )"#;
-    let scene = load_str(text, Path::new("blocked.ron")).expect("scene");
-    let mut sim = Sim::new(scene, &RunOptions::default()).expect("sim");
-    while !sim.done() {
-        sim.tick().expect("tick");
-        let (x, _) = sim.world.human_position().expect("person");
+    // A Path through a wall fails validation since issue 14: it is set after loading, and
+    // the world is stepped directly (the Sim validates its scene).
+    let mut scene = load_str(text, Path::new("blocked.ron")).expect("scene");
+    if let Some(h) = scene.human.as_mut() {
+        h.motion = followbot::scene::MotionDef::Path(vec![followbot::scene::WaypointDef {
+            x: 4.0,
+            y: 0.5,
+            pause: 0.0,
+        }]);
+    }
+    let mut world = followbot::world::World::build(&scene).expect("world");
+    for _ in 0..480 {
+        world.step(scene.sim.dt);
+        let (x, _) = world.human_position().expect("person");
         assert!(
             x <= 2.0 - 0.05 - 0.25 + 0.01,
             "person passed into the wall: x = {x}"
