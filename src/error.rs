@@ -74,6 +74,14 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// A scene file could not be read: missing, unreadable, not a regular file (bad input).
+    #[error("reading {}: {message}", path.display())]
+    SceneFile {
+        /// The scene file.
+        path: PathBuf,
+        /// What is wrong: the OS error, or what the path is instead of a file.
+        message: String,
+    },
     /// No GPU adapter or device could be had, or the GPU failed during a run.
     #[error("GPU: {0}")]
     Gpu(String),
@@ -88,6 +96,9 @@ pub enum Error {
         /// The registered names, comma-separated.
         known: String,
     },
+    /// A bug: code that should not fail did (a panic caught by `suite`).
+    #[error("internal error: {0}")]
+    Internal(String),
     /// A command-line argument is malformed.
     #[error("argument {arg}: {message}")]
     Arg {
@@ -117,6 +128,7 @@ impl Error {
                 | Error::Limit { .. }
                 | Error::Arg { .. }
                 | Error::UnknownController { .. }
+                | Error::SceneFile { .. }
         )
     }
 }

@@ -1,6 +1,8 @@
 //! The `followbot` binary: parses arguments, calls the library, prints, picks exit codes.
 
 mod cli;
+#[macro_use]
+mod stdio;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -26,6 +28,8 @@ const EXIT_FAILURE: u8 = 1;
 const EXIT_INTERRUPTED: u8 = 130;
 
 fn main() -> ExitCode {
+    // Before any thread or GPU: Mesa's "XDG_RUNTIME_DIR is invalid" line (issue 14).
+    stdio::private_runtime_dir();
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
@@ -71,7 +75,7 @@ fn validate(scenes: &[PathBuf]) -> ExitCode {
     let mut bad = 0;
     for path in scenes {
         match scene::load_file(path) {
-            Ok(s) => println!("{}: ok ({})", path.display(), s.name),
+            Ok(s) => say!("{}: ok ({})", path.display(), s.name),
             Err(e) => {
                 eprintln!("{e}");
                 bad += 1;
@@ -152,7 +156,7 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
     let total = sim.total_steps();
     let metrics = with_progress(args.quiet, total, |p| sim.run(&stop, p))?;
     if !args.quiet {
-        println!(
+        say!(
             "{}: {:.1} s simulated in {:.2} s ({:.1}x real time); collisions: {} obstacle, {} person; output in {}",
             metrics.scene,
             metrics.sim_seconds,
@@ -165,13 +169,13 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
         if let Some(v) = &metrics.verdict {
             let failed = v.failed_names();
             if failed.is_empty() {
-                println!("verdict: {}", v.outcome.name());
+                say!("verdict: {}", v.outcome.name());
             } else {
-                println!("verdict: {} ({})", v.outcome.name(), failed.join(", "));
+                say!("verdict: {} ({})", v.outcome.name(), failed.join(", "));
             }
         }
         if metrics.interrupted {
-            println!(
+            say!(
                 "interrupted: the files hold the run up to {:.2} s",
                 metrics.sim_seconds
             );
@@ -225,7 +229,7 @@ fn scan(path: &Path, pose: (f64, f64, f64)) -> followbot::Result<ExitCode> {
     let scene = scene::load_file(path)?;
     let (scan, origin) = at_pose::scan_at_pose(&scene, pose2(pose))?;
     let report = followbot::sensors::laser::scan_report(&scan, &origin);
-    println!("{}", to_json(&report)?);
+    say!("{}", to_json(&report)?);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -261,7 +265,7 @@ fn render(
         serde_json::to_value(view.truth).unwrap_or_default(),
     );
     let paths = at_pose::write_outputs(&view, out, extra)?;
-    println!(
+    say!(
         "wrote {}, {}, {} ({} on {})",
         paths.rgb.display(),
         paths.depth.display(),
@@ -291,9 +295,9 @@ fn eval_vision(
         followbot::app::eval::eval_vision(&scene, backend(b), &stop, p)
     })?;
     if json {
-        println!("{}", to_json(&report)?);
+        say!("{}", to_json(&report)?);
     } else {
-        println!("{}", report.table());
+        say!("{}", report.table());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -327,10 +331,10 @@ fn suite(args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
             message: "no scene with an `expect` section to run".into(),
         });
     }
-    print!("{}", suite::table(&rows));
+    say_raw!("{}", suite::table(&rows));
     followbot::output::log::create_dir(&args.out)?;
     suite::write_summary(&args.out, &rows)?;
-    println!(
+    say!(
         "summary: {}, {}",
         args.out.join("summary.json").display(),
         args.out.join("summary.md").display()
@@ -453,15 +457,22 @@ fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
     }
     if let Some(name) = &args.variant {
         let v = bench::Variant::parse(name)?;
-        let report = bench::run_variant(args.scene.as_deref(), v, args.duration, backend)?;
+        // Ctrl-C reaches the child too: it stops, removes its temporary folder (issue 14).
+        let stop = stop_flag();
+        let report = bench::run_variant(args.scene.as_deref(), v, args.duration, backend, &stop)?;
+        if stop.load(Ordering::SeqCst) {
+            return Ok(ExitCode::from(EXIT_INTERRUPTED));
+        }
         let line = serde_json::to_string(&report).map_err(|e| {
             followbot::Error::io("encoding JSON for", "<stdout>", std::io::Error::other(e))
         })?;
-        println!("{line}");
+        say!("{line}");
         return Ok(ExitCode::SUCCESS);
     }
     let exe = std::env::current_exe()
         .map_err(|e| followbot::Error::io("finding the running program", "<self>", e))?;
+    // The parent waits for the child it is running to clean up, then reports the interrupt.
+    let stop = stop_flag();
     let report = bench::run(&bench::BenchOptions {
         scene: args.scene,
         duration: args.duration,
@@ -469,11 +480,15 @@ fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
         repeat: args.repeat as usize,
         backend,
         exe,
-    })?;
+    });
+    if stop.load(Ordering::SeqCst) {
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
+    let report = report?;
     if args.json {
-        println!("{}", to_json(&report)?);
+        say!("{}", to_json(&report)?);
     } else {
-        print!("{}", report.table());
+        say_raw!("{}", report.table());
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -13,6 +13,7 @@ pub mod bench;
 pub mod compare;
 pub mod eval;
 pub mod suite;
+pub mod suite_guard;
 pub mod sweep;
 
 use crate::error::Result;

@@ -570,6 +570,7 @@ pub fn run_suite(
 ) -> Vec<SuiteRow> {
     let mut gpus = GpuCache::new(opts.backend);
     let mut rows = Vec::new();
+    let mut folders = super::suite_guard::FolderNames::default();
     for path in files {
         if stop.load(Ordering::SeqCst) {
             break;
@@ -591,13 +592,15 @@ pub fn run_suite(
         }
         progress(SuiteProgress::Running(path, &scene.name));
         let run = RunOptions {
-            out: Some(opts.out.join(&scene.name)),
+            out: Some(opts.out.join(folders.next(&scene.name))),
             ..RunOptions::default()
         };
-        let result = gpus
-            .for_run(&scene, &run)
-            .and_then(|gpu| Sim::new(&scene, gpu, &run))
-            .and_then(|sim| sim.run(stop, |_, _| {}));
+        // A run that panics is that scene's error row; the suite goes on (issue 14).
+        let result = super::suite_guard::catch("the run", || {
+            gpus.for_run(&scene, &run)
+                .and_then(|gpu| Sim::new(&scene, gpu, &run))
+                .and_then(|sim| sim.run(stop, |_, _| {}))
+        });
         rows.push(match result {
             Ok(m) => SuiteRow::ran(path, m),
             Err(e) => SuiteRow::errored(path, &e, started.elapsed().as_secs_f64()),

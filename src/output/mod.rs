@@ -10,6 +10,7 @@ pub mod metrics;
 pub mod plot;
 pub mod report;
 pub mod run_files;
+pub mod rundir;
 pub mod sink;
 pub mod stages;
 pub mod tracks;

@@ -58,6 +58,10 @@ pub struct RunFilesOptions {
     pub overview_frames: bool,
     /// Write every N-th frame of each stream (1: all).
     pub frame_every: u64,
+    /// The run draws `trajectory.png` (an earlier run's is removed otherwise).
+    pub plot: bool,
+    /// The run records `run.mcap` in this folder (an earlier run's is removed otherwise).
+    pub mcap: bool,
     /// Test hook: the log files fail as on a full disk after this many bytes.
     pub budget: Option<WriteBudget>,
 }
@@ -73,6 +77,8 @@ pub struct RunFiles {
     frame_every: u64,
     line: String,
     bytes: Vec<u8>,
+    /// Held until the run's files are closed (issue 14).
+    _lock: crate::output::rundir::RunLock,
 }
 
 struct Files {
@@ -94,6 +100,13 @@ impl RunFiles {
     /// Creates the folder and opens the files.
     pub fn new(dir: &Path, opts: RunFilesOptions) -> Result<Self> {
         create_dir(dir)?;
+        // Issue 14: one run per folder; what dead or earlier runs left is removed.
+        let lock = crate::output::rundir::RunLock::acquire(dir)?;
+        lock.prune(opts.scans, opts.plot);
+        let mcap = dir.join("run.mcap");
+        if !opts.mcap && std::fs::symlink_metadata(&mcap).is_ok() {
+            std::fs::remove_file(&mcap).map_err(|e| Error::io("removing an earlier run's", &mcap, e))?;
+        }
         let open = |name: &str| {
             AtomicFile::create(&dir.join(name)).map(|f| f.with_budget(opts.budget.clone()))
         };
@@ -126,6 +139,7 @@ impl RunFiles {
             frame_every: opts.frame_every.max(1),
             line: String::with_capacity(256),
             bytes: Vec::with_capacity(16 * 1024),
+            _lock: lock,
         })
     }
 
@@ -298,17 +312,20 @@ impl Sink for RunFiles {
             }
         }
         let path = self.dir.join("metrics.json");
-        keep(
-            serde_json::to_vec_pretty(metrics)
-                .map_err(|e| Error::io("encoding", &path, e.into()))
-                .and_then(|mut json| {
-                    json.push(b'\n');
-                    write_atomic(&path, &json)
-                }),
-        );
-        match first {
-            Some(e) => Err(e),
-            None => Ok(()),
+        // Issue 14: a file that failed to close is the run's error in metrics.json too.
+        let mut metrics = metrics.clone();
+        if let (Some(e), None) = (&first, &metrics.error) {
+            metrics.error = Some(e.to_string());
+        }
+        let written = serde_json::to_vec_pretty(&metrics)
+            .map_err(|e| Error::io("encoding", &path, e.into()))
+            .and_then(|mut json| {
+                json.push(b'\n');
+                write_atomic(&path, &json)
+            });
+        match (first, written) {
+            (Some(e), _) | (None, Err(e)) => Err(e),
+            (None, Ok(())) => Ok(()),
         }
     }
 }

@@ -8,11 +8,14 @@
 //! [`load`] parses and validates a file; [`validate`] holds the range checks.
 
 pub mod avoidance;
+pub mod bounds;
 mod footprint;
 pub mod load;
 mod locate;
 mod mount;
 pub mod p3dx;
+mod path_check;
+pub mod read;
 pub mod solid;
 pub mod validate;
 

@@ -190,6 +190,9 @@ impl<'a> Sim<'a> {
         opts: &RunOptions,
         extra: Vec<Box<dyn Sink + 'a>>,
     ) -> Result<Sim<'a>> {
+        // The caller's overrides (--duration, --seed, --vision) pass the scene's own checks
+        // (issue 14).
+        crate::scene::validate::validate(scene).map_err(crate::scene::bounds::override_error)?;
         let controller = crate::control::build(scene)?;
         let world = World::build(scene)?;
         let odometry = Odometry::new(scene.robot.wheel_radius, scene.robot.track);

@@ -32,12 +32,11 @@ pub fn obstacle_collider(o: &ObstacleDef) -> ColliderBuilder {
         s.half_height() as Real,
     );
     match s.footprint {
+        // Sides over tiles::PIECE become a compound of pieces (issue 14: f32 contacts).
         Footprint::Rect { half } => {
-            ColliderBuilder::cuboid(half[0] as Real, half[1] as Real, s.half_height() as Real)
-                .position(Pose::from_parts(
-                    Vector::new(x, y, z),
-                    Rotation::from_rotation_z(s.yaw as Real),
-                ))
+            super::tiles::cuboid(2.0 * half[0], 2.0 * half[1], 2.0 * s.half_height()).position(
+                Pose::from_parts(Vector::new(x, y, z), Rotation::from_rotation_z(s.yaw as Real)),
+            )
         }
         // parry's cylinders stand along y: tip them up onto z.
         Footprint::Disc { radius } => {
@@ -123,5 +122,12 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
     // Rapier's query structures are empty until updated: without this, a scan taken before
     // the first step would see nothing.
     world.refresh_queries();
+    // Issue 14: a start pose touching an obstacle (validation allows it) is not a contact the
+    // robot began: what it touches at the start is "touching" before the first step.
+    world.touching = super::touch::touching_at_start(
+        &world.physics.colliders,
+        &world.robot.colliders,
+        &world.obstacles,
+    );
     Ok(world)
 }
