@@ -81,6 +81,72 @@ pub enum Command {
     /// Run the standard workload and report the real-time factor, peak memory and per-stage
     /// medians; also with camera frames written and with the oracle.
     Bench(BenchArgs),
+    /// Draw a scene's layout without running it: floor, obstacles, start poses, the person's
+    /// planned path, axes in metres.
+    Preview {
+        /// Scene file.
+        scene: PathBuf,
+        /// Output image (PNG).
+        #[arg(long, default_value = "layout.png")]
+        out: PathBuf,
+    },
+    /// Open a window and drive the person live (keyboard) while the robot follows: the same
+    /// follower, sensors and rates as `run`, paced to the wall clock. Needs a display (or
+    /// `xvfb-run -a followbot play`).
+    #[cfg(feature = "play")]
+    Play(PlayArgs),
+}
+
+/// `followbot play`.
+#[cfg(feature = "play")]
+#[derive(Debug, clap::Args)]
+pub struct PlayArgs {
+    /// Scene file [default: the embedded default scene]. Its person (or a default one) is
+    /// driven live.
+    pub scene: Option<PathBuf>,
+    /// At exit, write the session as a scene whose person replays it (`followbot run FILE`).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Stop after this many simulated seconds.
+    #[arg(long, allow_hyphen_values = true)]
+    pub exit_after: Option<f64>,
+    /// At exit, save the window's last frame as a PNG.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Timed key presses in simulated time: `[(t: 0.0, keys: "W"), (t: 2.0, keys: "")]`.
+    #[arg(long)]
+    pub script: Option<PathBuf>,
+    /// Also write the run folder (trajectory.csv, events.jsonl, metrics.json, ...) here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The camera shown first: chase-robot, chase-person, top or orbit (Tab cycles).
+    #[arg(long, default_value = "chase-robot")]
+    pub camera: String,
+    /// The window's size, WIDTHxHEIGHT px.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Simulation speed to start at, x0.25 .. x8 (`+` and `-` change it).
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Print frame-rate figures (median fps, real-time factor) as JSON at exit.
+    #[arg(long)]
+    pub bench_fps: bool,
+    /// wgpu backend.
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+}
+
+#[cfg(feature = "play")]
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got `{s}`"))?;
+    let n = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|e| format!("`{v}` in `{s}`: {e}"))
+    };
+    Ok((n(w)?, n(h)?))
 }
 
 /// `followbot suite`.

@@ -88,6 +88,9 @@ pub enum Error {
         /// The registered names, comma-separated.
         known: String,
     },
+    /// The play window could not be opened or run (no display, no surface).
+    #[error("window: {0}")]
+    Window(String),
     /// A command-line argument is malformed.
     #[error("argument {arg}: {message}")]
     Arg {

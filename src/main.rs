@@ -1,6 +1,8 @@
 //! The `followbot` binary: parses arguments, calls the library, prints, picks exit codes.
 
 mod cli;
+#[cfg(feature = "play")]
+mod play_cmd;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -10,8 +12,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Parser;
 use cli::{BackendArg, CameraArg, Cli, Command, FrameArg, LogArg, RunArgs, VisionArg};
-use followbot::geom::Pose2;
 use followbot::app::at_pose::{self, Which};
+use followbot::geom::Pose2;
 use followbot::render::{Backend, Gpu};
 use followbot::scene::{self, VisionSource};
 use followbot::sim::{FrameStreams, Overrides, RunOptions, Sim};
@@ -50,6 +52,14 @@ fn main() -> ExitCode {
         } => eval_vision(&scene, json, duration, backend),
         Command::Suite(args) => suite(args),
         Command::Bench(args) => bench(args),
+        Command::Preview { scene, out } => scene::load_file(&scene)
+            .and_then(|s| followbot::app::preview::preview(&s, &out))
+            .map(|()| {
+                println!("wrote {}", out.display());
+                ExitCode::SUCCESS
+            }),
+        #[cfg(feature = "play")]
+        Command::Play(args) => play_cmd::play(args),
     };
     match result {
         Ok(code) => code,

@@ -4,13 +4,18 @@
 //! - [`at_pose`]: a scan or a rendered view with the robot placed by hand (`scan`, `render`);
 //! - [`suite`]: every scene with an `expect` section, one row per run (`suite`);
 //! - [`eval`]: the detector against ground truth over a run (`eval-vision`);
-//! - [`bench`]: the standard workload and its variants (`bench`).
+//! - [`bench`]: the standard workload and its variants (`bench`);
+//! - [`preview`]: a scene's layout drawn without running it (`preview`);
+//! - `play`: the window, the person driven live (`play`; only with the `play` feature).
 //!
 //! Commands that make several runs open one GPU for all of them ([`GpuCache`]).
 
 pub mod at_pose;
 pub mod bench;
 pub mod eval;
+#[cfg(feature = "play")]
+pub mod play;
+pub mod preview;
 pub mod suite;
 
 use crate::error::Result;

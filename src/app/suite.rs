@@ -605,4 +605,3 @@ pub fn run_suite(
     }
     rows
 }
-

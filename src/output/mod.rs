@@ -2,7 +2,7 @@
 //! Every file is written atomically (a temporary file in the same folder, renamed into place
 //! when complete).
 
-mod font;
+pub mod font;
 pub mod frames;
 pub mod log;
 pub mod metrics;

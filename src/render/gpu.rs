@@ -137,7 +137,23 @@ impl Gpu {
 
     /// Opens a headless GPU with a fully specified adapter search.
     pub fn with_options(opts: &GpuOptions) -> Result<Gpu> {
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        Self::open(opts, wgpu::InstanceDescriptor::new_without_display_handle())
+    }
+
+    /// Opens a GPU whose instance knows the window system's display (`followbot play`), so
+    /// that it can present to a window's surface (the GL backend needs the display when the
+    /// instance is made). The headless path ([`Gpu::new`]) is unchanged.
+    pub fn with_display(
+        backend: Backend,
+        display: Box<dyn wgpu::wgt::WgpuHasDisplayHandle>,
+    ) -> Result<Gpu> {
+        Self::open(
+            &GpuOptions::from_backend(backend),
+            wgpu::InstanceDescriptor::new_with_display_handle(display),
+        )
+    }
+
+    fn open(opts: &GpuOptions, mut desc: wgpu::InstanceDescriptor) -> Result<Gpu> {
         desc.backends = opts.backends;
         // Instance flags (validation, debug) from WGPU_VALIDATION / WGPU_DEBUG.
         desc.flags = desc.flags.with_env();

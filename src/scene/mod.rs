@@ -299,6 +299,14 @@ pub enum MotionDef {
     Path(Vec<WaypointDef>),
     /// Walks straight, turning at random and away from obstacles ahead (V-REP's Walking Bill).
     RandomWalk(RandomWalkDef),
+    /// Walks at a velocity set from outside before each physics step (`followbot play`: the
+    /// keyboard or a gamepad). With nobody driving (a batch run) the person stands.
+    Driven,
+    /// Replays a recorded session: `[(t, vx, vy), ...]`, times in s from the start, in
+    /// non-decreasing order; from each sample's time on the person walks at its velocity
+    /// (world frame, m/s) until the next. Before the first sample the person stands.
+    /// `followbot play --record` writes it.
+    Replay(Vec<(f64, f64, f64)>),
 }
 
 /// A waypoint of a path: `(x: 6.0, y: 3.0, pause: 2.0)`.

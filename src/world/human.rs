@@ -67,6 +67,14 @@ enum Motion {
         next_turn: f64,
         rng: Box<ChaCha8Rng>,
     },
+    /// Velocity set from outside ([`Human::drive`]), world frame, m/s.
+    Driven(f64, f64),
+    /// A recorded session: samples `(t, vx, vy)` and the index of the next one due.
+    Replay {
+        samples: Vec<(f64, f64, f64)>,
+        next: usize,
+        v: (f64, f64),
+    },
 }
 
 /// The person's rapier handles and walking state.
@@ -129,6 +137,12 @@ impl Human {
                 next: 0,
                 pause_left: 0.0,
             },
+            MotionDef::Driven => Motion::Driven(0.0, 0.0),
+            MotionDef::Replay(samples) => Motion::Replay {
+                samples: samples.clone(),
+                next: 0,
+                v: (0.0, 0.0),
+            },
             MotionDef::RandomWalk(r) => {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
                 let next_turn = exp_draw(&mut rng, r.turn_every);
@@ -168,7 +182,8 @@ impl Human {
                 pause_left,
             } => *next >= waypoints.len() && *pause_left <= 0.0,
             Motion::Stand => true,
-            Motion::Random { .. } => false,
+            Motion::Random { .. } | Motion::Driven(..) => false,
+            Motion::Replay { samples, next, v } => *next >= samples.len() && *v == (0.0, 0.0),
         }
     }
 
@@ -182,16 +197,47 @@ impl Human {
             } => *next < waypoints.len() && *pause_left <= 0.0,
             Motion::Stand => false,
             Motion::Random { .. } => true,
+            Motion::Driven(vx, vy) | Motion::Replay { v: (vx, vy), .. } => *vx != 0.0 || *vy != 0.0,
+        }
+    }
+
+    /// Sets the velocity of a `Driven` person for the coming steps (world frame, m/s); false
+    /// (and nothing changes) when the person's motion is not `Driven`.
+    pub fn drive(&mut self, vx: f64, vy: f64) -> bool {
+        match &mut self.motion {
+            Motion::Driven(x, y) => {
+                (*x, *y) = (vx, vy);
+                true
+            }
+            _ => false,
         }
     }
 
     /// Moves the capsule for the coming physics step.
     pub fn walk(&mut self, physics: &mut PhysicsWorld, dt: f64) {
+        // A replay's samples are stamped with the time before their step: due when the
+        // clock (before this step's dt) has reached them, with half a step for rounding.
+        if let Motion::Replay { samples, next, v } = &mut self.motion {
+            while let Some(&(t, vx, vy)) = samples.get(*next) {
+                if t > self.clock + dt / 2.0 {
+                    break;
+                }
+                *v = (vx, vy);
+                *next += 1;
+            }
+        }
         self.clock += dt;
         let (x, y) = self.position(physics);
         let step = self.def.speed * dt;
         let desired = match &mut self.motion {
             Motion::Stand => return,
+            Motion::Driven(vx, vy) | Motion::Replay { v: (vx, vy), .. } => {
+                if *vx == 0.0 && *vy == 0.0 {
+                    return;
+                }
+                self.heading = vy.atan2(*vx);
+                (*vx * dt, *vy * dt)
+            }
             Motion::Path {
                 waypoints,
                 next,

@@ -1,0 +1,102 @@
+//! What the window shows from the run: a [`Sink`] lent to the simulation, fed the same records
+//! as the run's files, read by the window after each batch of steps.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+use std::sync::Arc;
+
+use crate::Result;
+use crate::control::ControlEvent;
+use crate::geom::Pose2;
+use crate::output::sink::{CameraSeen, Contact, Sink, Tick};
+use crate::render::Frame;
+use crate::vision::Detection;
+
+/// Most points kept of each path drawn in the window (older ones are thinned out).
+pub const MAX_PATH_POINTS: usize = 4000;
+
+/// The latest of the run, as the window shows it.
+#[derive(Debug, Default)]
+pub struct Feed {
+    /// The latest control tick.
+    pub tick: Option<Tick>,
+    /// The latest robot camera frame and what the detector saw in it.
+    pub camera: Option<(Arc<Frame>, Option<Detection>)>,
+    /// The latest state change, as text (`Search -> Follow: target seen ...`).
+    pub last_event: Option<String>,
+    /// Contacts the robot began so far.
+    pub collisions: u64,
+    /// The person's path on the floor, m, oldest first.
+    pub human_path: Vec<(f32, f32)>,
+    /// The robot's path on the floor, m, oldest first.
+    pub robot_path: Vec<(f32, f32)>,
+}
+
+fn push(path: &mut Vec<(f32, f32)>, p: (f64, f64)) {
+    let p = (p.0 as f32, p.1 as f32);
+    if path.last() == Some(&p) {
+        return;
+    }
+    if path.len() >= MAX_PATH_POINTS {
+        // Keep every other point: the path stays whole, at half the detail.
+        let kept: Vec<(f32, f32)> = path.iter().copied().step_by(2).collect();
+        *path = kept;
+    }
+    path.push(p);
+}
+
+/// The sink the window lends to its run.
+#[derive(Debug, Clone, Default)]
+pub struct FeedSink(pub Rc<RefCell<Feed>>);
+
+impl Sink for FeedSink {
+    fn wants_camera_frame(&self, _index: u64) -> bool {
+        true
+    }
+
+    fn contact(&mut self, _contact: &Contact) -> Result<()> {
+        self.0.borrow_mut().collisions += 1;
+        Ok(())
+    }
+
+    fn camera(&mut self, seen: &CameraSeen) -> Result<()> {
+        if let Some(f) = &seen.frame {
+            self.0.borrow_mut().camera = Some((f.clone(), seen.detection));
+        }
+        Ok(())
+    }
+
+    fn tick(&mut self, tick: &Tick) -> Result<()> {
+        let mut f = self.0.borrow_mut();
+        f.tick = Some(*tick);
+        push(&mut f.robot_path, (tick.robot.x, tick.robot.y));
+        if let Some(h) = tick.human {
+            push(&mut f.human_path, h);
+        }
+        Ok(())
+    }
+
+    fn event(&mut self, event: &ControlEvent, _robot: Pose2) -> Result<()> {
+        if let ControlEvent::State { t, from, to, cause } = event {
+            self.0.borrow_mut().last_event =
+                Some(format!("{t:.1}s {} -> {}: {cause}", from.name(), to.name()));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_paths_are_thinned_not_cut() {
+        let mut p = Vec::new();
+        for i in 0..(3 * MAX_PATH_POINTS) {
+            push(&mut p, (i as f64, 0.0));
+        }
+        assert!(p.len() <= MAX_PATH_POINTS);
+        assert_eq!(p[0], (0.0, 0.0));
+        assert_eq!(p.last(), Some(&((3 * MAX_PATH_POINTS - 1) as f32, 0.0)));
+    }
+}

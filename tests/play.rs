@@ -1,0 +1,272 @@
+//! `followbot play` end to end under a virtual X server (Xvfb) on Mesa: a scripted session
+//! (the person moves as scripted, the robot follows, the screenshot is a real frame, the
+//! recording replays to the same trajectory), and a key sent to the real window from outside
+//! with xdotool (the real input path). Needs `xvfb`, `xauth` and `xdotool` (`.ci/run`
+//! installs them); without them these tests fail and say what is missing.
+#![cfg(feature = "play")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// A virtual X server on a display of its own, killed when dropped.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start(n: u32) -> Xvfb {
+        // A display number per test and process, so that parallel tests and runs do not meet.
+        let num = 100 + (std::process::id() % 400) * 2 + n;
+        let display = format!(":{num}");
+        let child = Command::new("Xvfb")
+            .args([&display, "-screen", "0", "1600x900x24", "-nolisten", "tcp"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap_or_else(|e| {
+                panic!("cannot start Xvfb ({e}): apt-get install xvfb xauth xdotool")
+            });
+        let socket = PathBuf::from(format!("/tmp/.X11-unix/X{num}"));
+        let t0 = Instant::now();
+        while !socket.exists() {
+            assert!(
+                t0.elapsed() < Duration::from_secs(10),
+                "Xvfb {display} did not come up in 10 s"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        Xvfb { child, display }
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn followbot(display: &str) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_followbot"));
+    c.env("DISPLAY", display).env_remove("WAYLAND_DISPLAY");
+    c
+}
+
+fn check(out: &Output, what: &str) {
+    assert!(
+        out.status.success(),
+        "{what} failed ({}): {}{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A small open floor: the robot at the origin facing +x, the person 1.6 m ahead.
+const SCENE: &str = r#"(
+    name: "play_test",
+    sim: (dt: 0.016666667, duration: 10.0, seed: 3),
+    world: (floor: (size: (16.0, 10.0), color: (0.6, 0.6, 0.6))),
+    robot: (start: (x: -4.0, y: 0.0, yaw_deg: 0.0)),
+    human: (start: (x: -2.4, y: 0.0, yaw_deg: 0.0)),
+)"#;
+
+/// `(t, robot x, robot y, person x, person y)` from a trajectory.csv.
+fn trajectory(path: &Path) -> Vec<[f64; 5]> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<f64> = l
+                .split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect();
+            [f[0], f[1], f[2], f[7], f[8]]
+        })
+        .collect()
+}
+
+fn at(rows: &[[f64; 5]], t: f64) -> [f64; 5] {
+    *rows
+        .iter()
+        .find(|r| r[0] >= t - 1e-6)
+        .unwrap_or_else(|| panic!("no row at t = {t}"))
+}
+
+#[test]
+fn scripted_session_moves_follows_shoots_and_replays() {
+    let x = Xvfb::start(0);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    std::fs::write(d.join("scene.ron"), SCENE).expect("scene");
+    // East (D) for 3 s at a walk, then stand.
+    std::fs::write(
+        d.join("inputs.ron"),
+        r#"[(t: 0.5, keys: "D"), (t: 3.5, keys: "")]"#,
+    )
+    .expect("script");
+    let t0 = Instant::now();
+    let out = followbot(&x.display)
+        .current_dir(d)
+        .args([
+            "play",
+            "scene.ron",
+            "--script",
+            "inputs.ron",
+            "--exit-after",
+            "5",
+            "--screenshot",
+            "s.png",
+            "--record",
+            "r.ron",
+            "--out",
+            "live",
+            "--camera",
+            "top",
+            "--speed",
+            "8",
+            "--size",
+            "640x360",
+        ])
+        .output()
+        .expect("run followbot play");
+    check(&out, "play");
+    eprintln!("play took {:.1} s", t0.elapsed().as_secs_f64());
+
+    // The person moved as scripted: still before 0.5 s, 3 s east at 1.2 m/s, then still.
+    let live = trajectory(&d.join("live/trajectory.csv"));
+    let start = at(&live, 0.4);
+    let walked = at(&live, 3.6);
+    let end = *live.last().expect("rows");
+    assert!(
+        (start[3] + 2.4).abs() < 1e-6 && start[4].abs() < 1e-6,
+        "{start:?}"
+    );
+    assert!(
+        ((walked[3] - start[3]) - 3.6).abs() < 0.1,
+        "walked {walked:?} from {start:?}"
+    );
+    assert!(walked[4].abs() < 1e-3 && (end[3] - walked[3]).abs() < 1e-6);
+    assert!((end[0] - 5.0).abs() < 0.05, "ended at t = {}", end[0]);
+    // The robot followed: it drove east after the person, and ends nearer than it would
+    // standing still.
+    assert!(end[1] - start[1] > 1.5, "robot from {start:?} to {end:?}");
+    let gap = (end[3] - end[1]).hypot(end[4] - end[2]);
+    assert!(gap < 2.5, "robot {gap:.2} m from the person at the end");
+
+    // The screenshot is a real frame: the window's size, no colour over most of it (the
+    // top view is floor, sky round it, the inset, the text), and the red of the shirt and
+    // of the person's path.
+    let img = image::open(d.join("s.png")).expect("screenshot").to_rgb8();
+    assert_eq!(img.dimensions(), (640, 360));
+    let mut colours: Vec<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+    colours.sort_unstable();
+    let mut runs: Vec<usize> = colours
+        .chunk_by(|a, b| a == b)
+        .map(<[[u8; 3]]>::len)
+        .collect();
+    runs.sort_unstable();
+    let most = runs.last().copied().unwrap_or(0) as f64 / colours.len() as f64;
+    assert!(runs.len() >= 8, "only {} colours: blank?", runs.len());
+    assert!(
+        most < 0.8,
+        "one colour covers {:.0}% of the frame",
+        100.0 * most
+    );
+    let red = img
+        .pixels()
+        .filter(|p| p.0[0] > 150 && p.0[1] < 60 && p.0[2] < 60)
+        .count();
+    assert!(red > 30, "{red} red pixels: no person in the frame?");
+
+    // The recording replays to the same trajectory, byte for byte.
+    let out = followbot(&x.display)
+        .current_dir(d)
+        .args(["run", "r.ron", "--out", "replayed"])
+        .output()
+        .expect("run followbot run");
+    check(&out, "run of the recording");
+    let a = std::fs::read(d.join("live/trajectory.csv")).expect("live");
+    let b = std::fs::read(d.join("replayed/trajectory.csv")).expect("replayed");
+    assert!(a == b, "the replay's trajectory differs from the session's");
+}
+
+fn xdotool(display: &str, args: &[&str]) -> String {
+    let out = Command::new("timeout")
+        .arg("10")
+        .arg("xdotool")
+        .args(args)
+        .env("DISPLAY", display)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run xdotool ({e}): apt-get install xdotool"));
+    check(&out, &format!("xdotool {args:?}"));
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
+
+#[test]
+fn a_key_sent_to_the_window_drives_the_person() {
+    let x = Xvfb::start(1);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    std::fs::write(d.join("scene.ron"), SCENE).expect("scene");
+    let mut child = followbot(&x.display)
+        .current_dir(d)
+        .args([
+            "play",
+            "scene.ron",
+            "--exit-after",
+            "60",
+            "--out",
+            "live",
+            "--camera",
+            "top",
+            "--size",
+            "480x270",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start followbot play");
+    let id = xdotool(
+        &x.display,
+        &["search", "--sync", "--name", "followbot play"],
+    );
+    let id = id.lines().next().unwrap_or_default().to_string();
+    // No window manager: focus the window directly (windowactivate needs one).
+    xdotool(&x.display, &["windowfocus", "--sync", &id]);
+    std::thread::sleep(Duration::from_millis(500));
+    // Hold D (east in the top view) for a second and a half, then Escape ends the session.
+    xdotool(&x.display, &["keydown", "d"]);
+    std::thread::sleep(Duration::from_millis(1500));
+    xdotool(&x.display, &["keyup", "d"]);
+    std::thread::sleep(Duration::from_millis(300));
+    xdotool(&x.display, &["key", "Escape"]);
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            break s;
+        }
+        if t0.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("play did not exit on Escape");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let out = child.wait_with_output().expect("output");
+    assert!(
+        status.success(),
+        "play failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = trajectory(&d.join("live/trajectory.csv"));
+    let (first, last) = (rows[0], *rows.last().expect("rows"));
+    let moved = last[3] - first[3];
+    // 1.5 s of wall clock at up to 1.2 m/s: at least a few decimetres east, not north.
+    assert!(
+        moved > 0.2 && moved < 2.5,
+        "the person moved {moved:.2} m east"
+    );
+    assert!((last[4] - first[4]).abs() < 0.05, "{first:?} -> {last:?}");
+}
