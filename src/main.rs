@@ -12,8 +12,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Parser;
 use cli::{BackendArg, CameraArg, Cli, Command, FrameArg, LogArg, RunArgs, VisionArg};
-use followbot::app::at_pose::{self, Which};
 use followbot::geom::Pose2;
+use followbot::app::at_pose::{self, Which};
 use followbot::render::{Backend, Gpu};
 use followbot::scene::{self, VisionSource};
 use followbot::sim::{FrameStreams, Overrides, RunOptions, Sim};

@@ -11,6 +11,7 @@ use followbot::sim::{FaultHooks, RunOptions, Sim};
 #[path = "common/gpu.rs"]
 mod gpu_common;
 
+
 /// The default scene, cut to 6 s.
 fn default_scene() -> SceneDef {
     let mut s =

@@ -8,6 +8,7 @@ use followbot::sim::RunOptions;
 #[path = "common/gpu.rs"]
 mod gpu_common;
 
+
 /// The person starts 1.5 m ahead and walks 6 m straight away, then stops.
 const WALK_AWAY: &str = r#"(
     name: "walk_away",

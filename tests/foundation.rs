@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
-use followbot::scene::SceneDef;
 use followbot::scene::load_str;
+use followbot::scene::SceneDef;
 use followbot::sim::{RunOptions, Sim};
 #[path = "common/gpu.rs"]
 mod gpu_common;

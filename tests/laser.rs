@@ -5,9 +5,9 @@
 
 use std::path::Path;
 
-use followbot::app::at_pose::scan_at_pose;
 use followbot::geom::Pose2;
 use followbot::scene::{SceneDef, load_str};
+use followbot::app::at_pose::scan_at_pose;
 use followbot::sensors::laser::{Laser, LaserScan, scan_report};
 use followbot::world::World;
 

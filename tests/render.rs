@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use followbot::Error;
-use followbot::app::at_pose::{self, Which};
 use followbot::geom::Pose2;
 use followbot::output::frames::{self, FrameWriter, Stream};
+use followbot::app::at_pose::{self, Which};
 use followbot::render::{Backend, Camera, Frame, Gpu, GpuOptions, Overview};
 use followbot::scene::{self, SceneDef};
 use followbot::world::{BodyParts, World};

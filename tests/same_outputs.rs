@@ -58,10 +58,7 @@ fn without_cause_strips_only_the_cause() {
         without_cause(r#"{"event":"state","t":1,"reason":"x","cause":"target_seen"}"#),
         r#"{"event":"state","t":1,"reason":"x"}"#
     );
-    assert_eq!(
-        without_cause(r#"{"event":"dummy_point"}"#),
-        r#"{"event":"dummy_point"}"#
-    );
+    assert_eq!(without_cause(r#"{"event":"dummy_point"}"#), r#"{"event":"dummy_point"}"#);
 }
 
 #[test]

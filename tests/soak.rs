@@ -12,6 +12,7 @@ use followbot::sim::{RunOptions, Sim};
 #[path = "common/gpu.rs"]
 mod gpu_common;
 
+
 const MAZE: &str = r#"(
     name: "soak_maze",
     sim: (duration: 3600.0, seed: 11),

@@ -5,8 +5,8 @@
 use std::path::Path;
 use std::process::Command;
 
-use followbot::app::at_pose::{Which, render_at_pose};
 use followbot::geom::Pose2;
+use followbot::app::at_pose::{Which, render_at_pose};
 #[path = "common/gpu.rs"]
 mod gpu_common;
 use followbot::scene::{self, SceneDef};
@@ -31,13 +31,8 @@ fn person_at(d: f64, bearing_deg: f64, obstacles: &str) -> SceneDef {
 #[test]
 fn person_two_metres_away_at_twenty_degrees() {
     let s = person_at(2.0, 20.0, "");
-    let view = render_at_pose(
-        &s,
-        Pose2::new(0.0, 0.0, 0.0),
-        Which::Robot,
-        gpu_common::gpu(),
-    )
-    .expect("render");
+    let view =
+        render_at_pose(&s, Pose2::new(0.0, 0.0, 0.0), Which::Robot, gpu_common::gpu()).expect("render");
     let truth = view.truth.expect("the scene has a person");
     assert!(truth.visible);
     let det = Detector::new(&s.vision, &s.camera)
@@ -72,13 +67,8 @@ fn person_behind_a_wall_is_neither_detected_nor_visible() {
         0.0,
         "Wall(from: (1.5, -2.0), to: (1.5, 2.0), height: 2.0)",
     );
-    let view = render_at_pose(
-        &s,
-        Pose2::new(0.0, 0.0, 0.0),
-        Which::Robot,
-        gpu_common::gpu(),
-    )
-    .expect("render");
+    let view =
+        render_at_pose(&s, Pose2::new(0.0, 0.0, 0.0), Which::Robot, gpu_common::gpu()).expect("render");
     let truth = view.truth.expect("the scene has a person");
     assert!(!truth.visible, "ground truth must say hidden");
     let det = Detector::new(&s.vision, &s.camera).detect(&view.frame);
@@ -121,13 +111,8 @@ fn red_distractor_is_reported_and_the_shirt_stays_the_target() {
         0.0,
         "Box(center: (2.0, -1.8), size: (0.2, 0.2, 0.6), color: (0.8, 0.03, 0.03))",
     );
-    let view = render_at_pose(
-        &s,
-        Pose2::new(0.0, 0.0, 0.0),
-        Which::Robot,
-        gpu_common::gpu(),
-    )
-    .expect("render");
+    let view =
+        render_at_pose(&s, Pose2::new(0.0, 0.0, 0.0), Which::Robot, gpu_common::gpu()).expect("render");
     let truth = view.truth.expect("the scene has a person");
     let mut det = Detector::new(&s.vision, &s.camera);
     let d = det.detect(&view.frame).expect("a target");

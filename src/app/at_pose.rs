@@ -9,11 +9,11 @@ use serde::Serialize;
 use rapier3d::prelude::Pose;
 
 use crate::geom::Pose2;
+use crate::render::{Camera, Frame, Gpu, Intrinsics, Overview, ViewPose};
+use crate::sensors::laser::{Laser, LaserScan};
 use crate::output::frames::{depth_to_mm, encode_gray16, encode_rgb};
 use crate::output::write_atomic;
-use crate::render::{Camera, Frame, Gpu, Intrinsics, Overview, ViewPose};
 use crate::scene::SceneDef;
-use crate::sensors::laser::{Laser, LaserScan};
 use crate::world::World;
 use crate::world::truth::{ShirtTruth, shirt_truth};
 use crate::{Error, Result};

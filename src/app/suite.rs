@@ -605,3 +605,4 @@ pub fn run_suite(
     }
     rows
 }
+

@@ -9,9 +9,7 @@ pub type Factory = fn(&SceneDef) -> Box<dyn Controller>;
 
 /// The controllers `controller: Named("...")` can pick, by name. Register a new one here.
 pub const BUILTIN: &[(&str, Factory)] = &[
-    ("follower", |s| {
-        Box::new(Follower::new(&s.follower, &s.robot))
-    }),
+    ("follower", |s| Box::new(Follower::new(&s.follower, &s.robot))),
     ("face_target", |s| Box::new(FaceTarget::new(&s.follower))),
 ];
 

@@ -36,8 +36,8 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use serde::Serialize;
 
-use super::sink::{CameraSeen, Sink, Tick};
 use super::verdict::{self, Verdict};
+use super::sink::{CameraSeen, Sink, Tick};
 use crate::control::{ControlEvent, State};
 use crate::error::Result;
 use crate::geom::Pose2;

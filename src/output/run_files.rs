@@ -159,9 +159,7 @@ impl RunFiles {
     /// Appends `self.line` to a file.
     fn write_line(&mut self, pick: fn(&mut Files) -> &mut AtomicFile) -> Result<()> {
         let line = std::mem::take(&mut self.line);
-        let r = self
-            .files()
-            .and_then(|f| pick(f).write_all(line.as_bytes()));
+        let r = self.files().and_then(|f| pick(f).write_all(line.as_bytes()));
         self.line = line;
         r
     }

@@ -75,10 +75,7 @@ mod tests {
         assert!(t.points().len() <= MAX_TRACK_POINTS + 1);
         assert_eq!(t.points()[0], (0.0, 0.0));
         let last = t.points().last().copied().unwrap_or_default();
-        assert!(
-            last.0 > 0.9 * (3 * MAX_TRACK_POINTS) as f32 * 0.02,
-            "{last:?}"
-        );
+        assert!(last.0 > 0.9 * (3 * MAX_TRACK_POINTS) as f32 * 0.02, "{last:?}");
         // a body standing still adds nothing
         let n = t.points().len();
         t.push((last.0 as f64, 0.0));
