@@ -637,6 +637,34 @@ pub fn validate(s: &SceneDef) -> VResult {
     Ok(())
 }
 
+/// Most samples in a `Replay` motion: an hour of a gamepad changing every physics step.
+pub const MAX_REPLAY_SAMPLES: usize = 216_000;
+
+/// A `Replay` motion's samples: finite, times from 0 in order, speeds at most 10 m/s.
+fn replay_samples(samples: &[(f64, f64, f64)]) -> VResult {
+    if samples.len() > MAX_REPLAY_SAMPLES {
+        return limit(
+            "human.motion",
+            format!("{} samples, at most {MAX_REPLAY_SAMPLES}", samples.len()),
+        );
+    }
+    let mut last = 0.0;
+    for (i, &(t, vx, vy)) in samples.iter().enumerate() {
+        non_negative(&format!("human.motion[{i}].t"), t)?;
+        finite(&format!("human.motion[{i}].vx"), vx)?;
+        finite(&format!("human.motion[{i}].vy"), vy)?;
+        if t < last {
+            return fail(
+                format!("human.motion[{i}].t"),
+                format!("times must not decrease, got {t} after {last}"),
+            );
+        }
+        at_most(&format!("human.motion[{i}] speed"), vx.hypot(vy), 10.0)?;
+        last = t;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use std::path::Path;
@@ -713,32 +741,4 @@ mod tests {
         let e = err("(name: \"d\", expect: (must_enter: [\"Follow\", \"Dance\"]))");
         assert!(e.contains("expect.must_enter[1] must be one of"), "{e}");
     }
-}
-
-/// Most samples in a `Replay` motion: an hour of a gamepad changing every physics step.
-pub const MAX_REPLAY_SAMPLES: usize = 216_000;
-
-/// A `Replay` motion's samples: finite, times from 0 in order, speeds at most 10 m/s.
-fn replay_samples(samples: &[(f64, f64, f64)]) -> VResult {
-    if samples.len() > MAX_REPLAY_SAMPLES {
-        return limit(
-            "human.motion",
-            format!("{} samples, at most {MAX_REPLAY_SAMPLES}", samples.len()),
-        );
-    }
-    let mut last = 0.0;
-    for (i, &(t, vx, vy)) in samples.iter().enumerate() {
-        non_negative(&format!("human.motion[{i}].t"), t)?;
-        finite(&format!("human.motion[{i}].vx"), vx)?;
-        finite(&format!("human.motion[{i}].vy"), vy)?;
-        if t < last {
-            return fail(
-                format!("human.motion[{i}].t"),
-                format!("times must not decrease, got {t} after {last}"),
-            );
-        }
-        at_most(&format!("human.motion[{i}] speed"), vx.hypot(vy), 10.0)?;
-        last = t;
-    }
-    Ok(())
 }

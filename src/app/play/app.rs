@@ -16,7 +16,8 @@ use winit::window::{Window, WindowId};
 
 use super::compose;
 use super::feed::{Feed, FeedSink};
-use super::input::Keys;
+use super::gamepad::Pads;
+use super::input::{DEAD_ZONE, Keys, stick_velocity};
 use super::pacing::Pacer;
 use super::present::Presenter;
 use super::record::{Recording, Script};
@@ -87,6 +88,9 @@ struct App<'a> {
     screenshots: u32,
     error: Option<Error>,
     wall: f64,
+    pads: Pads,
+    /// The pad's left stick and run button this frame.
+    pad: Option<(f64, f64, bool)>,
     reloader: Option<Reloader>,
     reload_error: Option<String>,
     frames: u64,
@@ -148,6 +152,8 @@ impl<'a> App<'a> {
             screenshots: 0,
             error: None,
             wall: 0.0,
+            pads: Pads::open(),
+            pad: None,
             reloader: opts.scene.as_deref().map(Reloader::new),
             reload_error: None,
             frames: 0,
@@ -246,7 +252,8 @@ impl<'a> App<'a> {
     }
 
     /// The person's velocity for the step starting now: the keyboard's when a direction key
-    /// is held, else the script's (world directions).
+    /// is held, else a gamepad's stick out of its dead zone, else the script's (world
+    /// directions).
     fn drive_velocity(&self) -> (f64, f64) {
         let held = Keys {
             run: false,
@@ -254,6 +261,11 @@ impl<'a> App<'a> {
         } != Keys::default();
         if held {
             return self.keys.velocity(self.view.forward_yaw());
+        }
+        if let Some((x, y, run)) = self.pad
+            && x.hypot(y) > DEAD_ZONE
+        {
+            return stick_velocity(x, y, run, self.view.forward_yaw());
         }
         match &self.script {
             Some(s) => s
@@ -289,6 +301,7 @@ impl<'a> App<'a> {
         }
         self.last_frame = Some(now);
         self.reload()?;
+        self.pad = self.pads.poll();
         let n = self.pacer.steps_for_frame(now);
         let over = self.step(n)?;
         let (true, Some(overview)) = (self.presenter.is_some(), self.overview.as_mut()) else {
@@ -305,7 +318,7 @@ impl<'a> App<'a> {
         let frame = overview.render(self.gpu, world, &feed.human_path, &feed.robot_path)?;
         let (eye, target, up) = overview.eye(world);
         let k = overview.intrinsics();
-        let mut img = compose::from_frame(&frame)
+        let mut img = compose::from_frame(frame)
             .ok_or_else(|| Error::Window("the view's frame has the wrong size".into()))?;
         // The follower's beliefs, odometry frame, marked in the world.
         let origin = self.sim.odom_origin();
@@ -510,10 +523,12 @@ impl ApplicationHandler for App<'_> {
                     Err(e) => self.fail(el, e),
                 }
             }
-            WindowEvent::MouseInput { state, button, .. } => {
-                if button == MouseButton::Left {
-                    self.drag = (state == ElementState::Pressed).then_some(self.cursor);
-                }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => {
+                self.drag = (state == ElementState::Pressed).then_some(self.cursor);
             }
             WindowEvent::CursorMoved { position, .. } => {
                 self.cursor = (position.x, position.y);

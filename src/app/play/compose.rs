@@ -18,9 +18,10 @@ pub const BLOB: Rgb<u8> = Rgb([0, 255, 0]);
 const WHITE: Rgb<u8> = Rgb([255, 255, 255]);
 const BLACK: Rgb<u8> = Rgb([0, 0, 0]);
 
-/// The scene view as an image.
-pub fn from_frame(f: &Frame) -> Option<RgbImage> {
-    RgbImage::from_raw(f.width(), f.height(), f.rgb.clone())
+/// The scene view as an image (its pixels taken, not copied).
+pub fn from_frame(f: Frame) -> Option<RgbImage> {
+    let (w, h) = (f.width(), f.height());
+    RgbImage::from_raw(w, h, f.rgb)
 }
 
 fn put(img: &mut RgbImage, x: i64, y: i64, c: Rgb<u8>) {

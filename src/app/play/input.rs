@@ -199,7 +199,7 @@ mod tests {
         // A square gate lets a stick reach (1, 1): that is still full speed, no more.
         let d = speed(stick_velocity(1.0, 1.0, false, 0.0));
         assert!((d - WALK_SPEED).abs() < 1e-12, "{d}");
-        assert_eq!(stick_velocity(f64::NAN, 1.0, false, 0.0).0.is_nan(), false);
+        assert!(!stick_velocity(f64::NAN, 1.0, false, 0.0).0.is_nan());
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! `followbot play`: a window where the person is driven live by the keyboard while the robot
-//! follows, with the same follower, sensors and rates as `run`.
+//! `followbot play`: a window where the person is driven live by the keyboard or a gamepad while
+//! the robot follows, with the same follower, sensors and rates as `run`.
 //!
 //! The window's view is drawn by its own overview camera on the same GPU (the robot camera
 //! still sees only its own frames), composed with the robot camera inset and the panel on the
@@ -7,7 +7,7 @@
 //! the simulation still runs whole physics steps. Built only with the `play` feature: nothing
 //! of it is in the batch path.
 //!
-//! - [`input`]: keys and a stick to the person's velocity;
+//! - [`input`]: keys and a stick to the person's velocity; [`gamepad`]: the pads (gilrs);
 //! - [`pacing`]: steps per frame, speed, pause, single step;
 //! - [`view`]: the window's cameras; [`compose`]: inset, markers, panel;
 //! - [`present`]: the surface; [`feed`]: the sink the run feeds the window;
@@ -17,6 +17,7 @@
 pub mod app;
 pub mod compose;
 pub mod feed;
+pub mod gamepad;
 pub mod input;
 pub mod pacing;
 pub mod present;

@@ -189,6 +189,21 @@ mod tests {
     }
 
     #[test]
+    fn a_replay_out_of_order_is_a_located_error() {
+        let text = "(name: \"r\", human: (motion: Replay([(1.0, 1.0, 0.0), (0.5, 0.0, 0.0)])))";
+        let e = crate::scene::load::load_str(text, Path::new("r.ron"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            e.contains("human.motion[1].t") && e.contains("must not decrease"),
+            "{e}"
+        );
+        let fast = "(name: \"r\", human: (motion: Replay([(0.0, 30.0, 0.0)])))";
+        assert!(crate::scene::load::load_str(fast, Path::new("r.ron")).is_err());
+    }
+
+    #[test]
     fn recording_keeps_changes_and_round_trips() {
         let mut r = Recording::default();
         r.drive(0.0, 0.0, 0.0);
