@@ -270,3 +270,85 @@ fn a_key_sent_to_the_window_drives_the_person() {
     );
     assert!((last[4] - first[4]).abs() < 0.05, "{first:?} -> {last:?}");
 }
+
+#[test]
+fn a_saved_scene_is_reloaded_and_a_broken_edit_is_kept_out() {
+    let x = Xvfb::start(2);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    let scene = SCENE.replace(
+        "    human:",
+        "    obstacles: [Box(center: (2.0, 3.0), size: (0.6, 0.6, 1.0))],\n    human:",
+    );
+    std::fs::write(d.join("scene.ron"), &scene).expect("scene");
+    let mut child = followbot(&x.display)
+        .current_dir(d)
+        .args([
+            "play",
+            "scene.ron",
+            "--exit-after",
+            "60",
+            "--out",
+            "live",
+            "--camera",
+            "top",
+            "--size",
+            "480x270",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start followbot play");
+    let id = xdotool(
+        &x.display,
+        &["search", "--sync", "--name", "followbot play"],
+    );
+    let id = id.lines().next().unwrap_or_default().to_string();
+    std::thread::sleep(Duration::from_millis(700));
+    // A broken edit (a negative size): the window keeps playing the last good scene.
+    std::fs::write(
+        d.join("scene.ron"),
+        scene.replace("(0.6, 0.6, 1.0)", "(0.6, -0.6, 1.0)"),
+    )
+    .expect("broken edit");
+    std::thread::sleep(Duration::from_millis(1000));
+    assert!(
+        child.try_wait().expect("wait").is_none(),
+        "play stopped on a broken edit"
+    );
+    // A good edit: the obstacle and the robot's start moved; the session restarts on it.
+    let moved = scene
+        .replace("center: (2.0, 3.0)", "center: (2.0, -3.0)")
+        .replace(
+            "(x: -4.0, y: 0.0, yaw_deg: 0.0)",
+            "(x: -3.0, y: 1.0, yaw_deg: 0.0)",
+        );
+    std::fs::write(d.join("scene.ron"), moved).expect("good edit");
+    std::thread::sleep(Duration::from_millis(1500));
+    xdotool(&x.display, &["windowfocus", "--sync", &id]);
+    xdotool(&x.display, &["key", "Escape"]);
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            break s;
+        }
+        if t0.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("play did not exit on Escape");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let out = child.wait_with_output().expect("output");
+    assert!(
+        status.success(),
+        "play failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The run folder is the restarted session's: it starts where the edit put the robot.
+    let rows = trajectory(&d.join("live/trajectory.csv"));
+    let first = rows[0];
+    assert!(
+        (first[1] + 3.0).abs() < 0.05 && (first[2] - 1.0).abs() < 0.05,
+        "the session did not restart on the edited scene: {first:?}"
+    );
+}

@@ -68,7 +68,8 @@ struct App<'a> {
     view_scene: &'a SceneDef,
     gpu: &'a Gpu,
     script: Option<Script>,
-    sim: Sim<'a>,
+    /// The session's run (`None` only while a reset swaps it).
+    sim: Option<Sim<'a>>,
     feed: Rc<RefCell<Feed>>,
     recording: Recording,
     window: Option<Arc<Window>>,
@@ -132,7 +133,7 @@ impl<'a> App<'a> {
             view_scene,
             gpu,
             script,
-            sim,
+            sim: Some(sim),
             feed,
             recording: Recording::default(),
             window: None,
@@ -167,9 +168,13 @@ impl<'a> App<'a> {
 
     /// `R`: the scene from the start (the recording too).
     fn reset(&mut self) -> Result<()> {
+        // The old session's files are closed (renamed into place) before the new session
+        // opens its own under the same names.
+        if let Some(old) = self.sim.take() {
+            old.close(Ok(()))?;
+        }
         let (sim, feed) = new_sim(self.scene, self.gpu, self.opts.out.as_deref())?;
-        let old = std::mem::replace(&mut self.sim, sim);
-        old.close(Ok(()))?;
+        self.sim = Some(sim);
         self.feed = feed;
         self.recording = Recording::default();
         self.view.chase_yaw = None;
@@ -268,28 +273,34 @@ impl<'a> App<'a> {
             return stick_velocity(x, y, run, self.view.forward_yaw());
         }
         match &self.script {
-            Some(s) => s
-                .keys_at(self.sim.time())
-                .velocity(std::f64::consts::FRAC_PI_2),
+            Some(s) => s.keys_at(self.time()).velocity(std::f64::consts::FRAC_PI_2),
             None => (0.0, 0.0),
         }
+    }
+
+    /// Simulated time, s.
+    fn time(&self) -> f64 {
+        self.sim.as_ref().map_or(0.0, Sim::time)
     }
 
     /// Runs `n` physics steps; true when the session is over.
     fn step(&mut self, n: u64) -> Result<bool> {
         for _ in 0..n {
-            if self.sim.done() {
+            let (vx, vy) = self.drive_velocity();
+            let Some(sim) = self.sim.as_mut() else {
+                return Ok(true);
+            };
+            if sim.done() {
                 return Ok(true);
             }
-            let (vx, vy) = self.drive_velocity();
-            let t = self.sim.time();
-            if let Some(h) = self.sim.world.human.as_mut() {
+            let t = sim.time();
+            if let Some(h) = sim.world.human.as_mut() {
                 h.drive(vx, vy);
             }
             self.recording.drive(t, vx, vy);
-            self.sim.tick()?;
+            sim.tick()?;
         }
-        Ok(self.sim.done())
+        Ok(self.sim.as_ref().is_none_or(Sim::done))
     }
 
     /// One window frame: the steps due, the view drawn, composed and shown.
@@ -307,7 +318,10 @@ impl<'a> App<'a> {
         let (true, Some(overview)) = (self.presenter.is_some(), self.overview.as_mut()) else {
             return Ok(over);
         };
-        let world = &self.sim.world;
+        let Some(sim) = self.sim.as_ref() else {
+            return Ok(true);
+        };
+        let world = &sim.world;
         let rp = world.robot_pose();
         let person = world.human.as_ref().map(|h| {
             let (x, y) = h.position(&world.physics);
@@ -321,7 +335,7 @@ impl<'a> App<'a> {
         let mut img = compose::from_frame(frame)
             .ok_or_else(|| Error::Window("the view's frame has the wrong size".into()))?;
         // The follower's beliefs, odometry frame, marked in the world.
-        let origin = self.sim.odom_origin();
+        let origin = sim.odom_origin();
         let mark = |img: &mut RgbImage, p: Option<(f64, f64)>, c| {
             if let Some((x, y)) = p {
                 let (wx, wy) = origin.transform_point(x, y);
@@ -356,7 +370,7 @@ impl<'a> App<'a> {
         let exit = self
             .opts
             .exit_after
-            .is_some_and(|t| self.sim.time() >= t - self.scene.sim.dt / 2.0);
+            .is_some_and(|t| self.time() >= t - self.scene.sim.dt / 2.0);
         Ok(over || exit)
     }
 
@@ -375,7 +389,7 @@ impl<'a> App<'a> {
         };
         l.push(format!(
             "t {:.1} s  {speed}  {:.0} fps  view {}  wall {:.0} s",
-            self.sim.time(),
+            self.time(),
             fps,
             self.view.kind.name(),
             now
@@ -420,21 +434,24 @@ impl<'a> App<'a> {
         {
             first = Some(e);
         }
-        let steps = self.sim.world.steps;
+        let Some(sim) = self.sim.take() else {
+            return Err(first.unwrap_or_else(|| Error::Window("the session was lost".into())));
+        };
+        let steps = sim.world.steps;
         if first.is_none()
             && let Some(p) = &self.opts.record
             && let Err(e) = self.recording.write(self.scene, steps, p)
         {
             first = Some(e);
         }
-        let world = &self.sim.world;
+        let world = &sim.world;
         let robot = world.robot_pose();
         let person = world.human_position();
         let collisions = self.feed.borrow().collisions;
         let sim_seconds = world.time;
         let adapter = self.gpu.adapter_name().to_string();
         let size = self.presenter.as_ref().map(|p| p.size()).unwrap_or((0, 0));
-        let closed = self.sim.close(Ok(()));
+        let closed = sim.close(Ok(()));
         if let Some(e) = first {
             return Err(e);
         }
