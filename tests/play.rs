@@ -352,3 +352,19 @@ fn a_saved_scene_is_reloaded_and_a_broken_edit_is_kept_out() {
         "the session did not restart on the edited scene: {first:?}"
     );
 }
+
+#[test]
+fn no_display_says_so_and_how_to_run_under_xvfb() {
+    let out = Command::new(env!("CARGO_BIN_EXE_followbot"))
+        .args(["play", "--exit-after", "1"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("run followbot play");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no display") && err.contains("xvfb-run -a followbot play"),
+        "{err}"
+    );
+}
