@@ -99,6 +99,9 @@ pub enum Error {
     /// A bug: code that should not fail did (a panic caught by `suite`).
     #[error("internal error: {0}")]
     Internal(String),
+    /// The play window could not be opened or run (no display, no surface).
+    #[error("window: {0}")]
+    Window(String),
     /// A command-line argument is malformed.
     #[error("argument {arg}: {message}")]
     Arg {

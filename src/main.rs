@@ -3,6 +3,8 @@
 mod cli;
 #[macro_use]
 mod stdio;
+#[cfg(feature = "play")]
+mod play_cmd;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -57,6 +59,14 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare(args),
         Command::Bench(args) => bench(args),
         Command::Sweep(args) => sweep(args),
+        Command::Preview { scene, out } => scene::load_file(&scene)
+            .and_then(|s| followbot::app::preview::preview(&s, &out))
+            .map(|()| {
+                println!("wrote {}", out.display());
+                ExitCode::SUCCESS
+            }),
+        #[cfg(feature = "play")]
+        Command::Play(args) => play_cmd::play(args),
     };
     match result {
         Ok(code) => code,
