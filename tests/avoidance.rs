@@ -1,5 +1,5 @@
 //! Issue 17: every shipped scene with an `expect` section, with every avoidance strategy (the
-//! dummy point, VFH+, the potential field), through `followbot::compare`'s runner: each must
+//! dummy point, VFH+, the potential field), through `followbot::app::compare`'s runner: each must
 //! pass its own bounds with no contact of any kind. The oracle runs all of them; the camera
 //! runs the four new scenes (the paper's four already run with the camera in
 //! `tests/scenarios.rs`, with the dummy point).

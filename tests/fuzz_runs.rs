@@ -18,7 +18,6 @@
 
 use std::fmt::Write as _;
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
 
 use followbot::scene::{self, ObstacleDef, SceneDef};
 use followbot::sim::RunOptions;
@@ -275,9 +274,7 @@ fn check(mut s: SceneDef, dir: &Path, camera: bool) -> Result<(), String> {
         plot: camera,
         ..RunOptions::default()
     };
-    let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        gpu_common::run(&s, &opts)
-    }));
+    let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| gpu_common::run(&s, &opts)));
     let m = match run {
         Err(_) => return Err("panicked".into()),
         Ok(Err(e)) => return Err(format!("run failed: {e}")),

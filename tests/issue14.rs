@@ -88,7 +88,7 @@ fn issue14_large_obstacles_are_seen_by_the_laser() {
     )
     .expect("scene");
     let (scan, origin) =
-        followbot::sensors::laser::scan_at_pose(&s, followbot::geom::Pose2::new(0.0, 0.0, 0.0))
+        followbot::app::at_pose::scan_at_pose(&s, followbot::geom::Pose2::new(0.0, 0.0, 0.0))
             .expect("scan");
     let mid = scan.ranges[scan.ranges.len() / 2];
     let want = 2.0 - origin.translation.x;

@@ -56,12 +56,20 @@ const APART: &[u32] = &[3];
 /// `src/app/` (issue 13).
 const ALLOWED: &[(&str, &str)] = &[];
 
+/// Files of the binary, not the library: they sit above every layer with `main.rs`.
+const BINARY_ONLY: &[&str] = &["src/stdio.rs", "src/play_cmd.rs"];
+
 #[test]
 fn imports_run_down_the_layers_and_files_do_not_loop() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let src = root.join("src");
     let lib = std::fs::read_to_string(src.join("lib.rs")).expect("src/lib.rs");
-    let sources = read_sources(&src);
+    // The binary's own modules (main.rs's `mod stdio` and `mod play_cmd`) are at the top with
+    // main.rs; their `crate::` is the binary's, not the library's.
+    let sources: Vec<Source> = read_sources(&src)
+        .into_iter()
+        .filter(|s| !BINARY_ONLY.contains(&s.file.as_str()))
+        .collect();
     assert!(sources.len() > 40, "only {} files read", sources.len());
     let bad = check(&sources, &lib_reexports(&lib), ALLOWED);
     assert!(bad.is_empty(), "layer violations:\n{}", bad.join("\n"));

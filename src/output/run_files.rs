@@ -105,7 +105,8 @@ impl RunFiles {
         lock.prune(opts.scans, opts.plot);
         let mcap = dir.join("run.mcap");
         if !opts.mcap && std::fs::symlink_metadata(&mcap).is_ok() {
-            std::fs::remove_file(&mcap).map_err(|e| Error::io("removing an earlier run's", &mcap, e))?;
+            std::fs::remove_file(&mcap)
+                .map_err(|e| Error::io("removing an earlier run's", &mcap, e))?;
         }
         let open = |name: &str| {
             AtomicFile::create(&dir.join(name)).map(|f| f.with_budget(opts.budget.clone()))

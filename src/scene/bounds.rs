@@ -5,11 +5,32 @@
 //! coordinate of 1e300 is infinite (the wall vanishes from the laser and from contacts) and a
 //! wall of 1e20 m panics inside parry's EPA. Within these bounds every obstacle stops the
 //! person within 5 cm of its face (sides over 20 m are built of pieces, see
-//! [`crate::world::tiles`]), the laser sees it, and f32 rendering keeps about 1 mm of
+//! `world::tiles`), the laser sees it, and f32 rendering keeps about 1 mm of
 //! precision at the largest coordinate.
 
-use super::validate::ValidationError;
+use super::invalid::ValidationError;
 use super::*;
+
+/// Longest side of one piece, m: single cuboids up to 30 m held the person within 2.3 cm of
+/// the face (measured), and every shipped scene's obstacles stay one shape (the longest wall,
+/// 10.1 m, among them), so their runs are unchanged.
+pub const PIECE: f64 = 20.0;
+
+/// How many pieces along a side of `len` metres.
+pub fn piece_count(len: f64) -> usize {
+    (len / PIECE).ceil().max(1.0) as usize
+}
+
+/// Pieces of a cuboid of half-extents `hx`, `hy` (planar) built by `world::tiles::cuboid`: 1 when both
+/// sides are at most [`PIECE`], else the ring of pieces round its edge.
+pub fn pieces_of(sx: f64, sy: f64) -> usize {
+    let (nx, ny) = (piece_count(sx), piece_count(sy));
+    if nx <= 2 || ny <= 2 {
+        nx * ny
+    } else {
+        2 * nx + 2 * ny - 4
+    }
+}
 
 /// Largest |x| or |y| of any obstacle point, camera eye or target, m: twice the half-side of
 /// the largest floor.
@@ -21,7 +42,7 @@ pub const MAX_SIDE: f64 = 10_000.0;
 pub const MAX_RADIUS: f64 = 1_000.0;
 /// Tallest obstacle, m.
 pub const MAX_HEIGHT: f64 = 1_000.0;
-/// Most collision pieces in all the obstacles together ([`crate::world::tiles::pieces`]):
+/// Most collision pieces in all the obstacles together ([`pieces`]):
 /// about 100 bytes each.
 pub const MAX_PIECES: usize = 1_000_000;
 /// Largest |yaw| or |pitch| of any pose or mount, degrees (ten turns): past it f32 angles
@@ -109,7 +130,7 @@ pub fn check(s: &SceneDef) -> VResult {
                 at_most(&format!("{f}.size[1]"), b.size[1], MAX_SIDE)?;
                 at_most(&format!("{f}.size[2]"), b.size[2], MAX_HEIGHT)?;
                 within(&format!("{f}.yaw_deg"), b.yaw_deg, MAX_ANGLE_DEG, "degrees")?;
-                pieces += crate::world::tiles::pieces(b.size[0], b.size[1]);
+                pieces += pieces_of(b.size[0], b.size[1]);
             }
             ObstacleDef::Cylinder(c) => {
                 xy(&format!("{f}.center"), &c.center)?;
@@ -133,7 +154,7 @@ pub fn check(s: &SceneDef) -> VResult {
                 }
                 at_most(&format!("{f}.thickness"), w.thickness, MAX_SIDE)?;
                 at_most(&format!("{f}.height"), w.height, MAX_HEIGHT)?;
-                pieces += crate::world::tiles::pieces(len + w.thickness, w.thickness);
+                pieces += pieces_of(len + w.thickness, w.thickness);
             }
         }
     }
@@ -142,7 +163,7 @@ pub fn check(s: &SceneDef) -> VResult {
             "obstacles",
             format!(
                 "{pieces} collision pieces of at most {} m a side, at most {MAX_PIECES} (fewer or smaller obstacles)",
-                crate::world::tiles::PIECE
+                PIECE
             ),
             true,
         );

@@ -10,6 +10,7 @@
 pub mod avoidance;
 pub mod bounds;
 mod footprint;
+mod invalid;
 pub mod load;
 mod locate;
 mod mount;

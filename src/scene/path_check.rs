@@ -5,7 +5,7 @@
 //! through one stalls the person against it for the rest of the run.
 
 use super::footprint::Shape;
-use super::validate::ValidationError;
+use super::invalid::ValidationError;
 use super::{HumanDef, MotionDef, ObstacleDef};
 
 /// Obstacles no taller than this stand under the capsule (its bottom is 2 cm up), m.

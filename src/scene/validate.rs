@@ -1,11 +1,8 @@
 //! Range checks on a parsed scene. Each failure names the full field path, the value and the
 //! bound; [`ValidationError::locate`] adds the file and the place in it.
 
-use std::path::Path;
-
 use super::footprint::Shape;
 use super::*;
-use crate::error::Error;
 
 /// Largest image side of any camera, px.
 pub const MAX_IMAGE_SIDE: u32 = 4096;
@@ -27,38 +24,7 @@ pub const MAX_NAME_BYTES: usize = 255;
 /// Names of the follower's states, as `expect.must_enter` takes them.
 pub const STATE_NAMES: [&str; 4] = ["Search", "Follow", "Avoid", "Reacquire"];
 
-/// A failed range check, before it is placed in a file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ValidationError {
-    /// Full field path, e.g. `robot.wheel_radius`.
-    pub field: String,
-    /// What is wrong, e.g. `must be > 0, got -0.1`.
-    pub message: String,
-    /// A resource limit rather than a plain range error.
-    pub limit: bool,
-}
-
-impl ValidationError {
-    /// Turns this into an [`Error`] placed in `path`, finding the field in `text`.
-    pub fn locate(self, text: &str, path: &Path) -> Error {
-        let loc = super::locate::find_field(text, &self.field);
-        if self.limit {
-            Error::Limit {
-                path: path.to_path_buf(),
-                loc,
-                field: self.field,
-                message: self.message,
-            }
-        } else {
-            Error::Invalid {
-                path: path.to_path_buf(),
-                loc,
-                field: self.field,
-                message: self.message,
-            }
-        }
-    }
-}
+pub use super::invalid::ValidationError;
 
 type VResult = std::result::Result<(), ValidationError>;
 

@@ -35,7 +35,10 @@ pub fn obstacle_collider(o: &ObstacleDef) -> ColliderBuilder {
         // Sides over tiles::PIECE become a compound of pieces (issue 14: f32 contacts).
         Footprint::Rect { half } => {
             super::tiles::cuboid(2.0 * half[0], 2.0 * half[1], 2.0 * s.half_height()).position(
-                Pose::from_parts(Vector::new(x, y, z), Rotation::from_rotation_z(s.yaw as Real)),
+                Pose::from_parts(
+                    Vector::new(x, y, z),
+                    Rotation::from_rotation_z(s.yaw as Real),
+                ),
             )
         }
         // parry's cylinders stand along y: tip them up onto z.

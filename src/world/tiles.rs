@@ -12,26 +12,7 @@
 
 use rapier3d::prelude::*;
 
-/// Longest side of one piece, m: single cuboids up to 30 m held the person within 2.3 cm of
-/// the face (measured), and every shipped scene's obstacles stay one shape (the longest wall,
-/// 10.1 m, among them), so their runs are unchanged.
-pub const PIECE: f64 = 20.0;
-
-/// How many pieces along a side of `len` metres.
-fn count(len: f64) -> usize {
-    (len / PIECE).ceil().max(1.0) as usize
-}
-
-/// Pieces of a cuboid of half-extents `hx`, `hy` (planar) built by [`cuboid`]: 1 when both
-/// sides are at most [`PIECE`], else the ring of pieces round its edge.
-pub fn pieces(sx: f64, sy: f64) -> usize {
-    let (nx, ny) = (count(sx), count(sy));
-    if nx <= 2 || ny <= 2 {
-        nx * ny
-    } else {
-        2 * nx + 2 * ny - 4
-    }
-}
+pub use crate::scene::bounds::{PIECE, piece_count as count, pieces_of as pieces};
 
 /// A cuboid of sides `sx`, `sy`, `sz` (metres) centred on its local origin: one shape when
 /// both planar sides are at most [`PIECE`] (what every shipped scene has), else the ring of

@@ -93,7 +93,7 @@ fn bench_in(tmp: &Path, jobs: usize, rounds: usize, backend: Backend) -> Result<
     let mut out = Vec::with_capacity(rounds);
     let (mut failed, mut first_failure) = (0, None);
     for round in 0..rounds {
-        let single = run_variant(None, Variant::Standard, None, backend)?;
+        let single = run_variant(None, Variant::Standard, None, backend, &stop)?;
         let opts = SweepOptions {
             out: tmp.join(format!("round{round}")),
             jobs,
