@@ -1,6 +1,6 @@
 //! The paper's four experiments (section IV) as shipped scenes, run through the library with
 //! the camera and with the oracle: each must show its figure's behaviour (the states entered,
-//! in order, with the logged reasons; dummy points) and meet its own `expect` bounds.
+//! in order, with the logged causes; dummy points) and meet its own `expect` bounds.
 
 use std::path::{Path, PathBuf};
 
@@ -26,7 +26,8 @@ struct Run {
 }
 
 impl Run {
-    /// The state transitions (from, to, reason, t) in order.
+    /// The state transitions (from, to, cause kind, t) in order: the `cause` key of
+    /// events.jsonl, not the wording of `reason`.
     fn transitions(&self) -> Vec<(String, String, String, f64)> {
         self.events
             .iter()
@@ -35,7 +36,7 @@ impl Run {
                 (
                     e["from"].as_str().unwrap_or_default().to_string(),
                     e["to"].as_str().unwrap_or_default().to_string(),
-                    e["reason"].as_str().unwrap_or_default().to_string(),
+                    e["cause"].as_str().unwrap_or_default().to_string(),
                     e["t"].as_f64().unwrap_or(f64::NAN),
                 )
             })
@@ -49,11 +50,11 @@ impl Run {
             .count()
     }
 
-    /// The first transition `from -> to` at or after `after` s whose reason contains `why`.
-    fn find(&self, from: &str, to: &str, why: &str, after: f64) -> Option<f64> {
+    /// The first transition `from -> to` at or after `after` s whose cause is `cause`.
+    fn find(&self, from: &str, to: &str, cause: &str, after: f64) -> Option<f64> {
         self.transitions()
             .into_iter()
-            .find(|(f, t, r, at)| f == from && t == to && r.contains(why) && *at >= after)
+            .find(|(f, t, c, at)| f == from && t == to && c == cause && *at >= after)
             .map(|x| x.3)
     }
 
@@ -167,10 +168,10 @@ fn fig_7_8_avoid_two_boxes() {
     for r in run_both("avoid_two_boxes") {
         let story = r.story();
         let t = r
-            .find("Follow", "Avoid", "via a dummy point", 0.0)
+            .find("Follow", "Avoid", "obstacle", 0.0)
             .unwrap_or_else(|| panic!("no avoidance\n{story}"));
         assert!(r.dummy_points() >= 1, "{story}");
-        r.find("Avoid", "Follow", "reached the dummy point", t)
+        r.find("Avoid", "Follow", "avoid_reached_dummy_point", t)
             .unwrap_or_else(|| panic!("never followed on from a dummy point\n{story}"));
         assert_eq!(
             r.transitions().last().map(|x| x.1.clone()).as_deref(),
@@ -187,7 +188,7 @@ fn fig_9_11_maze() {
     for r in run_both("maze") {
         let story = r.story();
         let t = r
-            .find("Follow", "Avoid", "via a dummy point", 0.0)
+            .find("Follow", "Avoid", "obstacle", 0.0)
             .unwrap_or_else(|| panic!("never went round the wall\n{story}"));
         // the person waits in the corner from about 4.5 s to 7.5 s; the robot went round the
         // wall after that, when the person had gone round its end
@@ -207,10 +208,10 @@ fn fig_12_lost_corner() {
     for r in run_both("lost_corner") {
         let story = r.story();
         let lost = r
-            .find("Follow", "Reacquire", "target unseen", 0.0)
+            .find("Follow", "Reacquire", "target_unseen", 0.0)
             .unwrap_or_else(|| panic!("never lost the person\n{story}"));
         let found = r
-            .find("Reacquire", "Follow", "target seen again", lost)
+            .find("Reacquire", "Follow", "target_seen_again", lost)
             .unwrap_or_else(|| panic!("never saw the person again\n{story}"));
         assert!(found - lost < 6.0, "lost for {} s\n{story}", found - lost);
         assert_eq!(

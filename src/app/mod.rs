@@ -4,7 +4,7 @@
 //! - [`at_pose`]: a scan or a rendered view with the robot placed by hand (`scan`, `render`);
 //! - [`suite`]: every scene with an `expect` section, one row per run (`suite`);
 //! - [`eval`]: the detector against ground truth over a run (`eval-vision`);
-//! - [`bench`]: the standard workload and its variants (`bench`);
+//! - [`bench`](mod@bench): the standard workload and its variants (`bench`);
 //! - [`preview`]: a scene's layout drawn without running it (`preview`);
 //! - `play`: the window, the person driven live (`play`; only with the `play` feature).
 //!

@@ -1,5 +1,5 @@
 //! Bounds that the physics, the laser and the renderer hold (issue 14), checked after the
-//! range checks of [`validate`](super::validate).
+//! range checks of [`validate`](mod@super::validate).
 //!
 //! Measured, not guessed (tests/issue14.rs holds each): rapier and parry run in f32, where a
 //! coordinate of 1e300 is infinite (the wall vanishes from the laser and from contacts) and a
@@ -42,7 +42,7 @@ pub const MAX_SIDE: f64 = 10_000.0;
 pub const MAX_RADIUS: f64 = 1_000.0;
 /// Tallest obstacle, m.
 pub const MAX_HEIGHT: f64 = 1_000.0;
-/// Most collision pieces in all the obstacles together ([`pieces`]):
+/// Most collision pieces in all the obstacles together ([`pieces_of`]):
 /// about 100 bytes each.
 pub const MAX_PIECES: usize = 1_000_000;
 /// Largest |yaw| or |pitch| of any pose or mount, degrees (ten turns): past it f32 angles
