@@ -149,7 +149,7 @@ fn fig_6_follow_simple() {
         let tr = r.transitions();
         assert_eq!(tr.len(), 1, "one transition only\n{story}");
         assert_eq!((tr[0].0.as_str(), tr[0].1.as_str()), ("Search", "Follow"));
-        assert!(tr[0].2.starts_with("target seen at"), "{story}");
+        assert_eq!(tr[0].2, "target_seen", "{story}");
         // the person came into view from the side, not straight ahead: the robot had to turn
         assert!(
             tr[0].3 > 0.5,
