@@ -39,38 +39,7 @@ fn det(x: f64, y: f64) -> Detection {
     }
 }
 
-/// Something the synthetic laser sees, in the robot frame.
-#[derive(Clone, Copy)]
-enum Shape {
-    /// Centre and radius.
-    Circle((f64, f64), f64),
-    /// A straight face from one end to the other.
-    Segment((f64, f64), (f64, f64)),
-}
-
-/// Distance along the ray from `o` in direction `u` to `shape`, if it is hit.
-fn hit(o: (f64, f64), u: (f64, f64), shape: Shape) -> Option<f64> {
-    match shape {
-        Shape::Circle(c, r) => {
-            let (dx, dy) = (o.0 - c.0, o.1 - c.1);
-            let b = u.0 * dx + u.1 * dy;
-            let disc = b * b - (dx * dx + dy * dy - r * r);
-            let s = -b - disc.sqrt();
-            (disc >= 0.0 && s > 0.0).then_some(s)
-        }
-        Shape::Segment(a, b) => {
-            let (ex, ey) = (b.0 - a.0, b.1 - a.1);
-            let den = u.0 * ey - u.1 * ex;
-            if den.abs() < 1e-12 {
-                return None;
-            }
-            let (wx, wy) = (a.0 - o.0, a.1 - o.1);
-            let s = (wx * ey - wy * ex) / den;
-            let k = (wx * u.1 - wy * u.0) / den;
-            (s > 0.0 && (0.0..=1.0).contains(&k)).then_some(s)
-        }
-    }
-}
+use crate::control::testkit::{Shape, hit};
 
 /// A URG-04LX-like scan (683 rays, 360/1024 deg apart, 5 m) taken at `stamp` by a laser at
 /// (0.17, 0) in the robot frame, of `shapes` given in the robot frame.

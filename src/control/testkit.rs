@@ -17,7 +17,8 @@ pub enum Shape {
     Segment((f64, f64), (f64, f64)),
 }
 
-fn hit(o: (f64, f64), u: (f64, f64), shape: Shape) -> Option<f64> {
+/// Distance along the ray from `o` in direction `u` to `shape`, if it is hit.
+pub fn hit(o: (f64, f64), u: (f64, f64), shape: Shape) -> Option<f64> {
     match shape {
         Shape::Circle(c, r) => {
             let (dx, dy) = (o.0 - c.0, o.1 - c.1);

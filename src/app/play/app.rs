@@ -329,7 +329,12 @@ impl<'a> App<'a> {
         });
         overview.def.mode = self.view.mode((rp.x, rp.y, rp.yaw), person, dt_wall);
         let feed = self.feed.borrow();
-        let frame = overview.render(self.gpu, world, &feed.human_path, &feed.robot_path)?;
+        let frame = overview.render(
+            self.gpu,
+            world,
+            feed.human_path.points(),
+            feed.robot_path.points(),
+        )?;
         let (eye, target, up) = overview.eye(world);
         let k = overview.intrinsics();
         let mut img = compose::from_frame(frame)

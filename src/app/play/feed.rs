@@ -9,11 +9,9 @@ use crate::Result;
 use crate::control::ControlEvent;
 use crate::geom::Pose2;
 use crate::output::sink::{CameraSeen, Contact, Sink, Tick};
+use crate::output::tracks::Track;
 use crate::render::Frame;
 use crate::vision::Detection;
-
-/// Most points kept of each path drawn in the window (older ones are thinned out).
-pub const MAX_PATH_POINTS: usize = 4000;
 
 /// The latest of the run, as the window shows it.
 #[derive(Debug, Default)]
@@ -26,23 +24,10 @@ pub struct Feed {
     pub last_event: Option<String>,
     /// Contacts the robot began so far.
     pub collisions: u64,
-    /// The person's path on the floor, m, oldest first.
-    pub human_path: Vec<(f32, f32)>,
+    /// The person's path on the floor, m, oldest first (thinned as the plot's are).
+    pub human_path: Track,
     /// The robot's path on the floor, m, oldest first.
-    pub robot_path: Vec<(f32, f32)>,
-}
-
-fn push(path: &mut Vec<(f32, f32)>, p: (f64, f64)) {
-    let p = (p.0 as f32, p.1 as f32);
-    if path.last() == Some(&p) {
-        return;
-    }
-    if path.len() >= MAX_PATH_POINTS {
-        // Keep every other point: the path stays whole, at half the detail.
-        let kept: Vec<(f32, f32)> = path.iter().copied().step_by(2).collect();
-        *path = kept;
-    }
-    path.push(p);
+    pub robot_path: Track,
 }
 
 /// The sink the window lends to its run.
@@ -69,9 +54,9 @@ impl Sink for FeedSink {
     fn tick(&mut self, tick: &Tick) -> Result<()> {
         let mut f = self.0.borrow_mut();
         f.tick = Some(*tick);
-        push(&mut f.robot_path, (tick.robot.x, tick.robot.y));
+        f.robot_path.push((tick.robot.x, tick.robot.y));
         if let Some(h) = tick.human {
-            push(&mut f.human_path, h);
+            f.human_path.push(h);
         }
         Ok(())
     }
@@ -82,21 +67,5 @@ impl Sink for FeedSink {
                 Some(format!("{t:.1}s {} -> {}: {cause}", from.name(), to.name()));
         }
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn long_paths_are_thinned_not_cut() {
-        let mut p = Vec::new();
-        for i in 0..(3 * MAX_PATH_POINTS) {
-            push(&mut p, (i as f64, 0.0));
-        }
-        assert!(p.len() <= MAX_PATH_POINTS);
-        assert_eq!(p[0], (0.0, 0.0));
-        assert_eq!(p.last(), Some(&((3 * MAX_PATH_POINTS - 1) as f32, 0.0)));
     }
 }
