@@ -4,9 +4,6 @@ use super::*;
 use crate::control::{AfterAvoid, AvoidEnd};
 use crate::types::{Detection, LaserScan};
 
-/// The URG-04LX's mount: 0.17 m ahead of the robot's origin.
-const LASER_X: f64 = 0.17;
-
 fn follower() -> Follower {
     follower_with(|_| {})
 }
@@ -39,40 +36,7 @@ fn det(x: f64, y: f64) -> Detection {
     }
 }
 
-use crate::control::testkit::{Shape, hit};
-
-/// A URG-04LX-like scan (683 rays, 360/1024 deg apart, 5 m) taken at `stamp` by a laser at
-/// (0.17, 0) in the robot frame, of `shapes` given in the robot frame.
-fn scan(stamp: f64, shapes: &[Shape]) -> LaserScan {
-    let inc = std::f32::consts::TAU / 1024.0;
-    let mut s = LaserScan {
-        stamp,
-        frame: Pose2::new(LASER_X, 0.0, 0.0),
-        angle_min: -341.0 * inc,
-        angle_max: 341.0 * inc,
-        angle_increment: inc,
-        time_increment: 0.0,
-        scan_time: 0.1,
-        range_min: 0.02,
-        range_max: 5.0,
-        ranges: Vec::new(),
-    };
-    s.ranges = (0..683)
-        .map(|i| {
-            let a = f64::from(s.angle(i));
-            let best = shapes
-                .iter()
-                .filter_map(|&sh| hit((LASER_X, 0.0), (a.cos(), a.sin()), sh))
-                .fold(f64::INFINITY, f64::min);
-            if best <= 5.0 {
-                best as f32
-            } else {
-                f32::INFINITY
-            }
-        })
-        .collect();
-    s
-}
+use crate::control::testkit::{Shape, hit, scan_at as scan};
 
 fn obs<'a>(
     t: f64,

@@ -43,9 +43,15 @@ pub fn hit(o: (f64, f64), u: (f64, f64), shape: Shape) -> Option<f64> {
 
 /// A 683-ray, 240-degree, 5 m scan of `shapes`.
 pub fn scan(shapes: &[Shape]) -> LaserScan {
+    scan_at(0.0, shapes)
+}
+
+/// A URG-04LX-like scan (683 rays, 360/1024 deg apart, 5 m) taken at `stamp` by a laser at
+/// (`LASER_X`, 0) in the robot frame, of `shapes` given in the robot frame.
+pub fn scan_at(stamp: f64, shapes: &[Shape]) -> LaserScan {
     let inc = std::f32::consts::TAU / 1024.0;
     let mut s = LaserScan {
-        stamp: 0.0,
+        stamp,
         frame: Pose2::new(LASER_X, 0.0, 0.0),
         angle_min: -341.0 * inc,
         angle_max: 341.0 * inc,

@@ -88,16 +88,22 @@ impl AtomicFile {
     }
 
     fn commit_inner(&mut self) -> Result<()> {
-        if let Some(w) = self.out.take() {
-            let f = w
-                .into_inner()
-                .map_err(|e| Error::io("writing", &self.path, e.into_error()))?;
-            f.sync_all()
-                .map_err(|e| Error::io("writing", &self.path, e))?;
+        match self.out.take() {
+            Some(w) => sync_and_rename(w, &self.tmp, &self.path),
+            None => std::fs::rename(&self.tmp, &self.path)
+                .map_err(|e| Error::io("renaming into", &self.path, e)),
         }
-        std::fs::rename(&self.tmp, &self.path)
-            .map_err(|e| Error::io("renaming into", &self.path, e))
     }
+}
+
+/// Flushes `w`, syncs its file and renames `tmp` into place as `path`: the end of every
+/// atomic write (run files, frames, recordings).
+pub fn sync_and_rename(w: BufWriter<File>, tmp: &Path, path: &Path) -> Result<()> {
+    let f = w
+        .into_inner()
+        .map_err(|e| Error::io("writing", path, e.into_error()))?;
+    f.sync_all().map_err(|e| Error::io("writing", path, e))?;
+    std::fs::rename(tmp, path).map_err(|e| Error::io("renaming into", path, e))
 }
 
 impl Drop for AtomicFile {

@@ -66,11 +66,11 @@ impl Open {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             crate::output::log::create_dir(dir)?;
         }
-        let mut name = std::ffi::OsString::from(".");
-        name.push(path.file_name().unwrap_or_default());
-        name.push(".tmp");
-        let tmp = path.with_file_name(name);
-        let f = File::create(&tmp).map_err(|e| Error::io("creating", path, e))?;
+        // The run files' scheme (issue 14): an exclusive temporary name, never followed
+        // through a planted symlink.
+        let tmp = crate::output::rundir::temp_path(path);
+        let f = crate::output::rundir::create_exclusive(&tmp)
+            .map_err(|e| Error::io("creating", &tmp, e))?;
         let opts = ::mcap::WriteOptions::new()
             .profile("")
             .library(concat!("followbot ", env!("CARGO_PKG_VERSION")))
@@ -133,14 +133,7 @@ impl Open {
 
     fn commit(mut self) -> Result<()> {
         self.out.finish().map_err(|e| mcap_error(&self.path, e))?;
-        let w = self.out.into_inner();
-        let f = w
-            .into_inner()
-            .map_err(|e| Error::io("writing", &self.path, e.into_error()))?;
-        f.sync_all()
-            .map_err(|e| Error::io("writing", &self.path, e))?;
-        std::fs::rename(&self.tmp, &self.path)
-            .map_err(|e| Error::io("renaming into", &self.path, e))
+        crate::output::log::sync_and_rename(self.out.into_inner(), &self.tmp, &self.path)
     }
 }
 
