@@ -124,7 +124,7 @@ fn person_slides_along_wall_and_reaches_last_waypoint() {
         (x - 6.0).hypot(y) < 0.05,
         "person ended at ({x}, {y}), not at the last waypoint"
     );
-    assert!(sim.world.human.as_ref().is_some_and(|h| h.finished()));
+    assert!(sim.world.human().is_some_and(|h| h.finished()));
 }
 
 #[test]

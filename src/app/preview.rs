@@ -19,7 +19,7 @@ pub fn planned_path(scene: &SceneDef) -> Vec<(f64, f64)> {
     };
     let mut path = vec![(h.start.x, h.start.y)];
     match &h.motion {
-        MotionDef::Path(wps) => path.extend(wps.iter().map(|w| (w.x, w.y))),
+        MotionDef::Path(wps) | MotionDef::Cycle(wps) => path.extend(wps.iter().map(|w| (w.x, w.y))),
         MotionDef::Replay(samples) => {
             let dt = scene.sim.dt;
             let (mut x, mut y) = (h.start.x, h.start.y);

@@ -36,6 +36,14 @@ pub const DIFFUSE: f32 = 0.6;
 pub const SLOTS: usize = 2;
 const INSTANCE_CAPACITY: usize = 16;
 
+/// Instances a scene's frames need: the fixed ones, then three per person (legs, shirt, head).
+fn instance_capacity(scene: &SceneDef) -> usize {
+    let people = usize::from(scene.human.is_some())
+        + scene.people.len()
+        + scene.crowd.as_ref().map_or(0, |c| c.count as usize);
+    INSTANCE_CAPACITY + 3 * people
+}
+
 /// The uniform block of the shader.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -114,6 +122,8 @@ pub struct Painter {
     shape_ib: wgpu::Buffer,
     shape_ranges: [Range<u32>; 3],
     instances: wgpu::Buffer,
+    /// Instances the buffer holds.
+    capacity: usize,
     scratch: Vec<Instance>,
     counts: [u32; 3],
     path_vb: Option<wgpu::Buffer>,
@@ -229,6 +239,7 @@ impl Painter {
         };
         let stat = mesh::static_scene(scene);
         let (shapes, shape_ranges) = mesh::unit_shapes();
+        let capacity = instance_capacity(scene);
         let painter = Painter {
             static_vb: buf(
                 "static vertices",
@@ -260,11 +271,12 @@ impl Painter {
             shape_ranges,
             instances: d.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("instances"),
-                size: (INSTANCE_CAPACITY * std::mem::size_of::<Instance>()) as u64,
+                size: (capacity * std::mem::size_of::<Instance>()) as u64,
                 usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }),
-            scratch: Vec::with_capacity(INSTANCE_CAPACITY),
+            scratch: Vec::with_capacity(capacity),
+            capacity,
             counts: [0; 3],
             path_vb: None,
             path_count: 0,
@@ -297,7 +309,7 @@ impl Painter {
         self.scratch
             .push(Instance::new(Mat4::IDENTITY, [1.0; 3], false));
         mesh::body_instances(world, &self.look, &mut self.scratch, &mut self.counts);
-        self.scratch.truncate(INSTANCE_CAPACITY);
+        self.scratch.truncate(self.capacity);
         gpu.queue
             .write_buffer(&self.instances, 0, bytemuck::cast_slice(&self.scratch));
 
@@ -383,7 +395,7 @@ impl Painter {
         pass.set_index_buffer(self.shape_ib.slice(..), wgpu::IndexFormat::Uint32);
         let mut first = 2u32;
         for (range, &n) in self.shape_ranges.iter().zip(&self.counts) {
-            let end = (first + n).min(INSTANCE_CAPACITY as u32);
+            let end = (first + n).min(self.capacity as u32);
             if end > first {
                 pass.draw_indexed(range.clone(), 0, first..end);
             }

@@ -309,7 +309,8 @@ pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; 3]) {
 pub struct BodyLook {
     /// Robot chassis colour.
     pub robot: Rgb,
-    /// The person's parts and colours, if the scene has a person.
+    /// The target's parts and colours, if the scene has a target (every person is drawn
+    /// from its own definition in the world).
     pub human: Option<(BodyParts, [Rgb; 3])>,
 }
 
@@ -366,18 +367,18 @@ pub fn body_instances(
             * Mat4::from_scale(Vec3::new(r, r, ww));
         out.push(Instance::new(m, WHEEL_COLOR, true));
     }
-    let person = match (&look.human, &world.human) {
-        (Some((parts, colors)), Some(h)) => {
+    // Every person: legs and shirt (cylinders) here, heads with the spheres below.
+    let people = || {
+        world.people.iter().map(|h| {
             let (x, y) = h.position(&world.physics);
             let at = Mat4::from_rotation_translation(
                 Quat::from_rotation_z(h.heading as f32),
                 Vec3::new(x as f32, y as f32, 0.0),
             );
-            Some((parts, colors, at))
-        }
-        _ => None,
+            (BodyParts::of(&h.def), &h.def, at)
+        })
     };
-    if let Some((parts, [legs, shirt, _], at)) = person {
+    for (parts, def, at) in people() {
         let upright = |(z0, z1): (f64, f64), radius: f64| {
             let (z0, z1, radius) = (z0 as f32, z1 as f32, radius as f32);
             at * scaled(
@@ -387,12 +388,12 @@ pub fn body_instances(
         };
         out.push(Instance::new(
             upright(parts.legs, parts.legs_radius),
-            *legs,
+            def.legs_color,
             true,
         ));
         out.push(Instance::new(
             upright(parts.shirt, parts.shirt_radius),
-            *shirt,
+            def.shirt_color,
             true,
         ));
     }
@@ -403,13 +404,13 @@ pub fn body_instances(
         WHEEL_COLOR,
         true,
     ));
-    if let Some((parts, [_, _, head], at)) = person {
+    for (parts, def, at) in people() {
         out.push(Instance::new(
             at * scaled(
                 Vec3::new(0.0, 0.0, parts.head_z as f32),
                 Vec3::splat(parts.head_radius as f32),
             ),
-            *head,
+            def.head_color,
             true,
         ));
     }

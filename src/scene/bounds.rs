@@ -181,6 +181,13 @@ pub fn check(s: &SceneDef) -> VResult {
         at_most("human.height", h.height, MAX_PERSON_HEIGHT)?;
         super::path_check::check(h, &s.obstacles)?;
     }
+    for (i, h) in s.people.iter().enumerate() {
+        let field = format!("people[{i}]");
+        pose(&format!("{field}.start"), h.start.x, h.start.y, h.start.yaw_deg)?;
+        at_most(&format!("{field}.radius"), h.radius, MAX_BODY)?;
+        at_most(&format!("{field}.height"), h.height, MAX_PERSON_HEIGHT)?;
+        super::path_check::check_at(&field, h, &s.obstacles)?;
+    }
     mount("laser.mount", &s.laser.mount)?;
     mount("camera.mount", &s.camera.mount)?;
     match &s.overview.mode {

@@ -31,7 +31,7 @@ fn options() -> ron::Options {
 pub fn load_str(text: &str, path: &Path) -> Result<SceneDef> {
     // Editors on Windows may start a UTF-8 file with a byte order mark; RON does not skip it.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let scene: SceneDef = options().from_str(text).map_err(|e| Error::Parse {
+    let mut scene: SceneDef = options().from_str(text).map_err(|e| Error::Parse {
         path: path.to_path_buf(),
         loc: Location {
             line: e.span.start.line,
@@ -40,6 +40,8 @@ pub fn load_str(text: &str, path: &Path) -> Result<SceneDef> {
         message: e.code.to_string(),
     })?;
     super::validate::validate(&scene).map_err(|v| v.locate(text, path))?;
+    // A target listed in `people` moves to `human`, its one place (issue 16).
+    super::people::normalize(&mut scene);
     Ok(scene)
 }
 

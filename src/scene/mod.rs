@@ -16,12 +16,14 @@ mod locate;
 mod mount;
 pub mod p3dx;
 mod path_check;
+pub mod people;
 pub mod read;
 pub mod solid;
 pub mod validate;
 
 pub use avoidance::{AvoidanceDef, PfDef, SafetyDef, VfhDef};
 pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};
+pub use people::{CrowdDef, Heed, PedestrianDef, Role};
 
 use serde::{Deserialize, Serialize};
 
@@ -46,9 +48,19 @@ pub struct SceneDef {
     /// The Pioneer 3-DX.
     #[serde(default)]
     pub robot: RobotDef,
-    /// The person to follow; left out, the scene has no person.
+    /// The person to follow; left out, the scene has no person (unless `people` lists one
+    /// with `role: Target`, which loading moves here: `human` is the target's shorthand).
     #[serde(default)]
     pub human: Option<HumanDef>,
+    /// More people: bystanders (and at most one `Target`, when `human` is left out).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub people: Vec<HumanDef>,
+    /// Bystanders generated from a seed (see [`people::CrowdDef`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crowd: Option<people::CrowdDef>,
+    /// How people walk (the social force model's parameters).
+    #[serde(default, skip_serializing_if = "people::is_default_model")]
+    pub pedestrians: people::PedestrianDef,
     /// What drives the wheels.
     #[serde(default)]
     pub controller: ControllerDef,
@@ -282,6 +294,20 @@ pub struct HumanDef {
     pub speed: f64,
     /// How the person moves. Default: stands still.
     pub motion: MotionDef,
+    /// The person's id in logs, labels and metrics. Default: the target 1, bystanders the
+    /// next free ids in list order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub id: Option<u32>,
+    /// `Target` (the person to follow) or `Bystander`. Default: `Target` for `human`,
+    /// `Bystander` in `people`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub role: Option<people::Role>,
+    /// People of the same group walk together (they keep near the group's centre).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub group: Option<u32>,
+    /// How much the person heeds the robot. Default `Regular`.
+    #[serde(skip_serializing_if = "people::Heed::is_regular")]
+    pub heed: people::Heed,
 }
 
 impl Default for HumanDef {
@@ -295,6 +321,10 @@ impl Default for HumanDef {
             head_color: [0.85, 0.65, 0.5],
             speed: 1.0,
             motion: MotionDef::Stand,
+            id: None,
+            role: None,
+            group: None,
+            heed: people::Heed::Regular,
         }
     }
 }
@@ -307,6 +337,8 @@ pub enum MotionDef {
     Stand,
     /// Walks through the waypoints in order at `speed`, then stands.
     Path(Vec<WaypointDef>),
+    /// Walks through the waypoints in order at `speed`, then again from the first, for ever.
+    Cycle(Vec<WaypointDef>),
     /// Walks straight, turning at random and away from obstacles ahead (V-REP's Walking Bill).
     RandomWalk(RandomWalkDef),
     /// Walks at a velocity set from outside before each physics step (`followbot play`: the

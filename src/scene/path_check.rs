@@ -69,8 +69,20 @@ fn crosses(shape: &Shape, a: [f64; 2], b: [f64; 2]) -> bool {
 /// Checks the person's path against the obstacles. Legs and obstacles are compared through
 /// their bounding boxes first, so the cost is about one comparison per pair.
 pub fn check(h: &HumanDef, obstacles: &[ObstacleDef]) -> Result<(), ValidationError> {
-    let MotionDef::Path(wps) = &h.motion else {
-        return Ok(());
+    check_at("human", h, obstacles)
+}
+
+/// As [`check`], for the person at field path `field` (`people[3]`); a `Cycle`'s closing leg,
+/// from its last waypoint back to its first, is checked too.
+pub fn check_at(
+    field: &str,
+    h: &HumanDef,
+    obstacles: &[ObstacleDef],
+) -> Result<(), ValidationError> {
+    let (wps, cycle) = match &h.motion {
+        MotionDef::Path(w) => (w, false),
+        MotionDef::Cycle(w) => (w, true),
+        _ => return Ok(()),
     };
     let shapes: Vec<(usize, Shape, [f64; 4])> = obstacles
         .iter()
@@ -94,7 +106,9 @@ pub fn check(h: &HumanDef, obstacles: &[ObstacleDef]) -> Result<(), ValidationEr
         return Ok(());
     }
     let mut from = [h.start.x, h.start.y];
-    for (k, w) in wps.iter().enumerate() {
+    let closing = wps.first().filter(|_| cycle && wps.len() > 1);
+    for (k, w) in wps.iter().chain(closing).enumerate() {
+        let k = k % wps.len();
         let to = [w.x, w.y];
         let (x0, x1) = (from[0].min(to[0]), from[0].max(to[0]));
         let (y0, y1) = (from[1].min(to[1]), from[1].max(to[1]));
@@ -104,7 +118,7 @@ pub fn check(h: &HumanDef, obstacles: &[ObstacleDef]) -> Result<(), ValidationEr
             }
             if crosses(s, from, to) {
                 return Err(ValidationError {
-                    field: format!("human.motion[{k}]"),
+                    field: format!("{field}.motion[{k}]"),
                     message: format!(
                         "the path from ({}, {}) to ({}, {}) goes through obstacles[{i}]: the person would stall against it; add a waypoint round it",
                         from[0], from[1], to[0], to[1]

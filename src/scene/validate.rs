@@ -160,12 +160,19 @@ fn fov(field: &str, deg: f64, max: f64) -> VResult {
     Ok(())
 }
 
-/// Checks that neither the robot nor the person starts inside an obstacle or the other:
-/// rapier would push them out at the first step, or wedge them in. Footprints as in
-/// [`footprint`](super::footprint); touching is allowed.
+/// The people a scene file lists, with their field paths: `human`, then `people[i]`.
+fn listed(s: &SceneDef) -> impl Iterator<Item = (String, &HumanDef)> {
+    s.human
+        .iter()
+        .map(|h| ("human".to_string(), h))
+        .chain(s.people.iter().enumerate().map(|(i, h)| (format!("people[{i}]"), h)))
+}
+
+/// Checks that neither the robot nor any listed person starts inside an obstacle, the robot
+/// or another person: rapier would push them out at the first step, or wedge them in.
+/// Footprints as in [`footprint`](super::footprint); touching is allowed.
 fn starts_clear(s: &SceneDef) -> VResult {
     let robot = Shape::robot(&s.robot);
-    let human = s.human.as_ref().map(Shape::human);
     for (i, o) in s.obstacles.iter().enumerate() {
         let shape = Shape::obstacle(o);
         if robot.overlaps(&shape) {
@@ -181,37 +188,51 @@ fn starts_clear(s: &SceneDef) -> VResult {
                 ),
             );
         }
-        if let (Some(h), Some(hs)) = (&s.human, &human)
-            && hs.overlaps(&shape)
-        {
+    }
+    let people: Vec<(String, &HumanDef, Shape)> = listed(s)
+        .map(|(field, h)| (field, h, Shape::human(h)))
+        .collect();
+    for (k, (field, h, hs)) in people.iter().enumerate() {
+        for (i, o) in s.obstacles.iter().enumerate() {
+            if hs.overlaps(&Shape::obstacle(o)) {
+                return fail(
+                    format!("{field}.start"),
+                    format!(
+                        "puts the person inside obstacles[{i}] ({}): a disc of {field}.radius = {} at ({}, {}) overlaps it",
+                        describe(o),
+                        h.radius,
+                        h.start.x,
+                        h.start.y
+                    ),
+                );
+            }
+        }
+        if hs.overlaps(&robot) {
             return fail(
-                "human.start",
+                format!("{field}.start"),
                 format!(
-                    "puts the person inside obstacles[{i}] ({}): a disc of human.radius = {} at ({}, {}) overlaps it",
-                    describe(o),
-                    h.radius,
-                    h.start.x,
-                    h.start.y
+                    "puts the person on the robot: a disc of {field}.radius = {} at ({}, {}) overlaps the robot's footprint at ({}, {})",
+                    h.radius, h.start.x, h.start.y, s.robot.start.x, s.robot.start.y
                 ),
             );
         }
-    }
-    if let (Some(h), Some(hs)) = (&s.human, &human)
-        && hs.overlaps(&robot)
-    {
-        return fail(
-            "human.start",
-            format!(
-                "puts the person on the robot: a disc of human.radius = {} at ({}, {}) overlaps the robot's footprint at ({}, {})",
-                h.radius, h.start.x, h.start.y, s.robot.start.x, s.robot.start.y
-            ),
-        );
+        for (other, _, os) in &people[..k] {
+            if hs.overlaps(os) {
+                return fail(
+                    format!("{field}.start"),
+                    format!(
+                        "puts the person on {other}: their discs at ({}, {}) overlap",
+                        h.start.x, h.start.y
+                    ),
+                );
+            }
+        }
     }
     Ok(())
 }
 
-/// Checks that the robot starts, and the person starts and walks, on the floor (centred on the
-/// origin): off it the robot falls and the person walks on air.
+/// Checks that the robot starts, and every listed person starts and walks, on the floor
+/// (centred on the origin): off it the robot falls and the person walks on air.
 fn on_floor(s: &SceneDef) -> VResult {
     let [sx, sy] = s.world.floor.size;
     let inside = |x: f64, y: f64| x.abs() <= sx / 2.0 && y.abs() <= sy / 2.0;
@@ -226,18 +247,120 @@ fn on_floor(s: &SceneDef) -> VResult {
     if !inside(r.x, r.y) {
         return fail("robot.start", off("the robot", r.x, r.y));
     }
-    if let Some(h) = &s.human {
+    for (field, h) in listed(s) {
         if !inside(h.start.x, h.start.y) {
-            return fail("human.start", off("the person", h.start.x, h.start.y));
+            return fail(
+                format!("{field}.start"),
+                off("the person", h.start.x, h.start.y),
+            );
         }
-        if let MotionDef::Path(wps) = &h.motion {
+        if let MotionDef::Path(wps) | MotionDef::Cycle(wps) = &h.motion {
             for (i, w) in wps.iter().enumerate() {
                 if !inside(w.x, w.y) {
-                    return fail(format!("human.motion[{i}]"), off("a waypoint", w.x, w.y));
+                    return fail(format!("{field}.motion[{i}]"), off("a waypoint", w.x, w.y));
                 }
             }
         }
     }
+    if let Some(c) = &s.crowd {
+        let ((x0, y0), (x1, y1)) = c.area;
+        if !inside(x0, y0) || !inside(x1, y1) {
+            return fail(
+                "crowd.area",
+                off("a corner of the crowd's area", if inside(x0, y0) { x1 } else { x0 }, if inside(x0, y0) { y1 } else { y0 }),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Checks `people`, `crowd` and `pedestrians`: one target at most, unique ids, a bounded
+/// number of people, ranges; then draws the crowd (it may not fit its area).
+fn people_checks(s: &SceneDef) -> VResult {
+    let mut targets = 0usize;
+    if s.human.is_some() {
+        targets += 1;
+    }
+    for (i, h) in s.people.iter().enumerate() {
+        let field = format!("people[{i}]");
+        person(&field, h)?;
+        if h.role == Some(people::Role::Target) {
+            targets += 1;
+            if targets > 1 {
+                return fail(
+                    format!("{field}.role"),
+                    "a second target: the scene has one already (`human` or an earlier people entry with role: Target)".into(),
+                );
+            }
+        }
+    }
+    let crowd = s.crowd.as_ref().map_or(0, |c| c.count as usize);
+    let total = s.people.len() + crowd + usize::from(s.human.is_some());
+    if total > people::MAX_PEOPLE {
+        return limit(
+            if crowd > 0 { "crowd.count" } else { "people" },
+            format!("{total} people, at most {}", people::MAX_PEOPLE),
+        );
+    }
+    let mut ids = std::collections::BTreeMap::new();
+    for (field, h) in listed(s) {
+        if let Some(id) = h.id {
+            if id == 0 {
+                return fail(format!("{field}.id"), "must be >= 1, got 0 (0 means nobody in labels)".into());
+            }
+            if let Some(first) = ids.insert(id, field.clone()) {
+                return fail(format!("{field}.id"), format!("{id} is {first}'s id already"));
+            }
+        }
+    }
+    if let Some(c) = &s.crowd {
+        let ((x0, y0), (x1, y1)) = c.area;
+        for (k, v) in [("area.0.0", x0), ("area.0.1", y0), ("area.1.0", x1), ("area.1.1", y1)] {
+            finite(&format!("crowd.{k}"), v)?;
+        }
+        non_negative("crowd.speed.0", c.speed.0)?;
+        non_negative("crowd.speed.1", c.speed.1)?;
+        at_most("crowd.speed.1", c.speed.1, 10.0)?;
+        if c.speed.1 < c.speed.0 {
+            return fail(
+                "crowd.speed",
+                format!("must be (low, high) with low <= high, got ({}, {})", c.speed.0, c.speed.1),
+            );
+        }
+        positive("crowd.radius", c.radius)?;
+        at_most("crowd.radius", c.radius, 1.0)?;
+        finite("crowd.look_alike", c.look_alike)?;
+        if !(0.0..=1.0).contains(&c.look_alike) {
+            return fail("crowd.look_alike", format!("must be in 0..1, got {}", c.look_alike));
+        }
+        if c.goals > 1000 {
+            return limit("crowd.goals", format!("{} goals, at most 1000", c.goals));
+        }
+    }
+    let m = &s.pedestrians;
+    positive("pedestrians.relaxation_time", m.relaxation_time)?;
+    for (k, v) in [
+        ("goal_factor", m.goal_factor),
+        ("social_factor", m.social_factor),
+        ("lambda", m.lambda),
+        ("n", m.n),
+        ("n_prime", m.n_prime),
+        ("obstacle_factor", m.obstacle_factor),
+        ("group_factor", m.group_factor),
+    ] {
+        non_negative(&format!("pedestrians.{k}"), v)?;
+        at_most(&format!("pedestrians.{k}"), v, 1000.0)?;
+    }
+    positive("pedestrians.gamma", m.gamma)?;
+    positive("pedestrians.obstacle_sigma", m.obstacle_sigma)?;
+    at_most("pedestrians.obstacle_sigma", m.obstacle_sigma, 10.0)?;
+    positive("pedestrians.max_speed_factor", m.max_speed_factor)?;
+    at_most("pedestrians.max_speed_factor", m.max_speed_factor, 10.0)?;
+    positive("pedestrians.cutoff", m.cutoff)?;
+    at_most("pedestrians.cutoff", m.cutoff, 100.0)?;
+    positive("pedestrians.stuck_after", m.stuck_after)?;
+    // The crowd is drawn here so that a crowd that does not fit is an error at load time.
+    people::resolve(s)?;
     Ok(())
 }
 
@@ -250,6 +373,79 @@ fn describe(o: &ObstacleDef) -> String {
             w.from[0], w.from[1], w.to[0], w.to[1]
         ),
     }
+}
+
+/// Checks one person's fields; `p` is the field path (`human`, `people[3]`).
+fn person(p: &str, h: &HumanDef) -> VResult {
+    let f = |name: &str| format!("{p}.{name}");
+    pose(&f("start"), &h.start)?;
+    positive(&f("radius"), h.radius)?;
+    positive(&f("height"), h.height)?;
+    if h.height <= 2.0 * h.radius {
+        return fail(
+            f("height"),
+            format!(
+                "must be > 2 * {p}.radius = {}, got {}",
+                2.0 * h.radius,
+                h.height
+            ),
+        );
+    }
+    color(&f("shirt_color"), &h.shirt_color)?;
+    color(&f("legs_color"), &h.legs_color)?;
+    color(&f("head_color"), &h.head_color)?;
+    non_negative(&f("speed"), h.speed)?;
+    at_most(&f("speed"), h.speed, 10.0)?;
+    match &h.motion {
+        MotionDef::Stand => {}
+        MotionDef::Path(wps) | MotionDef::Cycle(wps) => {
+            if wps.is_empty() {
+                let kind = if matches!(h.motion, MotionDef::Cycle(_)) {
+                    "Cycle"
+                } else {
+                    "Path"
+                };
+                return fail(f("motion"), format!("a {kind} needs at least one waypoint"));
+            }
+            if wps.len() > MAX_LIST {
+                return limit(
+                    f("motion"),
+                    format!("{} waypoints, at most {MAX_LIST}", wps.len()),
+                );
+            }
+            let mut length = 0.0;
+            let (mut px, mut py) = (h.start.x, h.start.y);
+            for (i, w) in wps.iter().enumerate() {
+                finite(&format!("{p}.motion[{i}].x"), w.x)?;
+                finite(&format!("{p}.motion[{i}].y"), w.y)?;
+                non_negative(&format!("{p}.motion[{i}].pause"), w.pause)?;
+                length += (w.x - px).hypot(w.y - py);
+                (px, py) = (w.x, w.y);
+            }
+            let pauses: f64 = wps.iter().map(|w| w.pause).sum();
+            if length < 1e-6 && pauses == 0.0 {
+                return fail(
+                    f("motion"),
+                    "the path has no length and no pause: nothing would move".into(),
+                );
+            }
+            if length > 0.0 && h.speed == 0.0 {
+                return fail(
+                    f("speed"),
+                    "must be > 0 for a Path of non-zero length, got 0".into(),
+                );
+            }
+        }
+        MotionDef::RandomWalk(rw) => {
+            positive(&f("motion.turn_every"), rw.turn_every)?;
+            non_negative(&f("motion.max_turn_deg"), rw.max_turn_deg)?;
+            at_most(&f("motion.max_turn_deg"), rw.max_turn_deg, 180.0)?;
+            positive(&f("motion.avoid_distance"), rw.avoid_distance)?;
+        }
+        MotionDef::Driven => {}
+        MotionDef::Replay(samples) => replay_samples(p, samples)?,
+    }
+    Ok(())
 }
 
 /// Checks every field of a scene.
@@ -373,69 +569,12 @@ pub fn validate(s: &SceneDef) -> VResult {
     color("robot.color", &r.color)?;
 
     if let Some(h) = &s.human {
-        pose("human.start", &h.start)?;
-        positive("human.radius", h.radius)?;
-        positive("human.height", h.height)?;
-        if h.height <= 2.0 * h.radius {
-            return fail(
-                "human.height",
-                format!(
-                    "must be > 2 * human.radius = {}, got {}",
-                    2.0 * h.radius,
-                    h.height
-                ),
-            );
-        }
-        color("human.shirt_color", &h.shirt_color)?;
-        color("human.legs_color", &h.legs_color)?;
-        color("human.head_color", &h.head_color)?;
-        non_negative("human.speed", h.speed)?;
-        at_most("human.speed", h.speed, 10.0)?;
-        match &h.motion {
-            MotionDef::Stand => {}
-            MotionDef::Path(wps) => {
-                if wps.is_empty() {
-                    return fail("human.motion", "a Path needs at least one waypoint".into());
-                }
-                if wps.len() > MAX_LIST {
-                    return limit(
-                        "human.motion",
-                        format!("{} waypoints, at most {MAX_LIST}", wps.len()),
-                    );
-                }
-                let mut length = 0.0;
-                let (mut px, mut py) = (h.start.x, h.start.y);
-                for (i, w) in wps.iter().enumerate() {
-                    finite(&format!("human.motion[{i}].x"), w.x)?;
-                    finite(&format!("human.motion[{i}].y"), w.y)?;
-                    non_negative(&format!("human.motion[{i}].pause"), w.pause)?;
-                    length += (w.x - px).hypot(w.y - py);
-                    (px, py) = (w.x, w.y);
-                }
-                let pauses: f64 = wps.iter().map(|w| w.pause).sum();
-                if length < 1e-6 && pauses == 0.0 {
-                    return fail(
-                        "human.motion",
-                        "the path has no length and no pause: nothing would move".into(),
-                    );
-                }
-                if length > 0.0 && h.speed == 0.0 {
-                    return fail(
-                        "human.speed",
-                        "must be > 0 for a Path of non-zero length, got 0".into(),
-                    );
-                }
-            }
-            MotionDef::RandomWalk(rw) => {
-                positive("human.motion.turn_every", rw.turn_every)?;
-                non_negative("human.motion.max_turn_deg", rw.max_turn_deg)?;
-                at_most("human.motion.max_turn_deg", rw.max_turn_deg, 180.0)?;
-                positive("human.motion.avoid_distance", rw.avoid_distance)?;
-            }
-            MotionDef::Driven => {}
-            MotionDef::Replay(samples) => replay_samples(samples)?,
+        person("human", h)?;
+        if h.role == Some(people::Role::Bystander) {
+            return fail("human.role", "the `human` is the target: leave role out, or list a bystander in `people`".into());
         }
     }
+    people_checks(s)?;
 
     on_floor(s)?;
     starts_clear(s)?;
@@ -652,25 +791,25 @@ pub fn validate(s: &SceneDef) -> VResult {
 pub const MAX_REPLAY_SAMPLES: usize = 216_000;
 
 /// A `Replay` motion's samples: finite, times from 0 in order, speeds at most 10 m/s.
-fn replay_samples(samples: &[(f64, f64, f64)]) -> VResult {
+fn replay_samples(p: &str, samples: &[(f64, f64, f64)]) -> VResult {
     if samples.len() > MAX_REPLAY_SAMPLES {
         return limit(
-            "human.motion",
+            format!("{p}.motion"),
             format!("{} samples, at most {MAX_REPLAY_SAMPLES}", samples.len()),
         );
     }
     let mut last = 0.0;
     for (i, &(t, vx, vy)) in samples.iter().enumerate() {
-        non_negative(&format!("human.motion[{i}].t"), t)?;
-        finite(&format!("human.motion[{i}].vx"), vx)?;
-        finite(&format!("human.motion[{i}].vy"), vy)?;
+        non_negative(&format!("{p}.motion[{i}].t"), t)?;
+        finite(&format!("{p}.motion[{i}].vx"), vx)?;
+        finite(&format!("{p}.motion[{i}].vy"), vy)?;
         if t < last {
             return fail(
-                format!("human.motion[{i}].t"),
+                format!("{p}.motion[{i}].t"),
                 format!("times must not decrease, got {t} after {last}"),
             );
         }
-        at_most(&format!("human.motion[{i}] speed"), vx.hypot(vy), 10.0)?;
+        at_most(&format!("{p}.motion[{i}] speed"), vx.hypot(vy), 10.0)?;
         last = t;
     }
     Ok(())

@@ -522,7 +522,7 @@ impl<'a> Sim<'a> {
         m.steps = self.world.steps;
         m.collisions = self.world.contacts;
         m.path_lengths.robot_odometry = self.odometry.distance;
-        if let Some(h) = &self.world.human {
+        if let Some(h) = self.world.human() {
             m.path_lengths.human = h.walked;
         }
         let truth = self.world.robot_pose();

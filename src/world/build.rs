@@ -10,8 +10,9 @@ use crate::scene::{ObstacleDef, SceneDef};
 pub const UD_FLOOR: u128 = 1;
 /// Collider user data of the robot's parts.
 pub const UD_ROBOT: u128 = 2;
-/// Collider user data of the person.
-pub const UD_HUMAN: u128 = 3;
+/// Collider user data of the person of id 0; person `id` has `UD_PERSON0 + id` (above every
+/// obstacle's).
+pub const UD_PERSON0: u128 = 1 << 64;
 /// Collider user data of obstacle 0; obstacle i has `UD_OBSTACLE0 + i`.
 pub const UD_OBSTACLE0: u128 = 16;
 
@@ -104,15 +105,29 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
         })
         .collect();
     let robot = Robot::build(&mut physics, &scene.robot);
-    let human = scene
-        .human
-        .as_ref()
-        .map(|h| Human::build(&mut physics, h, scene.world.floor.size, scene.sim.seed));
+    let (target, bystanders) =
+        crate::scene::people::resolve(scene).map_err(|v| crate::Error::Invalid {
+            path: std::path::PathBuf::from(format!("scene {:?}", scene.name)),
+            loc: None,
+            field: v.field,
+            message: v.message,
+        })?;
+    let floor_size = scene.world.floor.size;
+    let mut people = Vec::with_capacity(bystanders.len() + 1);
+    people.extend(
+        target
+            .iter()
+            .chain(&bystanders)
+            .map(|h| Human::build(&mut physics, h, floor_size, scene.sim.seed)),
+    );
 
     let mut world = World {
         physics,
         robot,
-        human,
+        target: target.as_ref().map(|_| 0),
+        people,
+        pedestrians: scene.pedestrians.clone(),
+        crowd: Default::default(),
         floor,
         obstacles,
         time: 0.0,

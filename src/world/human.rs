@@ -1,5 +1,7 @@
-//! The person: a kinematic capsule moved by rapier's kinematic character controller, so that it
-//! slides along walls and never passes through an obstacle.
+//! A person: a kinematic capsule moved by rapier's kinematic character controller, so that it
+//! slides along walls, the robot and other people and passes through none of them. What the
+//! person wants (its [`Intent`]) comes from its motion here; how it walks, pushed by others,
+//! from the pedestrian model (`world::crowd`).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -7,7 +9,7 @@ use rapier3d::control::{CharacterLength, KinematicCharacterController};
 use rapier3d::parry::shape::Capsule;
 use rapier3d::prelude::*;
 
-use super::{GROUP_HUMAN, GROUP_OBSTACLE, GROUP_ROBOT, build::UD_HUMAN};
+use super::{GROUP_HUMAN, GROUP_OBSTACLE, GROUP_ROBOT, build::UD_PERSON0};
 use crate::geom::wrap_angle;
 use crate::scene::{HumanDef, MotionDef, RandomWalkDef, WaypointDef};
 
@@ -57,10 +59,12 @@ impl BodyParts {
 #[derive(Debug, Clone)]
 enum Motion {
     Stand,
+    /// Waypoints in order; `cycle` starts again from the first after the last.
     Path {
         waypoints: Vec<WaypointDef>,
         next: usize,
         pause_left: f64,
+        cycle: bool,
     },
     Random {
         def: RandomWalkDef,
@@ -77,6 +81,29 @@ enum Motion {
     },
 }
 
+/// What a person wants to do in the coming step, before the pedestrian model's pushes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Intent {
+    /// Stand still (no motion, a pause, the end of a path).
+    Stop,
+    /// Walk in direction `dir` (a unit vector) at `speed`, m/s, toward `goal` when there is one.
+    Walk {
+        /// Unit direction, world frame.
+        dir: (f64, f64),
+        /// Preferred speed, m/s.
+        speed: f64,
+        /// The point walked to, when the motion has one.
+        goal: Option<(f64, f64)>,
+    },
+    /// Move at exactly this velocity (world frame, m/s): driven from outside or replayed; the
+    /// pedestrian model leaves it alone, the body still stops at what it meets.
+    Exact(f64, f64),
+}
+
+/// How close to a waypoint counts as reached, m: a person pushed aside by others never hits
+/// the exact point.
+pub const ARRIVE: f64 = 0.15;
+
 /// The person's rapier handles and walking state.
 #[derive(Debug, Clone)]
 pub struct Human {
@@ -84,28 +111,42 @@ pub struct Human {
     pub body: RigidBodyHandle,
     /// The capsule collider.
     pub collider: ColliderHandle,
-    /// The scene's description of the person.
+    /// The scene's description of the person (its id and role resolved).
     pub def: HumanDef,
+    /// The person's id (labels, logs, metrics).
+    pub id: u32,
     /// Walking direction, rad.
     pub heading: f64,
     /// Distance walked so far, m.
     pub walked: f64,
+    /// The velocity the pedestrian model gave for the coming step (world frame, m/s).
+    pub velocity: (f64, f64),
+    /// The velocity actually walked in the last step (after what the body met), m/s.
+    pub moved: (f64, f64),
     /// Half extents of the floor, m: a random walk turns back before the edge.
     floor_half: [f64; 2],
     shape: Capsule,
     controller: KinematicCharacterController,
     motion: Motion,
     clock: f64,
+    /// Seconds walked with too little progress (see `PedestrianDef::stuck_after`).
+    pub(crate) stuck: f64,
+    /// A sidestep under way: the turn from the wanted direction, rad, and the time left, s.
+    pub(crate) detour: Option<(f64, f64)>,
+    /// Sidesteps taken since the last waypoint reached (they alternate sides).
+    pub(crate) detours: u32,
 }
 
 impl Human {
-    /// Adds the person to `physics`; `seed` drives the random walk.
+    /// Adds the person to `physics`; `seed` drives the random walk. `def.id` must be resolved
+    /// ([`crate::scene::people::resolve`]); a missing id counts as 0 (nobody).
     pub fn build(
         physics: &mut PhysicsWorld,
         def: &HumanDef,
         floor_size: [f64; 2],
         seed: u64,
     ) -> Human {
+        let id = def.id.unwrap_or(0);
         let half = (def.height / 2.0 - def.radius) as Real;
         let shape = Capsule::new_z(half, def.radius as Real);
         let z = FOOT_CLEARANCE + def.height / 2.0;
@@ -119,7 +160,7 @@ impl Human {
                     GROUP_ROBOT | GROUP_OBSTACLE,
                     InteractionTestMode::And,
                 ))
-                .user_data(UD_HUMAN),
+                .user_data(UD_PERSON0 + id as u128),
             Some(body),
         );
         let controller = KinematicCharacterController {
@@ -130,13 +171,16 @@ impl Human {
             autostep: None,
             ..KinematicCharacterController::default()
         };
+        let path = |w: &Vec<WaypointDef>, cycle| Motion::Path {
+            waypoints: w.clone(),
+            next: 0,
+            pause_left: 0.0,
+            cycle,
+        };
         let motion = match &def.motion {
             MotionDef::Stand => Motion::Stand,
-            MotionDef::Path(w) => Motion::Path {
-                waypoints: w.clone(),
-                next: 0,
-                pause_left: 0.0,
-            },
+            MotionDef::Path(w) => path(w, false),
+            MotionDef::Cycle(w) => path(w, true),
             MotionDef::Driven => Motion::Driven(0.0, 0.0),
             MotionDef::Replay(samples) => Motion::Replay {
                 samples: samples.clone(),
@@ -144,7 +188,10 @@ impl Human {
                 v: (0.0, 0.0),
             },
             MotionDef::RandomWalk(r) => {
-                let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
+                // Each person's walk draws from its own stream (the id mixed in).
+                let mut rng = ChaCha8Rng::seed_from_u64(
+                    seed ^ 0x9e37_79b9_7f4a_7c15 ^ (id as u64).wrapping_mul(0xff51_afd7_ed55_8ccd),
+                );
                 let next_turn = exp_draw(&mut rng, r.turn_every);
                 Motion::Random {
                     def: r.clone(),
@@ -157,13 +204,19 @@ impl Human {
             body,
             collider,
             def: def.clone(),
+            id,
             heading: def.start.yaw_deg.to_radians(),
             walked: 0.0,
+            velocity: (0.0, 0.0),
+            moved: (0.0, 0.0),
             floor_half: [floor_size[0] / 2.0, floor_size[1] / 2.0],
             shape,
             controller,
             motion,
             clock: 0.0,
+            stuck: 0.0,
+            detour: None,
+            detours: 0,
         }
     }
 
@@ -180,20 +233,22 @@ impl Human {
                 waypoints,
                 next,
                 pause_left,
-            } => *next >= waypoints.len() && *pause_left <= 0.0,
+                cycle,
+            } => !cycle && *next >= waypoints.len() && *pause_left <= 0.0,
             Motion::Stand => true,
             Motion::Random { .. } | Motion::Driven(..) => false,
             Motion::Replay { samples, next, v } => *next >= samples.len() && *v == (0.0, 0.0),
         }
     }
 
-    /// True while the person is walking (not standing or pausing).
+    /// True while the person means to walk (not standing or pausing).
     pub fn is_walking(&self) -> bool {
         match &self.motion {
             Motion::Path {
                 waypoints,
                 next,
                 pause_left,
+                ..
             } => *next < waypoints.len() && *pause_left <= 0.0,
             Motion::Stand => false,
             Motion::Random { .. } => true,
@@ -213,8 +268,26 @@ impl Human {
         }
     }
 
-    /// Moves the capsule for the coming physics step.
-    pub fn walk(&mut self, physics: &mut PhysicsWorld, dt: f64) {
+    /// Skips to the next waypoint of a cycle (a stuck walker's way out); false for any other
+    /// motion.
+    pub(crate) fn skip_waypoint(&mut self) -> bool {
+        match &mut self.motion {
+            Motion::Path {
+                waypoints,
+                next,
+                cycle: true,
+                ..
+            } => {
+                *next = (*next + 1) % waypoints.len().max(1);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Advances the motion's clock by `dt` and says what the person wants to do in the coming
+    /// step: waypoints reached, pauses served, random turns drawn here.
+    pub fn intent(&mut self, physics: &PhysicsWorld, dt: f64) -> Intent {
         // A replay's samples are stamped with the time before their step: due when the
         // clock (before this step's dt) has reached them, with half a step for rounding.
         if let Motion::Replay { samples, next, v } = &mut self.motion {
@@ -228,37 +301,42 @@ impl Human {
         }
         self.clock += dt;
         let (x, y) = self.position(physics);
-        let step = self.def.speed * dt;
-        let desired = match &mut self.motion {
-            Motion::Stand => return,
+        let speed = self.def.speed;
+        match &mut self.motion {
+            Motion::Stand => Intent::Stop,
             Motion::Driven(vx, vy) | Motion::Replay { v: (vx, vy), .. } => {
-                if *vx == 0.0 && *vy == 0.0 {
-                    return;
-                }
-                self.heading = vy.atan2(*vx);
-                (*vx * dt, *vy * dt)
+                Intent::Exact(*vx, *vy)
             }
             Motion::Path {
                 waypoints,
                 next,
                 pause_left,
+                cycle,
             } => {
                 if *pause_left > 0.0 {
                     *pause_left -= dt;
-                    return;
+                    return Intent::Stop;
+                }
+                if *cycle && *next >= waypoints.len() {
+                    *next = 0;
                 }
                 let Some(wp) = waypoints.get(*next) else {
-                    return;
+                    return Intent::Stop;
                 };
                 let (dx, dy) = (wp.x - x, wp.y - y);
                 let d = dx.hypot(dy);
-                if d <= step.max(1e-9) {
+                if d <= ARRIVE.max(speed * dt) {
                     *next += 1;
                     *pause_left = wp.pause;
-                    (dx, dy)
-                } else {
-                    self.heading = dy.atan2(dx);
-                    (dx / d * step, dy / d * step)
+                    self.stuck = 0.0;
+                    self.detours = 0;
+                    self.detour = None;
+                    return Intent::Stop;
+                }
+                Intent::Walk {
+                    dir: (dx / d, dy / d),
+                    speed,
+                    goal: Some((wp.x, wp.y)),
                 }
             }
             Motion::Random {
@@ -280,30 +358,70 @@ impl Human {
                     self.def.radius,
                     self.floor_half,
                 );
-                (self.heading.cos() * step, self.heading.sin() * step)
+                Intent::Walk {
+                    dir: (self.heading.cos(), self.heading.sin()),
+                    speed,
+                    goal: None,
+                }
             }
+        }
+    }
+
+    /// Moves the capsule at `self.velocity` for the coming physics step: it slides along
+    /// obstacles, the robot and other people, and goes through none of them.
+    pub fn walk(&mut self, physics: &mut PhysicsWorld, dt: f64) {
+        let (vx, vy) = self.velocity;
+        if vx == 0.0 && vy == 0.0 {
+            self.moved = (0.0, 0.0);
+            return;
+        }
+        if vx.hypot(vy) > 1e-3 {
+            self.heading = vy.atan2(vx);
+        }
+        let moved = {
+            let qp = body_queries(physics, self.collider);
+            let pos = *physics.bodies[self.body].position();
+            let m = self.controller.move_shape(
+                dt as Real,
+                &qp,
+                &self.shape,
+                &pos,
+                Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0),
+                |_| {},
+            );
+            (pos, m.translation)
         };
-        let qp = obstacle_queries(physics);
-        let pos = *physics.bodies[self.body].position();
-        let moved = self.controller.move_shape(
-            dt as Real,
-            &qp,
-            &self.shape,
-            &pos,
-            Vector::new(desired.0 as Real, desired.1 as Real, 0.0),
-            |_| {},
-        );
-        let mut t = moved.translation;
+        let (pos, mut t) = moved;
         t.z = 0.0;
-        self.walked += (t.x as f64).hypot(t.y as f64);
+        let step = (t.x as f64).hypot(t.y as f64);
+        self.walked += step;
+        self.moved = (t.x as f64 / dt, t.y as f64 / dt);
         if let Some(b) = physics.bodies.get_mut(self.body) {
             b.set_next_kinematic_translation(pos.translation + t);
         }
     }
 }
 
+/// Shape queries for a walking person: obstacles, the robot and the other people (never the
+/// person's own capsule), so the body slides along them rather than through or into them.
+fn body_queries(physics: &PhysicsWorld, me: ColliderHandle) -> QueryPipeline<'_> {
+    physics.broad_phase.as_query_pipeline(
+        physics.narrow_phase.query_dispatcher(),
+        &physics.bodies,
+        &physics.colliders,
+        QueryFilter::default()
+            // A member of both groups: people accept robot parts, the robot accepts people.
+            .groups(InteractionGroups::new(
+                GROUP_HUMAN | GROUP_ROBOT,
+                GROUP_OBSTACLE | GROUP_ROBOT | GROUP_HUMAN,
+                InteractionTestMode::And,
+            ))
+            .exclude_collider(me),
+    )
+}
+
 /// Ray and shape queries against the obstacles only, as the person meets them.
-fn obstacle_queries(physics: &PhysicsWorld) -> QueryPipeline<'_> {
+pub(crate) fn obstacle_queries(physics: &PhysicsWorld) -> QueryPipeline<'_> {
     physics.broad_phase.as_query_pipeline(
         physics.narrow_phase.query_dispatcher(),
         &physics.bodies,

@@ -5,6 +5,7 @@
 //! recorder and the metrics; the controller never sees it.
 
 pub mod build;
+pub mod crowd;
 pub mod human;
 pub mod robot;
 pub mod tiles;
@@ -37,8 +38,10 @@ pub enum ColliderKind {
     Obstacle(usize),
     /// A part of the robot.
     Robot,
-    /// The person.
+    /// The person to follow.
     Human,
+    /// Another person, by id.
+    Bystander(u32),
 }
 
 /// Contacts of the robot counted so far: each new touch (a contact that was not there the step
@@ -49,6 +52,20 @@ pub struct ContactCounts {
     pub obstacles: u32,
     /// Touches between the robot and the person.
     pub human: u32,
+    /// Touches between the robot and bystanders (issue 16).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub bystanders: u32,
+    /// Touches (with any person) where the robot moved into the person: its speed toward the
+    /// person was the larger at the touch (SEAN's robot-on-person).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub robot_on_person: u32,
+    /// Touches where the person moved into the robot (SEAN's person-on-robot).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub person_on_robot: u32,
+}
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
 }
 
 /// The world pose of a sensor mounted at `m` on a robot whose base frame is at `base`.
@@ -64,8 +81,14 @@ pub struct World {
     pub physics: PhysicsWorld,
     /// The robot's bodies and joints.
     pub robot: Robot,
-    /// The person, if the scene has one.
-    pub human: Option<Human>,
+    /// Everyone in the scene: the target first (when the scene has one), then the bystanders.
+    pub people: Vec<Human>,
+    /// Index of the target in `people` (0), when the scene has one.
+    pub target: Option<usize>,
+    /// The pedestrian model's parameters.
+    pub pedestrians: crate::scene::PedestrianDef,
+    /// The pedestrian model's buffers.
+    pub crowd: crowd::Crowd,
     /// The floor's collider.
     pub floor: ColliderHandle,
     /// Obstacle colliders, in the scene's order.
@@ -95,17 +118,71 @@ impl World {
         Some(match c.user_data {
             u if u == build::UD_FLOOR => ColliderKind::Floor,
             u if u == build::UD_ROBOT => ColliderKind::Robot,
-            u if u == build::UD_HUMAN => ColliderKind::Human,
+            u if u >= build::UD_PERSON0 => {
+                let id = (u - build::UD_PERSON0) as u32;
+                if self.human().is_some_and(|t| t.id == id) {
+                    ColliderKind::Human
+                } else {
+                    ColliderKind::Bystander(id)
+                }
+            }
             u => ColliderKind::Obstacle((u - build::UD_OBSTACLE0) as usize),
         })
+    }
+
+    /// The person id a collider belongs to, if it is a person's.
+    pub fn person_of(&self, h: ColliderHandle) -> Option<u32> {
+        let c = self.physics.colliders.get(h)?;
+        (c.user_data >= build::UD_PERSON0).then(|| (c.user_data - build::UD_PERSON0) as u32)
+    }
+
+    /// The person to follow, if the scene has one.
+    pub fn human(&self) -> Option<&Human> {
+        self.target.and_then(|i| self.people.get(i))
+    }
+
+    /// The person to follow, to drive it.
+    pub fn human_mut(&mut self) -> Option<&mut Human> {
+        self.target.and_then(|i| self.people.get_mut(i))
+    }
+
+    /// Everyone but the target.
+    pub fn bystanders(&self) -> impl Iterator<Item = &Human> {
+        let skip = self.target;
+        self.people
+            .iter()
+            .enumerate()
+            .filter(move |(i, _)| Some(*i) != skip)
+            .map(|(_, h)| h)
+    }
+
+    /// The robot as the pedestrian model sees it: a disc round the chassis, with its velocity.
+    pub fn robot_disc(&self) -> crowd::RobotDisc {
+        let b = &self.physics.bodies[self.robot.chassis];
+        let (t, v) = (b.translation(), b.linvel());
+        let [len, width, _] = self.robot.body_size;
+        crowd::RobotDisc {
+            x: t.x as f64,
+            y: t.y as f64,
+            vx: v.x as f64,
+            vy: v.y as f64,
+            radius: 0.5 * len.hypot(width),
+        }
     }
 
     /// Advances the world by one physics step of `dt` seconds: the person walks, the wheels'
     /// motors take their targets, rapier steps, and new robot contacts are counted.
     pub fn step(&mut self, dt: f64) {
-        // human.walk(dt): the kinematic capsule moves for the next step
-        if let Some(h) = &mut self.human {
+        // crowd.plan(dt): every person's velocity from the pedestrian model
+        if !self.people.is_empty() {
+            let robot = self.robot_disc();
+            self.crowd
+                .plan(&mut self.people, &self.physics, &robot, &self.pedestrians, dt);
+        }
+        // human.walk(dt): the kinematic capsules move for the next step
+        for h in &mut self.people {
             h.walk(&mut self.physics, dt);
+            h.velocity = h.moved;
         }
         // world.step(dt): rapier
         self.physics.integration_parameters.dt = dt as Real;
@@ -118,13 +195,16 @@ impl World {
     /// Checks that every moving body's pose and velocity are finite: a body that is not (a
     /// solver blow-up, a NaN command) is named in the error, with the time.
     pub fn check_finite(&self) -> crate::Result<()> {
-        let bodies = [
-            Some(("robot chassis", self.robot.chassis)),
-            Some(("robot left wheel", self.robot.left_wheel)),
-            Some(("robot right wheel", self.robot.right_wheel)),
-            self.human.as_ref().map(|h| ("person", h.body)),
+        let robot = [
+            ("robot chassis".to_string(), self.robot.chassis),
+            ("robot left wheel".to_string(), self.robot.left_wheel),
+            ("robot right wheel".to_string(), self.robot.right_wheel),
         ];
-        for (name, h) in bodies.into_iter().flatten() {
+        let people = self
+            .people
+            .iter()
+            .map(|h| (format!("person {}", h.id), h.body));
+        for (name, h) in robot.into_iter().chain(people) {
             let Some(b) = self.physics.bodies.get(h) else {
                 continue;
             };
@@ -186,7 +266,7 @@ impl World {
 
     /// Ground-truth position of the person's axis on the floor, m.
     pub fn human_position(&self) -> Option<(f64, f64)> {
-        self.human.as_ref().map(|h| h.position(&self.physics))
+        self.human().map(|h| h.position(&self.physics))
     }
 
     /// Ground-truth world pose of a sensor mounted on the robot (x forward, y left, z up in the
@@ -223,6 +303,21 @@ impl World {
     pub fn place_robot(&mut self, pose: Pose2) {
         self.robot.place(&mut self.physics, pose);
         self.refresh_queries();
+    }
+
+    /// Who moved into whom at a touch between the robot and person `id`: true when the
+    /// robot's speed toward the person is at least the person's toward the robot.
+    fn robot_moved_into(&self, id: u32) -> bool {
+        let Some(h) = self.people.iter().find(|h| h.id == id) else {
+            return true;
+        };
+        let r = self.robot_disc();
+        let (px, py) = h.position(&self.physics);
+        let (dx, dy) = (px - r.x, py - r.y);
+        let d = dx.hypot(dy).max(1e-9);
+        let robot_toward = (r.vx * dx + r.vy * dy) / d;
+        let person_toward = -(h.moved.0 * dx + h.moved.1 * dy) / d;
+        robot_toward >= person_toward
     }
 
     fn count_contacts(&mut self) {
@@ -262,7 +357,15 @@ impl World {
             match kind {
                 Some(ColliderKind::Obstacle(_)) => self.contacts.obstacles += 1,
                 Some(ColliderKind::Human) => self.contacts.human += 1,
+                Some(ColliderKind::Bystander(_)) => self.contacts.bystanders += 1,
                 _ => continue,
+            }
+            if let Some(id) = self.person_of(other) {
+                if self.robot_moved_into(id) {
+                    self.contacts.robot_on_person += 1;
+                } else {
+                    self.contacts.person_on_robot += 1;
+                }
             }
             self.new_contacts.extend(kind);
         }

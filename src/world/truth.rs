@@ -5,7 +5,7 @@
 use rapier3d::prelude::*;
 use serde::Serialize;
 
-use super::{BodyParts, GROUP_OBSTACLE, World};
+use super::{BodyParts, GROUP_HUMAN, GROUP_OBSTACLE, Human, World};
 use crate::types::Intrinsics;
 
 /// Samples around the shirt's circumference.
@@ -61,20 +61,33 @@ impl ShirtTruth {
     }
 }
 
-/// The shirt as the camera at `cam` (world pose, looking along its +x) with intrinsics `k`
-/// sees it. `None` when the scene has no person.
+/// The target's shirt as the camera at `cam` (world pose, looking along its +x) with
+/// intrinsics `k` sees it. `None` when the scene has no person to follow.
 pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTruth> {
-    let human = world.human.as_ref()?;
+    Some(shirt_truth_of(world, world.human()?, cam, k))
+}
+
+/// What blocks the camera's view: obstacles and people (the one looked at excluded).
+fn occluders(world: &World, except: Option<ColliderHandle>) -> QueryPipeline<'_> {
+    let filter = QueryFilter::default().groups(InteractionGroups::new(
+        Group::ALL,
+        GROUP_OBSTACLE | GROUP_HUMAN,
+        InteractionTestMode::And,
+    ));
+    world.query_pipeline(match except {
+        Some(c) => filter.exclude_collider(c),
+        None => filter,
+    })
+}
+
+/// As [`shirt_truth`], for any person: obstacles and the other people hide it.
+pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) -> ShirtTruth {
     let parts = BodyParts::of(&human.def);
     let (hx, hy) = human.position(&world.physics);
     let r = parts.shirt_radius;
     let (z0, z1) = parts.shirt;
     let eye = cam.translation;
-    let qp = world.query_pipeline(QueryFilter::default().groups(InteractionGroups::new(
-        Group::ALL,
-        GROUP_OBSTACLE,
-        InteractionTestMode::And,
-    )));
+    let qp = occluders(world, Some(human.collider));
 
     let da = std::f64::consts::TAU / AROUND as f64;
     let dz = (z1 - z0) / UP as f64;
@@ -135,7 +148,7 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
         }
     }
     if seen_area <= 0.0 {
-        return Some(ShirtTruth::hidden());
+        return ShirtTruth::hidden();
     }
     let (cx, cy) = (su / seen_area, sv / seen_area);
     // The centroid's ray, back in the world, meets the shirt's cylinder at its near side.
@@ -159,7 +172,7 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
     let hit = eye + dir * surface_range as Real;
     let base = world.robot_base_pose();
     let local = base.inverse_transform_point(hit);
-    Some(ShirtTruth {
+    ShirtTruth {
         visible: true,
         visible_fraction: if facing_area > 0.0 {
             seen_area / facing_area
@@ -175,7 +188,21 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
         surface_range,
         x: local.x as f64,
         y: local.y as f64,
-    })
+    }
+}
+
+/// The id of the person seen at pixel (u, v) (continuous coordinates) of the camera at `cam`:
+/// the ray through it meets that person's body before any obstacle or anyone else. `None`
+/// when it meets an obstacle, the floor's side or nothing.
+pub fn person_at(world: &World, cam: &Pose, k: &Intrinsics, u: f64, v: f64) -> Option<u32> {
+    if !(u.is_finite() && v.is_finite()) {
+        return None;
+    }
+    let (left, up) = k.slopes(u, v);
+    let dir = cam.rotation * Vector::new(1.0, left as Real, up as Real).normalize();
+    let qp = occluders(world, None);
+    let (h, _) = qp.cast_ray(&Ray::new(cam.translation, dir), 1.0e4, true)?;
+    world.person_of(h)
 }
 
 /// Distance along a ray (unit `dir`) to its first entry into the infinite vertical cylinder of
@@ -222,7 +249,7 @@ mod tests {
         assert!((t.cx - k.cx).abs() < 0.05, "cx {}", t.cx);
         assert!(t.bearing.abs() < 1e-3);
         // Camera at x = 0.2, z = 0.5; the shirt's front at x = 2.75.
-        let parts = BodyParts::of(&w.human.as_ref().expect("h").def);
+        let parts = BodyParts::of(&w.human().expect("h").def);
         let dz = (t.cy - k.cy) / k.fy; // ray slope down per metre forward (negative: up)
         let horizontal = 3.0 - 0.25 - 0.2;
         assert!(

@@ -86,7 +86,7 @@ pub fn overview_map((eye, target, up): (Vec3, Vec3, Vec3)) -> impl Fn(Vec3) -> V
 /// behind the camera has none. Boxes reaching behind the camera are cut at 5 cm ahead of it.
 pub fn body_regions(world: &World, k: &Intrinsics, to_cam: ToCamera) -> Vec<Region> {
     let mut boxes: Vec<(&'static str, Vec3, Vec3)> = Vec::new();
-    if let Some(h) = &world.human {
+    if let Some(h) = world.human() {
         let (x, y) = h.position(&world.physics);
         let r = h.def.radius as f32;
         let c = Vec3::new(x as f32, y as f32, 0.0);

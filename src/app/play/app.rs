@@ -294,7 +294,7 @@ impl<'a> App<'a> {
                 return Ok(true);
             }
             let t = sim.time();
-            if let Some(h) = sim.world.human.as_mut() {
+            if let Some(h) = sim.world.human_mut() {
                 h.drive(vx, vy);
             }
             self.recording.drive(t, vx, vy);
@@ -323,7 +323,7 @@ impl<'a> App<'a> {
         };
         let world = &sim.world;
         let rp = world.robot_pose();
-        let person = world.human.as_ref().map(|h| {
+        let person = world.human().map(|h| {
             let (x, y) = h.position(&world.physics);
             (x, y, h.heading)
         });

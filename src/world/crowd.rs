@@ -1,0 +1,324 @@
+//! The pedestrian model: how every person walks in a physics step, before their bodies move.
+//!
+//! A social force model (Helbing and Molnár 1995): each walker's velocity relaxes toward its
+//! preferred one (its [`Intent`]) and is pushed by the people near it and by the robot, with
+//! the interaction of Moussaïd et al. 2009 (a braking push along the interaction direction and
+//! an evasive one to its side, both falling with the angle off it), by the nearest obstacle
+//! (exponential in the gap, lightsfm's form), and pulled toward its group's centre (Moussaïd
+//! et al. 2010's coherence). The parameters are the scene's [`PedestrianDef`] (lightsfm's
+//! defaults). Neighbours are found through a uniform grid of `cutoff`-sized cells, so a step
+//! costs about n times the few people near each, not n².
+//!
+//! The model only chooses velocities: the bodies then move with rapier's character controller
+//! ([`Human::walk`]), which stops them at walls, the robot and one another whatever the forces
+//! say. A walker that makes no progress for `stuck_after` seconds takes its next goal (on a
+//! cycle) or steps aside for a while, alternating sides, and never stands frozen for good.
+
+use rapier3d::prelude::*;
+
+use super::human::{Human, Intent, obstacle_queries};
+use crate::scene::PedestrianDef;
+use crate::scene::people::Heed;
+
+/// Height at which a person meets obstacles, m (the pedestrian model is planar).
+const WAIST: f64 = 0.5;
+/// Time constant of a walker coming to a stop, s (at most: a faster relaxation wins).
+const STOP_SECONDS: f64 = 0.2;
+/// How long a sidestep lasts, s.
+const DETOUR_SECONDS: f64 = 1.5;
+/// How far a sidestep turns from the wanted direction, rad (60 degrees).
+const DETOUR_TURN: f64 = std::f64::consts::FRAC_PI_3;
+/// A curious person walks up to the robot from this far, m ...
+const CURIOUS_FROM: f64 = 4.0;
+/// ... and stops this far from it (centre to centre), m.
+const CURIOUS_STOP: f64 = 1.2;
+
+/// The robot as the pedestrian model sees it: a moving disc.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotDisc {
+    /// Centre, m.
+    pub x: f64,
+    /// Centre, m.
+    pub y: f64,
+    /// Velocity, m/s.
+    pub vx: f64,
+    /// Velocity, m/s.
+    pub vy: f64,
+    /// Radius of the disc round the chassis, m.
+    pub radius: f64,
+}
+
+/// Reused buffers of the model (the grid and the forces), so a step allocates nothing.
+#[derive(Debug, Clone, Default)]
+pub struct Crowd {
+    cells: Vec<(i64, u32)>,
+    positions: Vec<(f64, f64)>,
+    groups: Vec<(u32, f64, f64, u32)>,
+}
+
+fn cell_key(cx: i64, cy: i64) -> i64 {
+    // Cells are `cutoff` wide and floors at most 10 km: 2^21 cells a side is plenty.
+    (cx << 22) ^ (cy & 0x3f_ffff)
+}
+
+impl Crowd {
+    /// Sets every walker's `velocity` for the coming step of `dt` seconds.
+    pub fn plan(
+        &mut self,
+        people: &mut [Human],
+        physics: &PhysicsWorld,
+        robot: &RobotDisc,
+        def: &PedestrianDef,
+        dt: f64,
+    ) {
+        let n = people.len();
+        self.positions.clear();
+        self.positions
+            .extend(people.iter().map(|h| h.position(physics)));
+        // The grid: (cell key, person index), sorted by key.
+        let size = def.cutoff.max(1e-3);
+        let cell_of = |p: (f64, f64)| ((p.0 / size).floor() as i64, (p.1 / size).floor() as i64);
+        self.cells.clear();
+        if n > 1 {
+            self.cells.extend(
+                self.positions
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &p)| {
+                        let (cx, cy) = cell_of(p);
+                        (cell_key(cx, cy), i as u32)
+                    }),
+            );
+            self.cells.sort_unstable();
+        }
+        // Group centres: (group, sum x, sum y, members).
+        self.groups.clear();
+        for (h, &(x, y)) in people.iter().zip(&self.positions) {
+            if let Some(g) = h.def.group {
+                match self.groups.iter_mut().find(|e| e.0 == g) {
+                    Some(e) => {
+                        e.1 += x;
+                        e.2 += y;
+                        e.3 += 1;
+                    }
+                    None => self.groups.push((g, x, y, 1)),
+                }
+            }
+        }
+        let obstacles = obstacle_queries(physics);
+        let velocities: Vec<(f64, f64)> = people.iter().map(|h| h.velocity).collect();
+        for i in 0..n {
+            let intent = people[i].intent(physics, dt);
+            let p = self.positions[i];
+            let h = &mut people[i];
+            let v = velocities[i];
+            let (dir, speed) = match intent {
+                Intent::Exact(vx, vy) => {
+                    h.velocity = (vx, vy);
+                    continue;
+                }
+                Intent::Stop => {
+                    // Standing people stay where they stand: they stop within a few tenths of
+                    // a second and nothing pushes them.
+                    let rate = (def.goal_factor / def.relaxation_time).max(1.0 / STOP_SECONDS);
+                    let k = (1.0 - rate * dt).max(0.0);
+                    h.velocity = (v.0 * k, v.1 * k);
+                    continue;
+                }
+                Intent::Walk { dir, speed, .. } => (dir, speed),
+            };
+            let (dir, speed) = heed_robot(h.def.heed, p, dir, speed, robot);
+            let dir = detoured(h, dir, dt);
+            // The pull toward the preferred velocity.
+            let mut f = (
+                def.goal_factor * (speed * dir.0 - v.0) / def.relaxation_time,
+                def.goal_factor * (speed * dir.1 - v.1) / def.relaxation_time,
+            );
+            // Other people near by.
+            if n > 1 {
+                let (cx, cy) = cell_of(p);
+                for gx in cx - 1..=cx + 1 {
+                    for gy in cy - 1..=cy + 1 {
+                        let key = cell_key(gx, gy);
+                        let from = self.cells.partition_point(|e| e.0 < key);
+                        for &(k, j) in &self.cells[from..] {
+                            if k != key {
+                                break;
+                            }
+                            let j = j as usize;
+                            if j == i {
+                                continue;
+                            }
+                            let q = self.positions[j];
+                            if (q.0 - p.0).hypot(q.1 - p.1) > def.cutoff {
+                                continue;
+                            }
+                            let g = social(def, p, v, q, velocities[j], 1.0);
+                            f.0 += g.0;
+                            f.1 += g.1;
+                        }
+                    }
+                }
+            }
+            // The robot, as a person would be, scaled by how much this person heeds it.
+            let (scale, reach) = match h.def.heed {
+                Heed::Regular | Heed::Curious => (1.0, 1.0),
+                Heed::Scared => (3.0, 2.0),
+                Heed::Impassive => (0.0, 1.0),
+            };
+            if scale > 0.0 {
+                let q = (robot.x, robot.y);
+                if (q.0 - p.0).hypot(q.1 - p.1) <= def.cutoff * reach {
+                    let g = social(def, p, v, q, (robot.vx, robot.vy), reach);
+                    f.0 += scale * g.0;
+                    f.1 += scale * g.1;
+                }
+            }
+            // The nearest obstacle.
+            let reach = h.def.radius + 6.0 * def.obstacle_sigma;
+            let at = Vector::new(p.0 as Real, p.1 as Real, WAIST as Real);
+            if let Some((_, proj)) = obstacles.project_point(at, reach as Real, true)
+                && !proj.is_inside
+            {
+                let (dx, dy) = (p.0 - proj.point.x as f64, p.1 - proj.point.y as f64);
+                let d = dx.hypot(dy);
+                if d > 1e-9 {
+                    let gap = (d - h.def.radius).max(0.0);
+                    let k = def.obstacle_factor * (-gap / def.obstacle_sigma).exp() / d;
+                    f.0 += k * dx;
+                    f.1 += k * dy;
+                }
+            }
+            // The group's centre, when the person is far from it.
+            if let Some(g) = h.def.group
+                && let Some(&(_, sx, sy, m)) = self.groups.iter().find(|e| e.0 == g)
+                && m > 1
+            {
+                let c = (sx / m as f64, sy / m as f64);
+                let (dx, dy) = (c.0 - p.0, c.1 - p.1);
+                let d = dx.hypot(dy);
+                // Members keep within about half a metre per companion of the centre.
+                let threshold = 0.5 * (m - 1) as f64;
+                if d > threshold {
+                    let k = def.group_factor * ((d - threshold).min(1.0)) / d;
+                    f.0 += k * dx;
+                    f.1 += k * dy;
+                }
+            }
+            let mut nv = (v.0 + f.0 * dt, v.1 + f.1 * dt);
+            let top = def.max_speed_factor * speed;
+            let s = nv.0.hypot(nv.1);
+            if s > top {
+                nv = if top > 0.0 {
+                    (nv.0 * top / s, nv.1 * top / s)
+                } else {
+                    (0.0, 0.0)
+                };
+            }
+            h.velocity = nv;
+            watch_progress(h, def, dir, speed, dt);
+        }
+    }
+}
+
+/// What the robot does to a person's wish: a curious person walks up to it.
+fn heed_robot(
+    heed: Heed,
+    p: (f64, f64),
+    dir: (f64, f64),
+    speed: f64,
+    robot: &RobotDisc,
+) -> ((f64, f64), f64) {
+    if heed != Heed::Curious {
+        return (dir, speed);
+    }
+    let (dx, dy) = (robot.x - p.0, robot.y - p.1);
+    let d = dx.hypot(dy);
+    if d > CURIOUS_FROM || d < 1e-9 {
+        return (dir, speed);
+    }
+    let k = ((d - CURIOUS_STOP) / 1.0).clamp(0.0, 1.0);
+    ((dx / d, dy / d), speed * k)
+}
+
+/// The wanted direction, turned while a sidestep is under way.
+fn detoured(h: &mut Human, dir: (f64, f64), dt: f64) -> (f64, f64) {
+    let Some((turn, left)) = h.detour else {
+        return dir;
+    };
+    if left <= dt {
+        h.detour = None;
+    } else {
+        h.detour = Some((turn, left - dt));
+    }
+    let (s, c) = turn.sin_cos();
+    (dir.0 * c - dir.1 * s, dir.0 * s + dir.1 * c)
+}
+
+/// Counts the time a walker makes too little progress along `dir`; past `stuck_after` it takes
+/// its next goal (a cycle) or starts a sidestep, alternating sides.
+fn watch_progress(h: &mut Human, def: &PedestrianDef, dir: (f64, f64), speed: f64, dt: f64) {
+    if speed <= 0.0 || h.detour.is_some() {
+        return;
+    }
+    let progress = h.moved.0 * dir.0 + h.moved.1 * dir.1;
+    if progress < 0.1 * speed {
+        h.stuck += dt;
+    } else {
+        h.stuck = (h.stuck - dt).max(0.0);
+    }
+    if h.stuck < def.stuck_after {
+        return;
+    }
+    h.stuck = 0.0;
+    if h.detours >= 2 && h.skip_waypoint() {
+        h.detours = 0;
+        return;
+    }
+    let side = if h.detours % 2 == 0 { 1.0 } else { -1.0 };
+    h.detours += 1;
+    h.detour = Some((side * DETOUR_TURN, DETOUR_SECONDS));
+}
+
+/// The push on a walker at `p` with velocity `v` from one at `q` with velocity `w`
+/// (Moussaïd et al. 2009), m/s². `reach` stretches its range (a scared person's robot).
+pub fn social(
+    def: &PedestrianDef,
+    p: (f64, f64),
+    v: (f64, f64),
+    q: (f64, f64),
+    w: (f64, f64),
+    reach: f64,
+) -> (f64, f64) {
+    let (ex, ey) = (q.0 - p.0, q.1 - p.1);
+    let d = ex.hypot(ey);
+    if d < 1e-9 {
+        return (0.0, 0.0);
+    }
+    let e = (ex / d, ey / d);
+    // The interaction vector: relative velocity (scaled) plus the direction to the other.
+    let dv = (def.lambda * (v.0 - w.0) + e.0, def.lambda * (v.1 - w.1) + e.1);
+    let dn = dv.0.hypot(dv.1);
+    if dn < 1e-9 {
+        return (0.0, 0.0);
+    }
+    let t = (dv.0 / dn, dv.1 / dn);
+    // The angle from the interaction direction to the other person; zero counts as positive,
+    // so two walkers head-on both step to their right and pass.
+    let theta = (t.0 * e.1 - t.1 * e.0).atan2(t.0 * e.0 + t.1 * e.1);
+    let b = def.gamma * dn * reach;
+    let fall = (-d / b).exp();
+    let brake = -fall * (-(def.n_prime * b * theta).powi(2)).exp();
+    let sign = if theta < 0.0 { -1.0 } else { 1.0 };
+    let evade = -sign * fall * (-(def.n * b * theta).powi(2)).exp();
+    // The normal to the left of t.
+    let nl = (-t.1, t.0);
+    (
+        def.social_factor * (brake * t.0 + evade * nl.0),
+        def.social_factor * (brake * t.1 + evade * nl.1),
+    )
+}
+
+#[cfg(test)]
+#[path = "crowd_tests.rs"]
+mod tests;

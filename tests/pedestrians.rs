@@ -1,0 +1,191 @@
+//! The pedestrian model against hand cases (issue 16): two people head-on pass each other, a
+//! person beside a wall keeps off it, a group stays together, nobody squeezes through a gap
+//! narrower than a body, people step round a standing robot, and a crowd never overlaps.
+//! The robot stands still (an empty script) and detections come from the oracle: no GPU.
+
+use std::path::Path;
+
+use followbot::scene::load_str;
+use followbot::sim::{RunOptions, Sim};
+
+fn sim_of(text: &str) -> followbot::scene::SceneDef {
+    load_str(text, Path::new("pedestrians.ron")).expect("scene")
+}
+
+/// Runs the scene to its end, calling `each` with every person's (id, x, y) after each tick.
+fn walk(text: &str, mut each: impl FnMut(&[(u32, f64, f64)])) -> Sim<'static> {
+    let scene: &'static _ = Box::leak(Box::new(sim_of(text)));
+    let mut sim = Sim::new(scene, None, &RunOptions::default()).expect("sim");
+    let mut at = Vec::new();
+    while !sim.done() {
+        sim.tick().expect("tick");
+        at.clear();
+        at.extend(sim.world.people.iter().map(|h| {
+            let (x, y) = h.position(&sim.world.physics);
+            (h.id, x, y)
+        }));
+        each(&at);
+    }
+    sim
+}
+
+fn closest_pair(at: &[(u32, f64, f64)]) -> f64 {
+    let mut best = f64::INFINITY;
+    for (i, a) in at.iter().enumerate() {
+        for b in &at[i + 1..] {
+            best = best.min((a.1 - b.1).hypot(a.2 - b.2));
+        }
+    }
+    best
+}
+
+const STANDING_ROBOT: &str =
+    "vision: (source: Oracle), controller: Script([]), world: (floor: (size: (30.0, 30.0)))";
+
+#[test]
+fn two_people_head_on_pass_each_other() {
+    let text = format!(
+        r#"(name: "head_on", sim: (duration: 10.0), {STANDING_ROBOT},
+            robot: (start: (x: 0.0, y: -6.0, yaw_deg: 90.0)),
+            human: (start: (x: -4.0, y: 0.0, yaw_deg: 0.0), speed: 1.0,
+                    motion: Path([(x: 4.0, y: 0.0)])),
+            people: [(start: (x: 4.0, y: 0.0, yaw_deg: 180.0), speed: 1.0,
+                      motion: Path([(x: -4.0, y: 0.0)]))])"#
+    );
+    let mut closest = f64::INFINITY;
+    let mut widest: f64 = 0.0;
+    let sim = walk(&text, |at| {
+        closest = closest.min(closest_pair(at));
+        widest = widest.max(at[0].2.abs()).max(at[1].2.abs());
+    });
+    // Two bodies of 0.25 m: their axes never come within 0.5 m (they never touch).
+    assert!(closest >= 0.5, "the two came within {closest} m");
+    assert!(widest > 0.1, "nobody stepped aside ({widest} m off the line)");
+    let ends: Vec<_> = sim
+        .world
+        .people
+        .iter()
+        .map(|h| h.position(&sim.world.physics))
+        .collect();
+    assert!(ends[0].0 > 3.7 && ends[1].0 < -3.7, "did not pass: {ends:?}");
+}
+
+#[test]
+fn a_person_walking_beside_a_wall_keeps_off_it() {
+    // The path runs 0.3 m from the wall's face: the push keeps the body (0.25 m) off it.
+    let text = format!(
+        r#"(name: "wall", sim: (duration: 9.0), {STANDING_ROBOT},
+            robot: (start: (x: 0.0, y: -4.0, yaw_deg: 0.0)),
+            obstacles: [Wall(from: (-5.0, 1.0), to: (5.0, 1.0), thickness: 0.1)],
+            human: (start: (x: -4.0, y: 0.65, yaw_deg: 0.0), speed: 1.2,
+                    motion: Path([(x: 4.0, y: 0.65)])))"#
+    );
+    let mut nearest = f64::INFINITY;
+    walk(&text, |at| nearest = nearest.min((1.0 - 0.05) - at[0].2));
+    assert!(
+        nearest >= 0.25,
+        "the axis came {nearest} m from the wall's face (radius 0.25)"
+    );
+}
+
+#[test]
+fn a_group_walks_together_past_a_crossing_person() {
+    let text = format!(
+        r#"(name: "group", sim: (duration: 14.0), {STANDING_ROBOT},
+            robot: (start: (x: 0.0, y: -7.0, yaw_deg: 90.0)),
+            human: (start: (x: 6.0, y: 3.0, yaw_deg: -90.0), speed: 1.3,
+                    motion: Path([(x: 6.0, y: -4.0)])),
+            people: [
+                (group: 1, start: (x: -5.0, y: 0.0, yaw_deg: 0.0), speed: 1.0, motion: Path([(x: 9.0, y: 0.0)])),
+                (group: 1, start: (x: -5.0, y: 0.8, yaw_deg: 0.0), speed: 1.1, motion: Path([(x: 9.0, y: 0.8)])),
+                (group: 1, start: (x: -5.7, y: 0.4, yaw_deg: 0.0), speed: 0.9, motion: Path([(x: 9.0, y: 0.4)])),
+            ])"#
+    );
+    let mut spread: f64 = 0.0;
+    let mut overlap = f64::INFINITY;
+    walk(&text, |at| {
+        let g = &at[1..];
+        let (cx, cy) = (
+            g.iter().map(|p| p.1).sum::<f64>() / 3.0,
+            g.iter().map(|p| p.2).sum::<f64>() / 3.0,
+        );
+        for p in g {
+            spread = spread.max((p.1 - cx).hypot(p.2 - cy));
+        }
+        overlap = overlap.min(closest_pair(at));
+    });
+    // Speeds 0.9 to 1.1 m/s over 14 s would spread them 2.8 m apart without the pull.
+    assert!(spread < 1.6, "a member strayed {spread} m from the group's centre");
+    assert!(overlap >= 0.5, "two people overlapped ({overlap} m apart)");
+}
+
+#[test]
+fn nobody_squeezes_through_a_gap_narrower_than_a_body() {
+    // Two boxes leave a 0.4 m gap at x = 0; the person (0.5 m wide) wants to go through.
+    let text = format!(
+        r#"(name: "gap", sim: (duration: 12.0), {STANDING_ROBOT},
+            robot: (start: (x: -6.0, y: -6.0, yaw_deg: 0.0)),
+            obstacles: [
+                Box(center: (0.0, 2.7), size: (0.4, 5.0, 1.5)),
+                Box(center: (0.0, -2.7), size: (0.4, 5.0, 1.5)),
+            ],
+            human: (start: (x: -3.0, y: 0.0, yaw_deg: 0.0), speed: 1.0,
+                    motion: Path([(x: 3.0, y: 0.0)])))"#
+    );
+    let mut furthest = f64::NEG_INFINITY;
+    walk(&text, |at| {
+        if at[0].2.abs() < 5.2 {
+            furthest = furthest.max(at[0].1);
+        }
+    });
+    // The boxes' near faces are at x = -0.2: the axis stays a radius short of them.
+    assert!(furthest <= -0.2 - 0.25 + 0.02, "the person got to x = {furthest}");
+}
+
+#[test]
+fn people_step_round_a_standing_robot() {
+    // Both walk straight through where the robot stands; neither may touch it.
+    let text = format!(
+        r#"(name: "round_robot", sim: (duration: 12.0), {STANDING_ROBOT},
+            robot: (start: (x: 0.0, y: 0.0, yaw_deg: 90.0)),
+            human: (start: (x: -4.0, y: 0.0, yaw_deg: 0.0), speed: 1.0,
+                    motion: Path([(x: 4.0, y: 0.0)])),
+            people: [(start: (x: 0.0, y: 4.0, yaw_deg: -90.0), speed: 1.2,
+                      motion: Path([(x: 0.0, y: -4.0)]))])"#
+    );
+    let sim = walk(&text, |_| {});
+    let c = sim.world.contacts;
+    assert_eq!(
+        (c.human, c.bystanders),
+        (0, 0),
+        "people touched the standing robot"
+    );
+    let ends: Vec<_> = sim
+        .world
+        .people
+        .iter()
+        .map(|h| h.position(&sim.world.physics))
+        .collect();
+    assert!(
+        (ends[0].0 - 4.0).hypot(ends[0].1) < 0.3 && (ends[1].1 + 4.0).hypot(ends[1].0) < 0.3,
+        "they did not get round: {ends:?}"
+    );
+}
+
+#[test]
+fn a_crowd_of_forty_never_overlaps_and_keeps_walking() {
+    let text = format!(
+        r#"(name: "crowd", sim: (duration: 20.0, seed: 5), {STANDING_ROBOT},
+            obstacles: [Box(center: (2.0, 2.0), size: (1.0, 1.0, 1.0)),
+                        Cylinder(center: (-2.0, -1.0), radius: 0.5, height: 1.0)],
+            robot: (start: (x: 0.0, y: 0.0, yaw_deg: 0.0)),
+            crowd: (count: 40, area: ((-7.0, -7.0), (7.0, 7.0))))"#
+    );
+    let mut overlap = f64::INFINITY;
+    let sim = walk(&text, |at| overlap = overlap.min(closest_pair(at)));
+    // Capsules of 0.25 m: the controller lets them graze within its 1 cm offset.
+    assert!(overlap >= 0.5 - 0.03, "two people overlapped: {overlap} m apart");
+    let walked: f64 = sim.world.people.iter().map(|h| h.walked).sum::<f64>() / 40.0;
+    assert!(walked > 10.0, "people walked {walked} m on average in 20 s");
+    assert_eq!(sim.world.contacts.bystanders, 0, "someone touched the robot");
+}
