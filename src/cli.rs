@@ -56,6 +56,10 @@ pub enum Command {
         /// Output image, F.png.
         #[arg(long)]
         out: PathBuf,
+        /// Also write F_labels.png: each pixel's person id (16-bit grey, 0 = nobody), from
+        /// geometry (robot camera only).
+        #[arg(long)]
+        labels: bool,
         /// wgpu backend.
         #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
         backend: BackendArg,

@@ -47,8 +47,9 @@ fn main() -> ExitCode {
             pose,
             camera,
             out,
+            labels,
             backend,
-        } => render(&scene, pose, camera, &out, backend),
+        } => render(&scene, pose, camera, &out, labels, backend),
         Command::EvalVision {
             scene,
             json,
@@ -248,6 +249,7 @@ fn render(
     pose: (f64, f64, f64),
     camera: CameraArg,
     out: &Path,
+    labels: bool,
     b: BackendArg,
 ) -> followbot::Result<ExitCode> {
     let scene = scene::load_file(path)?;
@@ -256,7 +258,7 @@ fn render(
         CameraArg::Overview => Which::Overview,
     };
     let gpu = Gpu::new(backend(b))?;
-    let view = at_pose::render_at_pose(&scene, pose2(pose), which, &gpu)?;
+    let view = at_pose::render_at_pose_with(&scene, pose2(pose), which, &gpu, labels)?;
     let mut extra = serde_json::Map::new();
     let detection = match which {
         Which::Robot => {
@@ -275,8 +277,13 @@ fn render(
         serde_json::to_value(view.truth).unwrap_or_default(),
     );
     let paths = at_pose::write_outputs(&view, out, extra)?;
+    let labels = if view.labels.is_some() {
+        format!(", {}", paths.labels.display())
+    } else {
+        String::new()
+    };
     say!(
-        "wrote {}, {}, {} ({} on {})",
+        "wrote {}, {}, {}{labels} ({} on {})",
         paths.rgb.display(),
         paths.depth.display(),
         paths.json.display(),

@@ -29,6 +29,12 @@ fn oracle(mut s: SceneDef, duration: f64) -> SceneDef {
 /// returns how far they walked in 8 s (2.75 m when the face stops them). Such a path fails
 /// validation (it leads through an obstacle), so the world is built and stepped directly.
 fn walked_into(obstacle: &str) -> f64 {
+    ended_at(obstacle).0
+}
+
+/// Where the person of [`walked_into`] ends, both coordinates.
+fn ended_at(obstacle: &str) -> (f64, f64) {
+    // The path runs through the obstacle, which validation refuses: it is set after loading.
     let mut s = load(&format!(
         "(name: \"w\", robot: (start: (x: -5.0, y: 0.0)), obstacles: [{obstacle}], \
          human: (start: (x: 0.0, y: 0.0), motion: Stand))"
@@ -45,7 +51,7 @@ fn walked_into(obstacle: &str) -> f64 {
     for _ in 0..480 {
         w.step(1.0 / 60.0);
     }
-    w.human_position().expect("a person").0
+    w.human_position().expect("a person")
 }
 
 #[test]
@@ -72,13 +78,19 @@ fn issue14_ten_km_box_and_wall_stop_the_person() {
     for o in [
         "Box(center: (5003.0, 0.0), size: (10000.0, 10000.0, 1.0))",
         "Wall(from: (3.05, -4999.0), to: (3.05, 4999.0), height: 1.0, thickness: 0.1)",
-        "Box(center: (3.3, 0.0), size: (0.6, 0.6, 1.0))",
         "Cylinder(center: (1003.0, 0.0), radius: 1000.0, height: 1.0)",
     ] {
         let w = walked_into(o);
         // The face is at x = 3: the person's axis stops 0.25 m before it (5 cm of tolerance).
         assert!((2.69..2.80).contains(&w), "{o}: walked {w}");
     }
+    // A small box in the way: the person stops at it, then (issue 16: stuck walkers step
+    // aside) slides round it, never into it.
+    let (x, y) = ended_at("Box(center: (3.3, 0.0), size: (0.6, 0.6, 1.0))");
+    let gap = ((x - 3.3).abs() - 0.3)
+        .max(0.0)
+        .hypot(((y).abs() - 0.3).max(0.0));
+    assert!(gap >= 0.24, "ended at ({x}, {y}), {gap} m from the box");
 }
 
 #[test]

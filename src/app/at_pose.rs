@@ -45,6 +45,9 @@ pub struct RenderedView {
     /// Ground truth of the person's shirt in the robot camera's frame (`None` for the
     /// overview and in scenes without a person).
     pub truth: Option<ShirtTruth>,
+    /// Per-pixel person ids (0: nobody), when asked for (robot camera only; see
+    /// [`crate::world::labels`]).
+    pub labels: Option<Vec<u16>>,
 }
 
 /// Builds the world of `scene`, places the robot's base at `pose` (m, m, yaw in rad) and takes
@@ -66,8 +69,33 @@ pub fn render_at_pose(
     which: Which,
     gpu: &Gpu,
 ) -> Result<RenderedView> {
+    render_at_pose_with(scene, pose, which, gpu, false)
+}
+
+/// As [`render_at_pose`]; with `labels`, the robot camera's per-pixel person ids as well (an
+/// [`Error::Arg`] for the overview, which has none).
+pub fn render_at_pose_with(
+    scene: &SceneDef,
+    pose: Pose2,
+    which: Which,
+    gpu: &Gpu,
+    labels: bool,
+) -> Result<RenderedView> {
+    if labels && which == Which::Overview {
+        return Err(Error::Arg {
+            arg: "--labels",
+            message: "person labels are made for the robot camera only (--camera robot)".into(),
+        });
+    }
     let mut world = World::build(scene)?;
     world.place_robot(pose);
+    let ids = labels.then(|| {
+        crate::world::labels::label_image(
+            &world,
+            &world.mount_pose(&scene.camera.mount),
+            &scene.camera.intrinsics(),
+        )
+    });
     let (frame, view_pose, truth) = match which {
         Which::Robot => {
             let mut cam = Camera::new(gpu, scene)?;
@@ -92,6 +120,7 @@ pub fn render_at_pose(
         adapter: gpu.adapter_name().to_string(),
         backend: gpu.backend_name(),
         truth,
+        labels: ids,
     })
 }
 
@@ -117,6 +146,9 @@ pub struct ViewJson {
     pub rgb_file: String,
     /// Depth image: 16-bit grey, millimetres along the optical axis, 0 = no depth.
     pub depth_file: String,
+    /// Person-id image (16-bit grey, the person's id, 0 = nobody), when written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub labels_file: Option<String>,
     /// Extra keys from the caller.
     #[serde(flatten)]
     pub extra: serde_json::Map<String, serde_json::Value>,
@@ -131,6 +163,8 @@ pub struct OutputPaths {
     pub depth: PathBuf,
     /// F.json.
     pub json: PathBuf,
+    /// F_labels.png (16-bit person ids), written when the view has labels.
+    pub labels: PathBuf,
 }
 
 /// The depth and JSON paths beside an image path `F.png`: `F_depth.png`, `F.json`.
@@ -143,6 +177,7 @@ pub fn sibling_paths(out: &Path) -> OutputPaths {
         rgb: out.to_path_buf(),
         depth: out.with_file_name(format!("{stem}_depth.png")),
         json: out.with_file_name(format!("{stem}.json")),
+        labels: out.with_file_name(format!("{stem}_labels.png")),
     }
 }
 
@@ -170,6 +205,9 @@ pub fn write_outputs(
         depth_to_mm(&f.depth)
     };
     write_atomic(&paths.depth, &encode_gray16(&mm, w, h, &paths.depth)?)?;
+    if let Some(ids) = &view.labels {
+        write_atomic(&paths.labels, &encode_gray16(ids, w, h, &paths.labels)?)?;
+    }
     let name = |p: &Path| {
         p.file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -184,6 +222,7 @@ pub fn write_outputs(
         backend: view.backend.clone(),
         rgb_file: name(&paths.rgb),
         depth_file: name(&paths.depth),
+        labels_file: view.labels.as_ref().map(|_| name(&paths.labels)),
         extra,
     };
     let mut text = serde_json::to_string_pretty(&json)

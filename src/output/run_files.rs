@@ -30,7 +30,7 @@ use crate::world::ColliderKind;
 
 /// Header of `vision.csv`. Empty fields: no detection, or no ground truth.
 pub const VISION_HEADER: &str =
-    "t,detected,cx,cy,pixels,bearing,range,gt_visible,gt_cx,gt_cy,gt_bearing,gt_range\n";
+    "t,detected,cx,cy,pixels,bearing,range,gt_visible,gt_cx,gt_cy,gt_bearing,gt_range,person\n";
 
 /// A contact line of `events.jsonl`.
 #[derive(serde::Serialize)]
@@ -40,6 +40,8 @@ struct ContactLine {
     with: &'static str,
     #[serde(skip_serializing_if = "Option::is_none")]
     obstacle: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    person: Option<u32>,
     x: f64,
     y: f64,
 }
@@ -192,12 +194,13 @@ impl Sink for RunFiles {
     }
 
     /// One `events.jsonl` line for a contact the robot began: `{"t", "event": "contact",
-    /// "with": "obstacle" | "person", "obstacle": index (obstacles only), "x", "y"}` (the
-    /// robot's ground-truth position).
+    /// "with": "obstacle" | "person" | "bystander", "obstacle": index (obstacles only),
+    /// "person": id (bystanders only), "x", "y"}` (the robot's ground-truth position).
     fn contact(&mut self, c: &Contact) -> Result<()> {
-        let (with, obstacle) = match c.kind {
-            ColliderKind::Obstacle(i) => ("obstacle", Some(i)),
-            ColliderKind::Human => ("person", None),
+        let (with, obstacle, person) = match c.kind {
+            ColliderKind::Obstacle(i) => ("obstacle", Some(i), None),
+            ColliderKind::Human => ("person", None, None),
+            ColliderKind::Bystander(id) => ("bystander", None, Some(id)),
             _ => return Ok(()),
         };
         self.event_line(&ContactLine {
@@ -205,6 +208,7 @@ impl Sink for RunFiles {
             event: "contact",
             with,
             obstacle,
+            person,
             x: c.x,
             y: c.y,
         })
@@ -252,6 +256,13 @@ impl Sink for RunFiles {
                 num(l, t.range);
             }
             None => l.push_str(",,,,,"),
+        }
+        // The id of the person the detection lies on (issue 16); empty for none.
+        match seen.person {
+            Some(id) => {
+                let _ = write!(l, ",{id}");
+            }
+            None => l.push(','),
         }
         l.push('\n');
         self.write_line(|f| &mut f.vision)?;

@@ -57,6 +57,9 @@ pub struct CameraSeen {
     pub detection: Option<Detection>,
     /// Ground truth at capture (`None` when the scene has no person).
     pub truth: Option<ShirtTruth>,
+    /// Ground truth: the id of the person the detection lies on (`None`: no detection, or
+    /// it lies on no one).
+    pub person: Option<u32>,
     /// The rendered pixels, when a sink asked for this frame and the run renders.
     pub frame: Option<Arc<Frame>>,
 }

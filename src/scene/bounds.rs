@@ -183,7 +183,12 @@ pub fn check(s: &SceneDef) -> VResult {
     }
     for (i, h) in s.people.iter().enumerate() {
         let field = format!("people[{i}]");
-        pose(&format!("{field}.start"), h.start.x, h.start.y, h.start.yaw_deg)?;
+        pose(
+            &format!("{field}.start"),
+            h.start.x,
+            h.start.y,
+            h.start.yaw_deg,
+        )?;
         at_most(&format!("{field}.radius"), h.radius, MAX_BODY)?;
         at_most(&format!("{field}.height"), h.height, MAX_PERSON_HEIGHT)?;
         super::path_check::check_at(&field, h, &s.obstacles)?;

@@ -108,7 +108,7 @@ impl Default for CrowdDef {
 pub struct PedestrianDef {
     /// Time to reach the preferred velocity, s. Default 0.5.
     pub relaxation_time: f64,
-    /// Weight of the pull toward the preferred velocity. Default 1.0.
+    /// Weight of the pull toward the preferred velocity. Default 2.0 (lightsfm's).
     pub goal_factor: f64,
     /// Weight of the push between people (and from the robot), m/s². Default 4.5.
     pub social_factor: f64,
@@ -139,7 +139,7 @@ impl Default for PedestrianDef {
     fn default() -> Self {
         Self {
             relaxation_time: 0.5,
-            goal_factor: 1.0,
+            goal_factor: 2.0,
             social_factor: 4.5,
             lambda: 2.0,
             gamma: 0.35,
@@ -191,11 +191,8 @@ pub fn resolve(scene: &SceneDef) -> Result<(Option<HumanDef>, Vec<HumanDef>), Va
         Some(c) => generate(scene, target.as_ref(), &listed, c)?,
         None => Vec::new(),
     };
-    let mut taken: std::collections::BTreeSet<u32> = target
-        .iter()
-        .chain(&listed)
-        .filter_map(|p| p.id)
-        .collect();
+    let mut taken: std::collections::BTreeSet<u32> =
+        target.iter().chain(&listed).filter_map(|p| p.id).collect();
     let next_free = |taken: &mut std::collections::BTreeSet<u32>| {
         let mut id = 1;
         while taken.contains(&id) {
@@ -223,17 +220,14 @@ pub fn resolve(scene: &SceneDef) -> Result<(Option<HumanDef>, Vec<HumanDef>), Va
 
 /// The target's id (1 unless set otherwise), when the scene has a target.
 pub fn target_id(scene: &SceneDef) -> Option<u32> {
-    let t = scene.human.as_ref().or_else(|| {
-        scene
-            .people
-            .iter()
-            .find(|p| p.role == Some(Role::Target))
-    })?;
+    let t = scene
+        .human
+        .as_ref()
+        .or_else(|| scene.people.iter().find(|p| p.role == Some(Role::Target)))?;
     if let Some(id) = t.id {
         return Some(id);
     }
-    let taken: std::collections::BTreeSet<u32> =
-        scene.people.iter().filter_map(|p| p.id).collect();
+    let taken: std::collections::BTreeSet<u32> = scene.people.iter().filter_map(|p| p.id).collect();
     (1..).find(|id| !taken.contains(id))
 }
 
@@ -290,8 +284,16 @@ fn generate(
     let target_shirt = target.map_or(HumanDef::default().shirt_color, |t| t.shirt_color);
     let draw_in = |rng: &mut ChaCha8Rng| {
         (
-            if xb > xa { rng.random_range(xa..=xb) } else { xa },
-            if yb > ya { rng.random_range(ya..=yb) } else { ya },
+            if xb > xa {
+                rng.random_range(xa..=xb)
+            } else {
+                xa
+            },
+            if yb > ya {
+                rng.random_range(ya..=yb)
+            } else {
+                ya
+            },
         )
     };
     let mut out = Vec::with_capacity(c.count as usize);

@@ -89,10 +89,8 @@ fn a_crowd_is_drawn_clear_of_everything_and_the_same_for_the_same_seed() {
 
 #[test]
 fn a_crowd_too_big_for_its_area_or_the_limit_is_an_error() {
-    let full = load(
-        r#"(name: "c", crowd: (count: 200, area: ((2.0, 2.0), (3.0, 3.0))))"#,
-    )
-    .expect_err("too full");
+    let full = load(r#"(name: "c", crowd: (count: 200, area: ((2.0, 2.0), (3.0, 3.0))))"#)
+        .expect_err("too full");
     assert!(full.to_string().contains("crowd.count"), "{full}");
     let many = load(
         r#"(name: "c", world: (floor: (size: (200.0, 200.0))),

@@ -162,10 +162,12 @@ fn fov(field: &str, deg: f64, max: f64) -> VResult {
 
 /// The people a scene file lists, with their field paths: `human`, then `people[i]`.
 fn listed(s: &SceneDef) -> impl Iterator<Item = (String, &HumanDef)> {
-    s.human
-        .iter()
-        .map(|h| ("human".to_string(), h))
-        .chain(s.people.iter().enumerate().map(|(i, h)| (format!("people[{i}]"), h)))
+    s.human.iter().map(|h| ("human".to_string(), h)).chain(
+        s.people
+            .iter()
+            .enumerate()
+            .map(|(i, h)| (format!("people[{i}]"), h)),
+    )
 }
 
 /// Checks that neither the robot nor any listed person starts inside an obstacle, the robot
@@ -267,7 +269,11 @@ fn on_floor(s: &SceneDef) -> VResult {
         if !inside(x0, y0) || !inside(x1, y1) {
             return fail(
                 "crowd.area",
-                off("a corner of the crowd's area", if inside(x0, y0) { x1 } else { x0 }, if inside(x0, y0) { y1 } else { y0 }),
+                off(
+                    "a corner of the crowd's area",
+                    if inside(x0, y0) { x1 } else { x0 },
+                    if inside(x0, y0) { y1 } else { y0 },
+                ),
             );
         }
     }
@@ -306,16 +312,27 @@ fn people_checks(s: &SceneDef) -> VResult {
     for (field, h) in listed(s) {
         if let Some(id) = h.id {
             if id == 0 {
-                return fail(format!("{field}.id"), "must be >= 1, got 0 (0 means nobody in labels)".into());
+                return fail(
+                    format!("{field}.id"),
+                    "must be >= 1, got 0 (0 means nobody in labels)".into(),
+                );
             }
             if let Some(first) = ids.insert(id, field.clone()) {
-                return fail(format!("{field}.id"), format!("{id} is {first}'s id already"));
+                return fail(
+                    format!("{field}.id"),
+                    format!("{id} is {first}'s id already"),
+                );
             }
         }
     }
     if let Some(c) = &s.crowd {
         let ((x0, y0), (x1, y1)) = c.area;
-        for (k, v) in [("area.0.0", x0), ("area.0.1", y0), ("area.1.0", x1), ("area.1.1", y1)] {
+        for (k, v) in [
+            ("area.0.0", x0),
+            ("area.0.1", y0),
+            ("area.1.0", x1),
+            ("area.1.1", y1),
+        ] {
             finite(&format!("crowd.{k}"), v)?;
         }
         non_negative("crowd.speed.0", c.speed.0)?;
@@ -324,14 +341,20 @@ fn people_checks(s: &SceneDef) -> VResult {
         if c.speed.1 < c.speed.0 {
             return fail(
                 "crowd.speed",
-                format!("must be (low, high) with low <= high, got ({}, {})", c.speed.0, c.speed.1),
+                format!(
+                    "must be (low, high) with low <= high, got ({}, {})",
+                    c.speed.0, c.speed.1
+                ),
             );
         }
         positive("crowd.radius", c.radius)?;
         at_most("crowd.radius", c.radius, 1.0)?;
         finite("crowd.look_alike", c.look_alike)?;
         if !(0.0..=1.0).contains(&c.look_alike) {
-            return fail("crowd.look_alike", format!("must be in 0..1, got {}", c.look_alike));
+            return fail(
+                "crowd.look_alike",
+                format!("must be in 0..1, got {}", c.look_alike),
+            );
         }
         if c.goals > 1000 {
             return limit("crowd.goals", format!("{} goals, at most 1000", c.goals));
@@ -571,7 +594,10 @@ pub fn validate(s: &SceneDef) -> VResult {
     if let Some(h) = &s.human {
         person("human", h)?;
         if h.role == Some(people::Role::Bystander) {
-            return fail("human.role", "the `human` is the target: leave role out, or list a bystander in `people`".into());
+            return fail(
+                "human.role",
+                "the `human` is the target: leave role out, or list a bystander in `people`".into(),
+            );
         }
     }
     people_checks(s)?;

@@ -17,7 +17,8 @@ use crate::render::{Camera, Frame, Gpu, Intrinsics, Overview};
 use crate::scene::{MountDef, SceneDef, VisionSource};
 use crate::vision::{Detection, Detector};
 use crate::world::World;
-use crate::world::truth::{ShirtTruth, shirt_truth};
+use crate::world::truth::{ShirtTruth, person_at, shirt_truth};
+use rapier3d::prelude::Pose;
 
 /// A frame captured and not yet seen by the controller.
 #[derive(Debug, Clone, Copy)]
@@ -28,6 +29,8 @@ struct Pending {
     t: f64,
     /// Ground truth at capture.
     truth: Option<ShirtTruth>,
+    /// The camera's world pose at capture.
+    cam: Pose,
     /// Submitted to the GPU (read it back).
     rendered: bool,
     /// Write it to the camera PNG sequence.
@@ -45,6 +48,8 @@ pub struct Seen {
     pub truth: Option<ShirtTruth>,
     /// The rendered frame, when it is to be written as a PNG.
     pub frame: Option<Frame>,
+    /// The camera's world pose at capture.
+    pub cam: Pose,
 }
 
 /// The camera path of a run, on a GPU lent by the run's caller.
@@ -158,6 +163,7 @@ impl<'g> Eyes<'g> {
             step,
             t: world.time,
             truth,
+            cam: world.mount_pose(&self.mount),
             rendered,
             save,
         });
@@ -214,8 +220,17 @@ impl<'g> Eyes<'g> {
             detection,
             truth: p.truth,
             frame,
+            cam: p.cam,
         };
         Ok(Some((seen, ready)))
+    }
+
+    /// The id of the person a frame's detection lies on: the ray through the detection's
+    /// centroid from the camera's pose at capture, cast into `world` (now: the people have
+    /// walked on for the one or two steps the frame was in flight, a few cm at most).
+    pub fn person_of(&self, world: &World, seen: &Seen) -> Option<u32> {
+        let d = seen.detection.as_ref()?;
+        person_at(world, &seen.cam, &self.intrinsics, d.cx, d.cy)
     }
 
     /// Renders an overview frame now, with the paths so far.

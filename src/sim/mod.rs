@@ -394,11 +394,13 @@ impl<'a> Sim<'a> {
         self.frame_time = Some(seen.t);
         self.detection = seen.detection;
         let t0 = Instant::now();
+        let person = self.eyes.person_of(&self.world, &seen);
         let record = CameraSeen {
             index: self.seen,
             t: seen.t,
             detection: seen.detection,
             truth: seen.truth,
+            person,
             frame: seen.frame.map(Arc::new),
         };
         self.seen += 1;

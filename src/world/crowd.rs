@@ -4,7 +4,8 @@
 //! preferred one (its [`Intent`]) and is pushed by the people near it and by the robot, with
 //! the interaction of Moussaïd et al. 2009 (a braking push along the interaction direction and
 //! an evasive one to its side, both falling with the angle off it), by the nearest obstacle
-//! (exponential in the gap, lightsfm's form), and pulled toward its group's centre (Moussaïd
+//! (exponential in the gap, lightsfm's form; not for a `Path` as written, which its author
+//! routed round them), and pulled toward its group's centre (Moussaïd
 //! et al. 2010's coherence). The parameters are the scene's [`PedestrianDef`] (lightsfm's
 //! defaults). Neighbours are found through a uniform grid of `cutoff`-sized cells, so a step
 //! costs about n times the few people near each, not n².
@@ -80,15 +81,11 @@ impl Crowd {
         let cell_of = |p: (f64, f64)| ((p.0 / size).floor() as i64, (p.1 / size).floor() as i64);
         self.cells.clear();
         if n > 1 {
-            self.cells.extend(
-                self.positions
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &p)| {
-                        let (cx, cy) = cell_of(p);
-                        (cell_key(cx, cy), i as u32)
-                    }),
-            );
+            self.cells
+                .extend(self.positions.iter().enumerate().map(|(i, &p)| {
+                    let (cx, cy) = cell_of(p);
+                    (cell_key(cx, cy), i as u32)
+                }));
             self.cells.sort_unstable();
         }
         // Group centres: (group, sum x, sum y, members).
@@ -174,10 +171,11 @@ impl Crowd {
                     f.1 += scale * g.1;
                 }
             }
-            // The nearest obstacle.
+            // The nearest obstacle (not on a path as written: its author routed it).
             let reach = h.def.radius + 6.0 * def.obstacle_sigma;
             let at = Vector::new(p.0 as Real, p.1 as Real, WAIST as Real);
-            if let Some((_, proj)) = obstacles.project_point(at, reach as Real, true)
+            if !h.on_written_path()
+                && let Some((_, proj)) = obstacles.project_point(at, reach as Real, true)
                 && !proj.is_inside
             {
                 let (dx, dy) = (p.0 - proj.point.x as f64, p.1 - proj.point.y as f64);
@@ -297,7 +295,10 @@ pub fn social(
     }
     let e = (ex / d, ey / d);
     // The interaction vector: relative velocity (scaled) plus the direction to the other.
-    let dv = (def.lambda * (v.0 - w.0) + e.0, def.lambda * (v.1 - w.1) + e.1);
+    let dv = (
+        def.lambda * (v.0 - w.0) + e.0,
+        def.lambda * (v.1 - w.1) + e.1,
+    );
     let dn = dv.0.hypot(dv.1);
     if dn < 1e-9 {
         return (0.0, 0.0);

@@ -14,9 +14,15 @@ fn the_push_is_away_falls_with_distance_and_sends_head_on_walkers_right() {
     assert!(other.1 > 0.0, "{other:?}");
     // Someone behind, walking the same way at the same speed, barely matters.
     let behind = social(&def, (0.0, 0.0), (1.0, 0.0), (-2.0, 0.0), (1.0, 0.0), 1.0);
-    assert!(behind.0.hypot(behind.1) < 0.2 * near.0.hypot(near.1), "{behind:?}");
+    assert!(
+        behind.0.hypot(behind.1) < 0.2 * near.0.hypot(near.1),
+        "{behind:?}"
+    );
     // Two at the same spot: no direction, no push (and no NaN).
-    assert_eq!(social(&def, (1.0, 1.0), (0.0, 0.0), (1.0, 1.0), (0.0, 0.0), 1.0), (0.0, 0.0));
+    assert_eq!(
+        social(&def, (1.0, 1.0), (0.0, 0.0), (1.0, 1.0), (0.0, 0.0), 1.0),
+        (0.0, 0.0)
+    );
 }
 
 #[test]

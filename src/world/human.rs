@@ -200,6 +200,28 @@ impl Human {
                 }
             }
         };
+        // A walker starts at its preferred velocity (the scene begins mid-stride, as the
+        // paper's person does), not from rest.
+        let first = match &def.motion {
+            MotionDef::Path(w) | MotionDef::Cycle(w) => w.first().map(|w| (w.x, w.y)),
+            _ => None,
+        };
+        let velocity = match (&def.motion, first) {
+            (_, Some((x, y))) => {
+                let (dx, dy) = (x - def.start.x, y - def.start.y);
+                let d = dx.hypot(dy);
+                if d > ARRIVE {
+                    (def.speed * dx / d, def.speed * dy / d)
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+            (MotionDef::RandomWalk(_), None) => {
+                let a = def.start.yaw_deg.to_radians();
+                (def.speed * a.cos(), def.speed * a.sin())
+            }
+            _ => (0.0, 0.0),
+        };
         Human {
             body,
             collider,
@@ -207,7 +229,7 @@ impl Human {
             id,
             heading: def.start.yaw_deg.to_radians(),
             walked: 0.0,
-            velocity: (0.0, 0.0),
+            velocity,
             moved: (0.0, 0.0),
             floor_half: [floor_size[0] / 2.0, floor_size[1] / 2.0],
             shape,
@@ -268,6 +290,12 @@ impl Human {
         }
     }
 
+    /// True when the person walks a `Path` as written: the scene's author routed it round the
+    /// obstacles (validation checks it), so the pedestrian model does not push it off them.
+    pub fn on_written_path(&self) -> bool {
+        matches!(self.motion, Motion::Path { cycle: false, .. })
+    }
+
     /// Skips to the next waypoint of a cycle (a stuck walker's way out); false for any other
     /// motion.
     pub(crate) fn skip_waypoint(&mut self) -> bool {
@@ -304,9 +332,7 @@ impl Human {
         let speed = self.def.speed;
         match &mut self.motion {
             Motion::Stand => Intent::Stop,
-            Motion::Driven(vx, vy) | Motion::Replay { v: (vx, vy), .. } => {
-                Intent::Exact(*vx, *vy)
-            }
+            Motion::Driven(vx, vy) | Motion::Replay { v: (vx, vy), .. } => Intent::Exact(*vx, *vy),
             Motion::Path {
                 waypoints,
                 next,

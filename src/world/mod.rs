@@ -7,6 +7,7 @@
 pub mod build;
 pub mod crowd;
 pub mod human;
+pub mod labels;
 pub mod robot;
 pub mod tiles;
 pub mod touch;
@@ -176,8 +177,13 @@ impl World {
         // crowd.plan(dt): every person's velocity from the pedestrian model
         if !self.people.is_empty() {
             let robot = self.robot_disc();
-            self.crowd
-                .plan(&mut self.people, &self.physics, &robot, &self.pedestrians, dt);
+            self.crowd.plan(
+                &mut self.people,
+                &self.physics,
+                &robot,
+                &self.pedestrians,
+                dt,
+            );
         }
         // human.walk(dt): the kinematic capsules move for the next step
         for h in &mut self.people {
