@@ -6,6 +6,8 @@
 //! - [`MetricsAccumulator::camera_frame`] for every camera frame (ground-truth visibility of the
 //!   shirt, and whether the detector, or the oracle, found a target);
 //! - [`MetricsAccumulator::event`] for every [`ControlEvent`] drained from the controller;
+//! - [`Sink::social`] at every control tick: the ground truth of the field's social metrics,
+//!   accumulated by [`super::social`] into `Metrics::social` (issue 16);
 //!
 //! then sets the run totals on [`MetricsAccumulator::m`] (`sim_seconds`, `collisions`, ...) and
 //! calls [`MetricsAccumulator::finish`], which closes the statistics and, when the scene has an
@@ -33,6 +35,7 @@
 //! time and fails on an unrecovered loss, however short (it was never reacquired).
 
 use super::sink::{CameraSeen, Sink, Tick};
+use super::social::{SocialAccumulator, SocialTick};
 use super::verdict;
 use crate::control::{ControlEvent, State};
 use crate::error::Result;
@@ -54,6 +57,8 @@ pub struct MetricsAccumulator {
     /// When the open loss began, s.
     loss_since: Option<f64>,
     expect: Option<ExpectDef>,
+    /// The social metrics, from the first [`Sink::social`] tick on (issue 16).
+    social: Option<SocialAccumulator>,
 }
 
 impl MetricsAccumulator {
@@ -195,6 +200,7 @@ impl MetricsAccumulator {
                 .chain(f.unrecovered_loss_seconds)
                 .fold(0.0, f64::max)
         });
+        self.m.social = self.social.take().and_then(SocialAccumulator::finish);
         if let Some(e) = &self.expect {
             self.m.verdict = Some(verdict::judge(e, &self.m));
         }
@@ -220,6 +226,11 @@ impl Sink for MetricsAccumulator {
     fn camera(&mut self, seen: &CameraSeen) -> Result<()> {
         let visible = seen.truth.is_some_and(|t| t.visible);
         self.camera_frame(seen.t, visible, seen.detection.is_some());
+        Ok(())
+    }
+
+    fn social(&mut self, tick: &SocialTick<'_>) -> Result<()> {
+        self.social.get_or_insert_default().push(tick);
         Ok(())
     }
 

@@ -8,6 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use serde::Serialize;
 use serde_json::Value;
 
+use super::social::SocialMetrics;
 use super::stages::StageReport;
 use crate::world::ContactCounts;
 
@@ -136,6 +137,10 @@ pub struct Metrics {
     pub stages: Vec<StageReport>,
     /// The judgement against the scene's `expect` section (absent when the scene has none).
     pub verdict: Option<Verdict>,
+    /// The field's social and following metrics (issue 16; [`super::social`]); absent when
+    /// no control tick had a person.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub social: Option<SocialMetrics>,
 }
 
 /// Whether a run met its criteria.

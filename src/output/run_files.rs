@@ -10,6 +10,7 @@
 //! | `scans.jsonl` | with `--log scans`: every laser scan (LaserScan fields, `null` = no return) |
 //! | `frames/*.png` | with `--frames`: camera and overview PNG sequences |
 //! | `trajectory.png` | the top-down plot of the run |
+//! | `metrics.schema.json` | every metric of `metrics.json` defined ([`super::schema`]; the same bytes every run) |
 //! | `metrics.json` | written last: the run's metrics and verdict |
 
 use std::fmt::Write as _;
@@ -312,6 +313,11 @@ impl Sink for RunFiles {
                 keep(s.commit());
             }
         }
+        // Issue 16: the metrics' definitions beside them, before them.
+        keep(write_atomic(
+            &self.dir.join(super::schema::SCHEMA_FILE),
+            &super::schema::schema_json(),
+        ));
         let path = self.dir.join("metrics.json");
         // Issue 14: a file that failed to close is the run's error in metrics.json too.
         let mut metrics = metrics.clone();

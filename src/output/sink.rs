@@ -5,8 +5,8 @@
 //! The loop calls, per physics step: [`Sink::contact`] for each contact the robot began; at the
 //! laser rate [`Sink::scan`]; for each camera frame read back [`Sink::camera`] (the frame's pixels
 //! are attached when any sink [`wants`](Sink::wants_camera_frame) them); for each overview frame
-//! [`Sink::overview`]; at the control rate [`Sink::tick`] then [`Sink::event`] for each
-//! controller event; and once at the end [`Sink::finish`] with the run's metrics. A sink returns
+//! [`Sink::overview`]; at the control rate [`Sink::tick`], then [`Sink::social`] (issue 16),
+//! then [`Sink::event`] for each controller event; and once at the end [`Sink::finish`] with the run's metrics. A sink returns
 //! an error to stop the run (a full disk); sinks are finished even after an error.
 //!
 //! Adding an output is a new file with a type that implements `Sink`, and one line where the
@@ -18,6 +18,7 @@ use crate::control::{ControlEvent, Status, WheelCommand};
 use crate::error::Result;
 use crate::geom::Pose2;
 use crate::output::report::Metrics;
+use crate::output::social::SocialTick;
 use crate::render::Frame;
 use crate::sensors::laser::LaserScan;
 use crate::vision::Detection;
@@ -118,6 +119,12 @@ pub trait Sink {
         Ok(())
     }
 
+    /// The social metrics' ground truth of a control tick (issue 16), after [`Sink::tick`].
+    fn social(&mut self, tick: &SocialTick<'_>) -> Result<()> {
+        let _ = tick;
+        Ok(())
+    }
+
     /// A controller event, logged after the tick it happened in; `robot` is the robot's
     /// ground-truth pose then.
     fn event(&mut self, event: &ControlEvent, robot: Pose2) -> Result<()> {
@@ -154,6 +161,9 @@ impl<S: Sink + ?Sized> Sink for &mut S {
     }
     fn tick(&mut self, tick: &Tick) -> Result<()> {
         (**self).tick(tick)
+    }
+    fn social(&mut self, tick: &SocialTick<'_>) -> Result<()> {
+        (**self).social(tick)
     }
     fn event(&mut self, event: &ControlEvent, robot: Pose2) -> Result<()> {
         (**self).event(event, robot)

@@ -5,6 +5,7 @@
 pub mod eyes;
 pub mod schedule;
 pub mod sinks;
+pub mod social_feed;
 // The stage timings are an output; re-exported under their old path (issue 13).
 pub use crate::output::stages;
 
@@ -171,6 +172,8 @@ pub struct Sim<'a> {
     events: Vec<ControlEvent>,
     /// The paths drawn on overview frames (person, robot), when overview frames are rendered.
     overview_tracks: Option<(Track, Track)>,
+    /// Issue 16: the social metrics' input kept between control ticks.
+    social: social_feed::SocialFeed,
     started: Instant,
 }
 
@@ -236,6 +239,7 @@ impl<'a> Sim<'a> {
             sinks,
             events: Vec::new(),
             overview_tracks: overview_frames.then(|| (Track::new(), Track::new())),
+            social: social_feed::SocialFeed::new(&scene.robot),
             started: Instant::now(),
         })
     }
@@ -393,6 +397,7 @@ impl<'a> Sim<'a> {
     fn seen(&mut self, seen: Seen) -> Result<()> {
         self.frame_time = Some(seen.t);
         self.detection = seen.detection;
+        self.social.frame(seen.truth.as_ref());
         let t0 = Instant::now();
         let record = CameraSeen {
             index: self.seen,
@@ -430,6 +435,13 @@ impl<'a> Sim<'a> {
         }
         Sink::tick(&mut self.metrics, &tick)?;
         self.fan(|s| s.tick(&tick))?;
+        // Issue 16 (social metrics): the tick's ground truth for the field's metrics, built
+        // in sim::social_feed (the target from world.human, no bystanders yet).
+        let dt = self.schedule.control as f64 * self.scene.sim.dt;
+        let detected = self.detection.is_some();
+        let social = self.social.tick(&self.world, robot, dt, detected);
+        Sink::social(&mut self.metrics, &social)?;
+        self.fan(|s| s.social(&social))?;
         self.controller.take_events(&mut self.events);
         let events = std::mem::take(&mut self.events);
         for ev in &events {
