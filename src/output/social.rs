@@ -412,7 +412,7 @@ impl SocialAccumulator {
                 .then(|| self.visible_ticks as f64 / self.frame_ticks as f64),
             max_unseen_seconds: (target && self.detected_once).then_some(self.max_unseen_s),
             search_success: target
-                .then(|| self.detected_once && self.max_unseen_s <= SEARCH_UNSEEN_S + TIME_EPS),
+                .then_some(self.detected_once && self.max_unseen_s <= SEARCH_UNSEEN_S + TIME_EPS),
             first_sight_t: self.first_sight_t,
             following_ratio: (self.sight_ticks > 0)
                 .then(|| self.band_ticks as f64 / self.sight_ticks as f64),
