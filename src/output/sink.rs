@@ -6,8 +6,9 @@
 //! laser rate [`Sink::scan`]; for each camera frame read back [`Sink::camera`] (the frame's pixels
 //! are attached when any sink [`wants`](Sink::wants_camera_frame) them); for each overview frame
 //! [`Sink::overview`]; at the control rate [`Sink::tick`], then [`Sink::social`] (issue 16),
-//! then [`Sink::event`] for each controller event; and once at the end [`Sink::finish`] with the run's metrics. A sink returns
-//! an error to stop the run (a full disk); sinks are finished even after an error.
+//! then [`Sink::event`] for each controller event; and once at the end [`Sink::finish`] with
+//! the run's metrics. A sink returns an error to stop the run (a full disk); sinks are
+//! finished even after an error.
 //!
 //! Adding an output is a new file with a type that implements `Sink`, and one line where the
 //! run chooses its sinks (`sim::sinks`), or a sink lent by the caller (`Sim::add_sink`).
