@@ -397,9 +397,9 @@ impl<'a> Sim<'a> {
     fn seen(&mut self, seen: Seen) -> Result<()> {
         self.frame_time = Some(seen.t);
         self.detection = seen.detection;
-        self.social.frame(seen.truth.as_ref());
         let t0 = Instant::now();
         let person = self.eyes.person_of(&self.world, &seen);
+        self.social.frame(seen.truth.as_ref(), person);
         let record = CameraSeen {
             index: self.seen,
             t: seen.t,
@@ -438,12 +438,13 @@ impl<'a> Sim<'a> {
         Sink::tick(&mut self.metrics, &tick)?;
         self.fan(|s| s.tick(&tick))?;
         // Issue 16 (social metrics): the tick's ground truth for the field's metrics, built
-        // in sim::social_feed (the target from world.human, no bystanders yet).
+        // in sim::social_feed (the target, the bystanders, the person each frame was on).
         let dt = self.schedule.control as f64 * self.scene.sim.dt;
-        let detected = self.detection.is_some();
-        let social = self.social.tick(&self.world, robot, dt, detected);
-        Sink::social(&mut self.metrics, &social)?;
-        self.fan(|s| s.social(&social))?;
+        let mut bystanders = std::mem::take(&mut self.social.bystanders);
+        let social = self.social.tick(&self.world, robot, dt, &mut bystanders);
+        let fed = Sink::social(&mut self.metrics, &social).and_then(|()| self.fan(|s| s.social(&social)));
+        self.social.bystanders = bystanders;
+        fed?;
         self.controller.take_events(&mut self.events);
         let events = std::mem::take(&mut self.events);
         for ev in &events {
