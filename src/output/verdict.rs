@@ -89,15 +89,15 @@ pub fn judge(expect: &ExpectDef, m: &Metrics) -> Verdict {
     if let Some(max) = expect.max_collisions {
         j.check("max_collisions");
         let c = &m.collisions;
-        let total = u64::from(c.obstacles) + u64::from(c.human);
+        let total = u64::from(c.obstacles) + u64::from(c.human) + u64::from(c.bystanders);
         if total > u64::from(max) {
             j.fail(
                 "max_collisions",
                 json!(total),
                 format!("<= {max}"),
                 format!(
-                    "{total} contacts ({} with obstacles, {} with the person), at most {max} allowed",
-                    c.obstacles, c.human
+                    "{total} contacts ({} with obstacles, {} with the person, {} with bystanders), at most {max} allowed",
+                    c.obstacles, c.human, c.bystanders
                 ),
             );
         }
@@ -175,6 +175,32 @@ pub fn judge(expect: &ExpectDef, m: &Metrics) -> Verdict {
                 .first_follow_t
                 .map(|_| f.max_reacquire_seconds.unwrap_or(0.0));
             j.at_most("reacquire_within", worst, max, never);
+        }
+    }
+    // Issue 16: whom the robot followed (the social metrics' identity, from ground truth).
+    let social = m.social.as_ref();
+    if let Some(max) = expect.max_identity_switches {
+        j.check("max_identity_switches");
+        let n = social.map_or(0, |s| s.identity_switches);
+        if n > max {
+            j.fail(
+                "max_identity_switches",
+                json!(n),
+                format!("<= {max}"),
+                format!("the detection moved from one person to another {n} times, at most {max} allowed"),
+            );
+        }
+    }
+    if let Some(max) = expect.max_wrong_person_seconds {
+        j.check("max_wrong_person_seconds");
+        let s = social.and_then(|s| s.wrong_person_seconds).unwrap_or(0.0);
+        if s > max {
+            j.fail(
+                "max_wrong_person_seconds",
+                json!(s),
+                format!("<= {max}"),
+                format!("the robot's detection lay on someone else for {s:.2} s, at most {max} s allowed"),
+            );
         }
     }
     let outcome = if j.failed.is_empty() {

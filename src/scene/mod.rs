@@ -739,6 +739,12 @@ pub struct ExpectDef {
     pub max_lost_seconds: Option<f64>,
     /// Longest allowed time from losing the target to seeing it again, s.
     pub reacquire_within: Option<f64>,
+    /// Most identity switches allowed: changes of the person the robot's detection lies on
+    /// (ground truth; `social.identity_switches`).
+    pub max_identity_switches: Option<u32>,
+    /// Longest allowed time with the detection on someone other than the target, s
+    /// (`social.wrong_person_seconds`).
+    pub max_wrong_person_seconds: Option<f64>,
 }
 
 impl SceneDef {

@@ -805,6 +805,9 @@ pub fn validate(s: &SceneDef) -> VResult {
         if let Some(v) = e.max_lost_seconds {
             non_negative("expect.max_lost_seconds", v)?;
         }
+        if let Some(v) = e.max_wrong_person_seconds {
+            non_negative("expect.max_wrong_person_seconds", v)?;
+        }
         if let Some(v) = e.reacquire_within {
             non_negative("expect.reacquire_within", v)?;
         }

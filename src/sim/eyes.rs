@@ -15,9 +15,10 @@ use std::time::Instant;
 use crate::Result;
 use crate::render::{Camera, Frame, Gpu, Intrinsics, Overview};
 use crate::scene::{MountDef, SceneDef, VisionSource};
+use crate::vision::PixelRule;
 use crate::vision::{Detection, Detector};
 use crate::world::World;
-use crate::world::truth::{ShirtTruth, person_at, shirt_truth};
+use crate::world::truth::{ShirtTruth, person_on_blob, shirt_truth};
 use rapier3d::prelude::Pose;
 
 /// A frame captured and not yet seen by the controller.
@@ -61,6 +62,8 @@ pub struct Eyes<'g> {
     camera: Option<Camera>,
     overview: Option<Overview>,
     detector: Detector,
+    /// The detector's pixel rule, for the ground truth of which person a blob lies on.
+    red_rule: PixelRule,
     pending: VecDeque<Pending>,
     /// Frames read back so far.
     reads: u64,
@@ -120,6 +123,7 @@ impl<'g> Eyes<'g> {
             camera,
             overview,
             detector: Detector::new(&scene.vision, &scene.camera),
+            red_rule: PixelRule::from_def(&scene.vision),
             pending: VecDeque::with_capacity(MAX_IN_FLIGHT + 1),
             reads: 0,
             readback_fails_at: None,
@@ -225,12 +229,24 @@ impl<'g> Eyes<'g> {
         Ok(Some((seen, ready)))
     }
 
-    /// The id of the person a frame's detection lies on: the ray through the detection's
-    /// centroid from the camera's pose at capture, cast into `world` (now: the people have
-    /// walked on for the one or two steps the frame was in flight, a few cm at most).
+    /// The id of the person a frame's detection lies on ([`person_on_blob`]): rays through the
+    /// detection's box from the camera's pose at capture, cast into `world` (now: the people
+    /// have walked on for the one or two steps the frame was in flight, a few cm at most).
     pub fn person_of(&self, world: &World, seen: &Seen) -> Option<u32> {
         let d = seen.detection.as_ref()?;
-        person_at(world, &seen.cam, &self.intrinsics, d.cx, d.cy)
+        let rule = self.red_rule;
+        let is_red = |c: &crate::scene::Rgb| {
+            let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+            rule.is_red(byte(c[0]), byte(c[1]), byte(c[2]))
+        };
+        person_on_blob(
+            world,
+            &seen.cam,
+            &self.intrinsics,
+            d.bbox,
+            (d.cx, d.cy),
+            is_red,
+        )
     }
 
     /// Renders an overview frame now, with the paths so far.

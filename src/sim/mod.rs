@@ -442,7 +442,8 @@ impl<'a> Sim<'a> {
         let dt = self.schedule.control as f64 * self.scene.sim.dt;
         let mut bystanders = std::mem::take(&mut self.social.bystanders);
         let social = self.social.tick(&self.world, robot, dt, &mut bystanders);
-        let fed = Sink::social(&mut self.metrics, &social).and_then(|()| self.fan(|s| s.social(&social)));
+        let fed =
+            Sink::social(&mut self.metrics, &social).and_then(|()| self.fan(|s| s.social(&social)));
         self.social.bystanders = bystanders;
         fed?;
         self.controller.take_events(&mut self.events);

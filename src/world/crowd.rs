@@ -18,11 +18,14 @@
 use rapier3d::prelude::*;
 
 use super::human::{Human, Intent, obstacle_queries};
+use super::{GROUP_HUMAN, GROUP_ROBOT};
 use crate::scene::PedestrianDef;
 use crate::scene::people::Heed;
 
 /// Height at which a person meets obstacles, m (the pedestrian model is planar).
 const WAIST: f64 = 0.5;
+/// Height at which a person meets the robot's body, m (the P3-DX's chassis is under 0.3 m).
+const ROBOT_WAIST: f64 = 0.2;
 /// Time constant of a walker coming to a stop, s (at most: a faster relaxation wins).
 const STOP_SECONDS: f64 = 0.2;
 /// How long a sidestep lasts, s.
@@ -103,6 +106,7 @@ impl Crowd {
             }
         }
         let obstacles = obstacle_queries(physics);
+        let robot_body = robot_queries(physics);
         let velocities: Vec<(f64, f64)> = people.iter().map(|h| h.velocity).collect();
         for i in 0..n {
             let intent = people[i].intent(physics, dt);
@@ -164,11 +168,38 @@ impl Crowd {
                 Heed::Impassive => (0.0, 1.0),
             };
             if scale > 0.0 {
-                let q = (robot.x, robot.y);
-                if (q.0 - p.0).hypot(q.1 - p.1) <= def.cutoff * reach {
+                // The robot is wider than a person: seen from its edge, as if a person's
+                // radius away (the model's distances are between centres of people).
+                let bulk = (robot.radius - h.def.radius).max(0.0);
+                let (dx, dy) = (robot.x - p.0, robot.y - p.1);
+                let d = dx.hypot(dy);
+                if d <= def.cutoff * reach + bulk && d > 1e-9 {
+                    let k = ((d - bulk).max(0.05)) / d;
+                    let q = (p.0 + dx * k, p.1 + dy * k);
                     let g = social(def, p, v, q, (robot.vx, robot.vy), reach);
                     f.0 += scale * g.0;
                     f.1 += scale * g.1;
+                }
+            }
+            // The robot's body, pushing as a wall does (the pedestrian model's centre
+            // distances let people graze a body wider than theirs).
+            if scale > 0.0 {
+                let at = Vector::new(p.0 as Real, p.1 as Real, ROBOT_WAIST as Real);
+                let reach = h.def.radius + 6.0 * def.obstacle_sigma * reach;
+                if let Some((_, proj)) = robot_body.project_point(at, reach as Real, true)
+                    && !proj.is_inside
+                {
+                    let (dx, dy) = (p.0 - proj.point.x as f64, p.1 - proj.point.y as f64);
+                    let d = dx.hypot(dy);
+                    if d > 1e-9 {
+                        let gap = (d - h.def.radius).max(0.0);
+                        let k = scale
+                            * def.obstacle_factor
+                            * (-gap / (def.obstacle_sigma * reach)).exp()
+                            / d;
+                        f.0 += k * dx;
+                        f.1 += k * dy;
+                    }
                 }
             }
             // The nearest obstacle (not on a path as written: its author routed it).
@@ -217,6 +248,20 @@ impl Crowd {
             watch_progress(h, def, dir, speed, dt);
         }
     }
+}
+
+/// Point queries against the robot's parts only.
+fn robot_queries(physics: &PhysicsWorld) -> QueryPipeline<'_> {
+    physics.broad_phase.as_query_pipeline(
+        physics.narrow_phase.query_dispatcher(),
+        &physics.bodies,
+        &physics.colliders,
+        QueryFilter::default().groups(InteractionGroups::new(
+            GROUP_HUMAN,
+            GROUP_ROBOT,
+            InteractionTestMode::And,
+        )),
+    )
 }
 
 /// What the robot does to a person's wish: a curious person walks up to it.

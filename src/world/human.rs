@@ -123,6 +123,10 @@ pub struct Human {
     pub velocity: (f64, f64),
     /// The velocity actually walked in the last step (after what the body met), m/s.
     pub moved: (f64, f64),
+    /// The velocity the model wanted in the last step, before the body met anything, m/s
+    /// (who moved into whom at a touch is judged by it: a person pressing on the robot
+    /// barely moves).
+    pub wanted: (f64, f64),
     /// Half extents of the floor, m: a random walk turns back before the edge.
     floor_half: [f64; 2],
     shape: Capsule,
@@ -231,6 +235,7 @@ impl Human {
             walked: 0.0,
             velocity,
             moved: (0.0, 0.0),
+            wanted: (0.0, 0.0),
             floor_half: [floor_size[0] / 2.0, floor_size[1] / 2.0],
             shape,
             controller,
@@ -397,6 +402,7 @@ impl Human {
     /// obstacles, the robot and other people, and goes through none of them.
     pub fn walk(&mut self, physics: &mut PhysicsWorld, dt: f64) {
         let (vx, vy) = self.velocity;
+        self.wanted = self.velocity;
         if vx == 0.0 && vy == 0.0 {
             self.moved = (0.0, 0.0);
             return;

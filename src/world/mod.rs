@@ -322,7 +322,7 @@ impl World {
         let (dx, dy) = (px - r.x, py - r.y);
         let d = dx.hypot(dy).max(1e-9);
         let robot_toward = (r.vx * dx + r.vy * dy) / d;
-        let person_toward = -(h.moved.0 * dx + h.moved.1 * dy) / d;
+        let person_toward = -(h.wanted.0 * dx + h.wanted.1 * dy) / d;
         robot_toward >= person_toward
     }
 

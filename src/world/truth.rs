@@ -191,6 +191,63 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
     }
 }
 
+/// Rays per side of the grid [`person_on_blob`] casts through a blob's bounding box.
+const BLOB_GRID: usize = 7;
+
+/// The id of the person a red blob lies on: rays through a grid over its bounding box
+/// `bbox` (x0, y0, x1, y1, px, inclusive) and through its centroid (cx, cy) vote for the person
+/// whose shirt they meet first, counted only when that shirt `is_red` (the detector's rule on
+/// its colour: a blob's pixels come from red shirts, and an occluder in front of part of the
+/// shirt must not take the vote). The most votes win (ties: the centroid's, then the lower id);
+/// `None` when no ray meets a red shirt.
+pub fn person_on_blob(
+    world: &World,
+    cam: &Pose,
+    k: &Intrinsics,
+    bbox: [u32; 4],
+    centroid: (f64, f64),
+    is_red: impl Fn(&crate::scene::Rgb) -> bool,
+) -> Option<u32> {
+    let qp = occluders(world, None);
+    let shirt_hit = |u: f64, v: f64| -> Option<u32> {
+        if !(u.is_finite() && v.is_finite()) {
+            return None;
+        }
+        let (left, up) = k.slopes(u, v);
+        let dir = cam.rotation * Vector::new(1.0, left as Real, up as Real).normalize();
+        let (h, t) = qp.cast_ray(&Ray::new(cam.translation, dir), 1.0e4, true)?;
+        let id = world.person_of(h)?;
+        let p = world.people.iter().find(|p| p.id == id)?;
+        let z = (cam.translation.z + dir.z * t) as f64 - super::human::FOOT_CLEARANCE;
+        let parts = BodyParts::of(&p.def);
+        let on_shirt = z >= parts.shirt.0 - 0.02 && z <= parts.shirt.1 + 0.02;
+        (on_shirt && is_red(&p.def.shirt_color)).then_some(id)
+    };
+    let mut votes: Vec<(u32, u32)> = Vec::new();
+    let centre = shirt_hit(centroid.0, centroid.1);
+    let [x0, y0, x1, y1] = bbox.map(|v| v as f64);
+    for i in 0..BLOB_GRID {
+        for j in 0..BLOB_GRID {
+            let f =
+                |a: f64, b: f64, n: usize| a + (b + 1.0 - a) * (n as f64 + 0.5) / BLOB_GRID as f64;
+            if let Some(id) = shirt_hit(f(x0, x1, i), f(y0, y1, j)) {
+                match votes.iter_mut().find(|e| e.0 == id) {
+                    Some(e) => e.1 += 1,
+                    None => votes.push((id, 1)),
+                }
+            }
+        }
+    }
+    if let Some(id) = centre {
+        match votes.iter_mut().find(|e| e.0 == id) {
+            Some(e) => e.1 += 1,
+            None => votes.push((id, 1)),
+        }
+    }
+    votes.sort_by_key(|&(id, n)| (std::cmp::Reverse(n), Some(id) != centre, id));
+    votes.first().map(|e| e.0)
+}
+
 /// The id of the person seen at pixel (u, v) (continuous coordinates) of the camera at `cam`:
 /// the ray through it meets that person's body before any obstacle or anyone else. `None`
 /// when it meets an obstacle, the floor's side or nothing.
