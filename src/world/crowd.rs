@@ -24,6 +24,11 @@ use crate::scene::people::Heed;
 
 /// Height at which a person meets obstacles, m (the pedestrian model is planar).
 const WAIST: f64 = 0.5;
+/// Clearances are looked for up to this far, m: a walker with this much room all round moves
+/// without the character controller's sweeps (nothing is near enough to meet in a step).
+pub const CLEAR_CAP: f64 = 1.2;
+/// People closer than this (surface to surface, m) hold back their approach to each other.
+const TOUCH_GAP: f64 = 0.03;
 /// Height at which a person meets the robot's body, m (the P3-DX's chassis is under 0.3 m).
 const ROBOT_WAIST: f64 = 0.2;
 /// Time constant of a walker coming to a stop, s (at most: a faster relaxation wins).
@@ -108,6 +113,7 @@ impl Crowd {
         let obstacles = obstacle_queries(physics);
         let robot_body = robot_queries(physics);
         let velocities: Vec<(f64, f64)> = people.iter().map(|h| h.velocity).collect();
+        let radii: Vec<f64> = people.iter().map(|h| h.def.radius).collect();
         for i in 0..n {
             let intent = people[i].intent(physics, dt);
             let p = self.positions[i];
@@ -116,6 +122,7 @@ impl Crowd {
             let (dir, speed) = match intent {
                 Intent::Exact(vx, vy) => {
                     h.velocity = (vx, vy);
+                    h.clear = 0.0;
                     continue;
                 }
                 Intent::Stop => {
@@ -124,6 +131,7 @@ impl Crowd {
                     let rate = (def.goal_factor / def.relaxation_time).max(1.0 / STOP_SECONDS);
                     let k = (1.0 - rate * dt).max(0.0);
                     h.velocity = (v.0 * k, v.1 * k);
+                    h.clear = 0.0;
                     continue;
                 }
                 Intent::Walk { dir, speed, .. } => (dir, speed),
@@ -135,7 +143,12 @@ impl Crowd {
                 def.goal_factor * (speed * dir.0 - v.0) / def.relaxation_time,
                 def.goal_factor * (speed * dir.1 - v.1) / def.relaxation_time,
             );
-            // Other people near by.
+            // Other people near by; those almost touching are kept (touching: no walking into
+            // them this step).
+            let mut touching = [(0.0f64, 0.0f64); 4];
+            let mut n_touching = 0;
+            let mut clear = CLEAR_CAP;
+            let cutoff2 = def.cutoff * def.cutoff;
             if n > 1 {
                 let (cx, cy) = cell_of(p);
                 for gx in cx - 1..=cx + 1 {
@@ -151,8 +164,17 @@ impl Crowd {
                                 continue;
                             }
                             let q = self.positions[j];
-                            if (q.0 - p.0).hypot(q.1 - p.1) > def.cutoff {
+                            let (ex, ey) = (q.0 - p.0, q.1 - p.1);
+                            let d2 = ex * ex + ey * ey;
+                            if d2 > cutoff2 {
                                 continue;
+                            }
+                            let d = d2.sqrt();
+                            let gap = d - h.def.radius - radii[j];
+                            clear = clear.min(gap);
+                            if gap < TOUCH_GAP && n_touching < touching.len() && d > 1e-9 {
+                                touching[n_touching] = (ex / d, ey / d);
+                                n_touching += 1;
                             }
                             let g = social(def, p, v, q, velocities[j], 1.0);
                             f.0 += g.0;
@@ -172,7 +194,7 @@ impl Crowd {
                 // radius away (the model's distances are between centres of people).
                 let bulk = (robot.radius - h.def.radius).max(0.0);
                 let (dx, dy) = (robot.x - p.0, robot.y - p.1);
-                let d = dx.hypot(dy);
+                let d = (dx * dx + dy * dy).sqrt();
                 if d <= def.cutoff * reach + bulk && d > 1e-9 {
                     let k = ((d - bulk).max(0.05)) / d;
                     let q = (p.0 + dx * k, p.1 + dy * k);
@@ -182,7 +204,13 @@ impl Crowd {
                 }
             }
             // The robot's body, pushing as a wall does (the pedestrian model's centre
-            // distances let people graze a body wider than theirs).
+            // distances let people graze a body wider than theirs). Impassive people are
+            // not pushed, but their clearance counts it.
+            let near_robot = {
+                let (dx, dy) = (robot.x - p.0, robot.y - p.1);
+                (dx * dx + dy * dy).sqrt() - robot.radius - h.def.radius
+            };
+            clear = clear.min(near_robot.max(0.0));
             if scale > 0.0 {
                 let at = Vector::new(p.0 as Real, p.1 as Real, ROBOT_WAIST as Real);
                 let reach = h.def.radius + 6.0 * def.obstacle_sigma * reach;
@@ -190,9 +218,10 @@ impl Crowd {
                     && !proj.is_inside
                 {
                     let (dx, dy) = (p.0 - proj.point.x as f64, p.1 - proj.point.y as f64);
-                    let d = dx.hypot(dy);
+                    let d = (dx * dx + dy * dy).sqrt();
                     if d > 1e-9 {
                         let gap = (d - h.def.radius).max(0.0);
+                        clear = clear.min(gap);
                         let k = scale
                             * def.obstacle_factor
                             * (-gap / (def.obstacle_sigma * reach)).exp()
@@ -202,21 +231,23 @@ impl Crowd {
                     }
                 }
             }
-            // The nearest obstacle (not on a path as written: its author routed it).
-            let reach = h.def.radius + 6.0 * def.obstacle_sigma;
+            // The nearest obstacle (its push not on a path as written: its author routed it).
+            let reach = h.def.radius + 6.0 * def.obstacle_sigma.max(CLEAR_CAP / 6.0);
             let at = Vector::new(p.0 as Real, p.1 as Real, WAIST as Real);
-            if !h.on_written_path()
-                && let Some((_, proj)) = obstacles.project_point(at, reach as Real, true)
-                && !proj.is_inside
-            {
-                let (dx, dy) = (p.0 - proj.point.x as f64, p.1 - proj.point.y as f64);
-                let d = dx.hypot(dy);
-                if d > 1e-9 {
+            match obstacles.project_point(at, reach as Real, true) {
+                Some((_, proj)) if !proj.is_inside => {
+                    let (dx, dy) = (p.0 - proj.point.x as f64, p.1 - proj.point.y as f64);
+                    let d = (dx * dx + dy * dy).sqrt();
                     let gap = (d - h.def.radius).max(0.0);
-                    let k = def.obstacle_factor * (-gap / def.obstacle_sigma).exp() / d;
-                    f.0 += k * dx;
-                    f.1 += k * dy;
+                    clear = clear.min(gap);
+                    if d > 1e-9 && !h.on_written_path() {
+                        let k = def.obstacle_factor * (-gap / def.obstacle_sigma).exp() / d;
+                        f.0 += k * dx;
+                        f.1 += k * dy;
+                    }
                 }
+                Some(_) => clear = 0.0,
+                None => {}
             }
             // The group's centre, when the person is far from it.
             if let Some(g) = h.def.group
@@ -225,7 +256,7 @@ impl Crowd {
             {
                 let c = (sx / m as f64, sy / m as f64);
                 let (dx, dy) = (c.0 - p.0, c.1 - p.1);
-                let d = dx.hypot(dy);
+                let d = (dx * dx + dy * dy).sqrt();
                 // Members keep within about half a metre per companion of the centre.
                 let threshold = 0.5 * (m - 1) as f64;
                 if d > threshold {
@@ -236,7 +267,7 @@ impl Crowd {
             }
             let mut nv = (v.0 + f.0 * dt, v.1 + f.1 * dt);
             let top = def.max_speed_factor * speed;
-            let s = nv.0.hypot(nv.1);
+            let s = (nv.0 * nv.0 + nv.1 * nv.1).sqrt();
             if s > top {
                 nv = if top > 0.0 {
                     (nv.0 * top / s, nv.1 * top / s)
@@ -244,7 +275,16 @@ impl Crowd {
                     (0.0, 0.0)
                 };
             }
+            // No walking into someone already touched (each of the two holds back its own
+            // approach, so together they never close in).
+            for &(ex, ey) in &touching[..n_touching] {
+                let toward = nv.0 * ex + nv.1 * ey;
+                if toward > 0.0 {
+                    nv = (nv.0 - toward * ex, nv.1 - toward * ey);
+                }
+            }
             h.velocity = nv;
+            h.clear = clear;
             watch_progress(h, def, dir, speed, dt);
         }
     }
@@ -276,7 +316,7 @@ fn heed_robot(
         return (dir, speed);
     }
     let (dx, dy) = (robot.x - p.0, robot.y - p.1);
-    let d = dx.hypot(dy);
+    let d = (dx * dx + dy * dy).sqrt();
     if d > CURIOUS_FROM || d < 1e-9 {
         return (dir, speed);
     }
@@ -334,7 +374,7 @@ pub fn social(
     reach: f64,
 ) -> (f64, f64) {
     let (ex, ey) = (q.0 - p.0, q.1 - p.1);
-    let d = ex.hypot(ey);
+    let d = (ex * ex + ey * ey).sqrt();
     if d < 1e-9 {
         return (0.0, 0.0);
     }
@@ -344,7 +384,7 @@ pub fn social(
         def.lambda * (v.0 - w.0) + e.0,
         def.lambda * (v.1 - w.1) + e.1,
     );
-    let dn = dv.0.hypot(dv.1);
+    let dn = (dv.0 * dv.0 + dv.1 * dv.1).sqrt();
     if dn < 1e-9 {
         return (0.0, 0.0);
     }

@@ -100,6 +100,10 @@ pub enum Intent {
     Exact(f64, f64),
 }
 
+/// Room beyond a step's length under which a walker's move is swept by the character
+/// controller, m.
+const FREE_MARGIN: f64 = 0.05;
+
 /// How close to a waypoint counts as reached, m: a person pushed aside by others never hits
 /// the exact point.
 pub const ARRIVE: f64 = 0.15;
@@ -139,6 +143,8 @@ pub struct Human {
     pub(crate) detour: Option<(f64, f64)>,
     /// Sidesteps taken since the last waypoint reached (they alternate sides).
     pub(crate) detours: u32,
+    /// Room all round found by the pedestrian model this step, m (0: unknown or none).
+    pub(crate) clear: f64,
 }
 
 impl Human {
@@ -244,6 +250,7 @@ impl Human {
             stuck: 0.0,
             detour: None,
             detours: 0,
+            clear: 0.0,
         }
     }
 
@@ -409,6 +416,19 @@ impl Human {
         }
         if vx.hypot(vy) > 1e-3 {
             self.heading = vy.atan2(vx);
+        }
+        // With room all round (nothing within the step and a margin), the body moves as
+        // planned: the sweeps below find nothing and cost most of a crowd's step.
+        let step = (vx * vx + vy * vy).sqrt() * dt;
+        if self.clear > step + FREE_MARGIN
+            && let Some(b) = physics.bodies.get_mut(self.body)
+        {
+            let t = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
+            let p = b.translation();
+            b.set_next_kinematic_translation(p + t);
+            self.walked += step;
+            self.moved = (vx, vy);
+            return;
         }
         let moved = {
             let qp = body_queries(physics, self.collider);

@@ -70,6 +70,17 @@ pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
     if let Some(r) = paired(Variant::Mcap, Variant::Standard, &|r| Some(r.wall_seconds)) {
         at_most("wall time, MCAP recording / standard", r, MCAP_RATIO);
     }
+    // Issue 16: people cost little more than one (the standard run has one person).
+    if let Some(r) = paired(Variant::People50, Variant::Standard, &|r| {
+        Some(r.wall_seconds)
+    }) {
+        at_most("wall time, 50 people / 1", r, PEOPLE_50_RATIO);
+    }
+    if let Some(r) = paired(Variant::People200, Variant::Standard, &|r| {
+        Some(r.wall_seconds)
+    }) {
+        at_most("wall time, 200 people / 1", r, PEOPLE_200_RATIO);
+    }
     // A frame's GPU work lands in `render` where the backend runs it at submit (GL on
     // llvmpipe) and in `readback` where it runs it asynchronously (Vulkan on lavapipe): the
     // target is judged on the two together; the render stage alone, and the whole camera

@@ -58,6 +58,10 @@ pub mod targets {
     pub const RENDER_RATIO: f64 = 2.5;
     /// Wall time recording everything as MCAP over the standard's, at most (issue 19).
     pub const MCAP_RATIO: f64 = 1.25;
+    /// Most wall time of the run with 50 people over the standard run's (one person).
+    pub const PEOPLE_50_RATIO: f64 = 1.3;
+    /// Most wall time of the run with 200 people over the standard run's.
+    pub const PEOPLE_200_RATIO: f64 = 2.0;
 }
 
 /// One configuration of the workload.
@@ -80,11 +84,17 @@ pub enum Variant {
     /// Everything recorded as MCAP, every camera frame's image included (to a temporary
     /// folder, without the run's logs).
     Mcap,
+    /// Ten people: the target and a crowd of 9 bystanders (issue 16), camera on.
+    People10,
+    /// Fifty people: the target and 49 bystanders.
+    People50,
+    /// Two hundred people: the target and 199 bystanders.
+    People200,
 }
 
 impl Variant {
     /// Every variant, in the order the bench runs them.
-    pub const ALL: [Variant; 7] = [
+    pub const ALL: [Variant; 10] = [
         Variant::Standard,
         Variant::Frames,
         Variant::Oracle,
@@ -92,6 +102,9 @@ impl Variant {
         Variant::Camera640,
         Variant::Long,
         Variant::Mcap,
+        Variant::People10,
+        Variant::People50,
+        Variant::People200,
     ];
 
     /// The variant's name, as `--variant` takes it.
@@ -104,6 +117,9 @@ impl Variant {
             Variant::Camera640 => "camera_640",
             Variant::Long => "long",
             Variant::Mcap => "mcap",
+            Variant::People10 => "people_10",
+            Variant::People50 => "people_50",
+            Variant::People200 => "people_200",
         }
     }
 
@@ -372,6 +388,23 @@ pub fn variant_setup(
         Variant::Obstacles2x => {
             let n = scene.obstacles.len();
             add_free_boxes(&mut scene, n.max(1));
+        }
+        Variant::People10 | Variant::People50 | Variant::People200 => {
+            let n = match v {
+                Variant::People10 => 10,
+                Variant::People50 => 50,
+                _ => 200,
+            };
+            // The target and n - 1 bystanders (none in red) over the floor, 1 m in from
+            // its edges, walking cycles of random goals.
+            let [sx, sy] = scene.world.floor.size;
+            let (hx, hy) = (sx / 2.0 - 1.0, sy / 2.0 - 1.0);
+            scene.crowd = Some(crate::scene::CrowdDef {
+                count: n - 1,
+                area: ((-hx, -hy), (hx, hy)),
+                seed: Some(16),
+                ..Default::default()
+            });
         }
         Variant::Camera640 => {
             scene.camera.width = 640;
