@@ -4,6 +4,7 @@
 use serde::{Serialize, Serializer};
 
 use super::cause::Cause;
+use crate::types::TrackEvent;
 
 /// The follower's states, named as in the paper's flow charts. Other controllers report the
 /// state that describes them best (a controller that only turns toward the target is always
@@ -34,7 +35,8 @@ impl State {
 
 /// Something a controller did that the run logs to `events.jsonl`:
 /// `{"t", "event": "state", "from", "to", "reason", "cause"}` or
-/// `{"t", "event": "dummy_point", "x", "y"}`.
+/// `{"t", "event": "dummy_point", "x", "y"}`; or something the target tracker did, at a
+/// camera frame (issue 16): `{"event": "track", "t", "kind", ...}`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum ControlEvent {
@@ -59,6 +61,9 @@ pub enum ControlEvent {
         /// y, m.
         y: f64,
     },
+    /// The target tracker's event (issue 16): a track started, coasting, recovered, lost,
+    /// or the identity followed switched. Raised by the detector, not the controller.
+    Track(TrackEvent),
 }
 
 /// The follower's events under their old name.
@@ -84,4 +89,27 @@ pub struct Status {
     pub last_seen: Option<(f64, f64)>,
     /// The dummy point being driven to.
     pub dummy_point: Option<(f64, f64)>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::TrackEventKind;
+
+    #[test]
+    fn a_track_event_is_one_flat_line_tagged_track() {
+        let e = ControlEvent::Track(TrackEvent {
+            t: 2.5,
+            kind: TrackEventKind::Started {
+                id: 1,
+                x: 1.0,
+                y: -0.5,
+            },
+        });
+        let text = serde_json::to_string(&e).expect("json");
+        assert_eq!(
+            text,
+            r#"{"event":"track","t":2.5,"kind":"started","id":1,"x":1.0,"y":-0.5}"#
+        );
+    }
 }

@@ -63,7 +63,7 @@ fn transitions(f: &mut Follower) -> Vec<(State, State, Cause)> {
             ControlEvent::State {
                 from, to, cause, ..
             } => Some((from, to, cause)),
-            ControlEvent::DummyPoint { .. } => None,
+            ControlEvent::DummyPoint { .. } | ControlEvent::Track(_) => None,
         })
         .collect()
 }

@@ -38,8 +38,11 @@ use crate::control::{ControlEvent, State};
 use crate::error::Result;
 use crate::geom::Pose2;
 use crate::scene::ExpectDef;
+use crate::types::TrackEventKind;
 
-pub use super::report::{Collisions, FollowerStats, Following, Metrics, PathLengths, Vision};
+pub use super::report::{
+    Collisions, FollowerStats, Following, Metrics, PathLengths, TrackerStats, Vision,
+};
 
 /// Accumulates [`Metrics`] tick by tick.
 #[derive(Debug, Clone, Default)]
@@ -139,10 +142,25 @@ impl MetricsAccumulator {
     }
 
     /// Records one follower event: entries into `Avoid` count as manoeuvres, `DummyPoint`s
-    /// are counted, and state changes open and close losses (see the module docs).
+    /// are counted, and state changes open and close losses (see the module docs); the
+    /// tracker's events are counted in `tracker`.
     pub fn event(&mut self, ev: &ControlEvent) {
         let f = &mut self.m.follower;
         match ev {
+            ControlEvent::Track(e) => {
+                let k = &mut self.m.tracker;
+                match e.kind {
+                    TrackEventKind::Started { .. } => k.tracks += 1,
+                    TrackEventKind::Switched { .. } => k.switches += 1,
+                    TrackEventKind::Lost { .. } => k.losses += 1,
+                    TrackEventKind::Coasting { .. } => k.coasts += 1,
+                    TrackEventKind::Recovered { after, .. } => {
+                        k.recoveries += 1;
+                        k.max_recovered_after =
+                            Some(k.max_recovered_after.map_or(after, |m| m.max(after)));
+                    }
+                }
+            }
             ControlEvent::DummyPoint { .. } => f.dummy_points += 1,
             ControlEvent::State { t, from, to, .. } => {
                 if !f.entered.contains(to.name()) {
@@ -429,5 +447,52 @@ mod tests {
             assert!(m["follower"].get(key).is_some(), "follower lacks {key}");
         }
         assert!(m["vision"].get("detected_when_visible").is_some());
+    }
+
+    #[test]
+    fn tracker_events_are_counted() {
+        use crate::types::{TrackEvent, TrackEventKind::*};
+        let tr = |t: f64, kind| ControlEvent::Track(TrackEvent { t, kind });
+        let m = run(
+            &[
+                tr(
+                    0.5,
+                    Started {
+                        id: 1,
+                        x: 1.0,
+                        y: 0.0,
+                    },
+                ),
+                tr(1.0, Coasting { id: 1 }),
+                tr(1.4, Recovered { id: 1, after: 0.4 }),
+                tr(2.0, Coasting { id: 1 }),
+                tr(2.9, Recovered { id: 1, after: 0.9 }),
+                tr(3.0, Coasting { id: 1 }),
+                tr(
+                    4.6,
+                    Lost {
+                        id: 1,
+                        coasted: 1.6,
+                    },
+                ),
+                tr(
+                    5.0,
+                    Started {
+                        id: 2,
+                        x: 3.0,
+                        y: 1.0,
+                    },
+                ),
+                tr(5.0, Switched { from: 1, to: 2 }),
+            ],
+            6.0,
+        );
+        let k = m.tracker;
+        assert_eq!((k.tracks, k.switches, k.losses), (2, 1, 1));
+        assert_eq!((k.coasts, k.recoveries), (3, 2));
+        assert_eq!(k.max_recovered_after, Some(0.9));
+        // Tracker events are not the follower's.
+        assert_eq!(m.follower.losses, 0);
+        assert!(m.follower.entered.iter().all(|s| s == "Search"));
     }
 }

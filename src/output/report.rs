@@ -91,6 +91,24 @@ pub struct FollowerStats {
     pub entered: BTreeSet<String>,
 }
 
+/// What the target tracker did (issue 16), from its events: counts over the run. All zero
+/// with the tracker off or the oracle as the vision source (no tracker runs).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct TrackerStats {
+    /// Tracks started (the first included).
+    pub tracks: u32,
+    /// Times a new track replaced a lost one: the identity followed changed.
+    pub switches: u32,
+    /// Tracks lost (coasted past the limit).
+    pub losses: u32,
+    /// Times a track began to coast (a frame without an admissible blob).
+    pub coasts: u32,
+    /// Coasts that ended in a match (the same track recovered).
+    pub recoveries: u32,
+    /// The longest coast that ended in a recovery, s (absent when none did).
+    pub max_recovered_after: Option<f64>,
+}
+
 /// Everything `metrics.json` holds.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Metrics {
@@ -132,6 +150,8 @@ pub struct Metrics {
     pub vision: Vision,
     /// What the follower did: avoidance manoeuvres, losses and reacquisitions.
     pub follower: FollowerStats,
+    /// What the target tracker did: tracks, switches, losses, coasts (issue 16).
+    pub tracker: TrackerStats,
     /// Wall-clock time of each stage of the tick, in tick order.
     pub stages: Vec<StageReport>,
     /// The judgement against the scene's `expect` section (absent when the scene has none).

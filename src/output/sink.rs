@@ -6,7 +6,9 @@
 //! laser rate [`Sink::scan`]; for each camera frame read back [`Sink::camera`] (the frame's pixels
 //! are attached when any sink [`wants`](Sink::wants_camera_frame) them); for each overview frame
 //! [`Sink::overview`]; at the control rate [`Sink::tick`] then [`Sink::event`] for each
-//! controller event; and once at the end [`Sink::finish`] with the run's metrics. A sink returns
+//! controller event; after each camera frame's [`Sink::camera`], [`Sink::event`] for each of
+//! the target tracker's events (`ControlEvent::Track`); and once at the end [`Sink::finish`]
+//! with the run's metrics. A sink returns
 //! an error to stop the run (a full disk); sinks are finished even after an error.
 //!
 //! Adding an output is a new file with a type that implements `Sink`, and one line where the
@@ -44,6 +46,9 @@ pub struct Tick {
     pub status: Status,
     /// The robot's gap to the nearest obstacle, m (`None` without obstacles).
     pub clearance: Option<f64>,
+    /// The id of the track the detector follows (issue 16), also while it coasts; `None`
+    /// with the tracker off, the oracle, or no track.
+    pub track_id: Option<u32>,
 }
 
 /// A camera frame as the controller saw it, with its ground truth.

@@ -18,10 +18,12 @@ pub mod p3dx;
 mod path_check;
 pub mod read;
 pub mod solid;
+pub mod tracker;
 pub mod validate;
 
 pub use avoidance::{AvoidanceDef, PfDef, SafetyDef, VfhDef};
 pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};
+pub use tracker::TrackerDef;
 
 use serde::{Deserialize, Serialize};
 
@@ -574,6 +576,9 @@ pub struct VisionDef {
     pub min_blob_pixels: u32,
     /// Where the controller's detections come from. Default `Camera`.
     pub source: VisionSource,
+    /// The target tracker among several red blobs (issue 16). Default: on, with the values
+    /// documented on [`TrackerDef`].
+    pub tracker: TrackerDef,
 }
 
 impl Default for VisionDef {
@@ -584,6 +589,7 @@ impl Default for VisionDef {
             b_max: 60,
             min_blob_pixels: 12,
             source: VisionSource::Camera,
+            tracker: TrackerDef::default(),
         }
     }
 }

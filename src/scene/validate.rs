@@ -102,6 +102,37 @@ fn pose(field: &str, p: &PoseDef) -> VResult {
     finite(&format!("{field}.yaw_deg"), p.yaw_deg)
 }
 
+/// The tracker's ranges (`vision.tracker.*`).
+fn tracker(t: &TrackerDef) -> VResult {
+    let f = |n: &str| format!("vision.tracker.{n}");
+    positive(&f("gate"), t.gate)?;
+    non_negative(&f("gate_speed"), t.gate_speed)?;
+    non_negative(&f("coast"), t.coast)?;
+    positive(&f("alpha"), t.alpha)?;
+    at_most(&f("alpha"), t.alpha, 1.0)?;
+    non_negative(&f("beta"), t.beta)?;
+    if t.beta > t.alpha {
+        return fail(
+            f("beta"),
+            format!(
+                "must be <= vision.tracker.alpha = {} (or the velocity overshoots), got {}",
+                t.alpha, t.beta
+            ),
+        );
+    }
+    positive(&f("max_speed"), t.max_speed)?;
+    finite(&f("size_ratio"), t.size_ratio)?;
+    if t.size_ratio <= 1.0 {
+        return fail(
+            f("size_ratio"),
+            format!("must be > 1, got {}", t.size_ratio),
+        );
+    }
+    positive(&f("color_tolerance"), t.color_tolerance)?;
+    non_negative(&f("size_weight"), t.size_weight)?;
+    non_negative(&f("color_weight"), t.color_weight)
+}
+
 fn mount(field: &str, m: &MountDef) -> VResult {
     finite(&format!("{field}.x"), m.x)?;
     finite(&format!("{field}.y"), m.y)?;
@@ -525,6 +556,8 @@ pub fn validate(s: &SceneDef) -> VResult {
     if s.vision.min_blob_pixels == 0 {
         return fail("vision.min_blob_pixels", "must be >= 1, got 0".into());
     }
+    // issue 16: the target tracker
+    tracker(&s.vision.tracker)?;
 
     let f = &s.follower;
     positive("follower.follow_distance", f.follow_distance)?;

@@ -13,8 +13,11 @@ use std::collections::VecDeque;
 use std::time::Instant;
 
 use crate::Result;
+use crate::control::ControlEvent;
+use crate::geom::Pose2;
 use crate::render::{Camera, Frame, Gpu, Intrinsics, Overview};
 use crate::scene::{MountDef, SceneDef, VisionSource};
+use crate::types::TrackEvent;
 use crate::vision::{Detection, Detector};
 use crate::world::World;
 use crate::world::truth::{ShirtTruth, shirt_truth};
@@ -28,6 +31,8 @@ struct Pending {
     t: f64,
     /// Ground truth at capture.
     truth: Option<ShirtTruth>,
+    /// The robot's odometry pose at capture (the tracker's frame).
+    odom: Pose2,
     /// Submitted to the GPU (read it back).
     rendered: bool,
     /// Write it to the camera PNG sequence.
@@ -56,6 +61,8 @@ pub struct Eyes<'g> {
     camera: Option<Camera>,
     overview: Option<Overview>,
     detector: Detector,
+    /// The tracker's events, drained after each frame.
+    track_events: Vec<TrackEvent>,
     pending: VecDeque<Pending>,
     /// Frames read back so far.
     reads: u64,
@@ -115,6 +122,7 @@ impl<'g> Eyes<'g> {
             camera,
             overview,
             detector: Detector::new(&scene.vision, &scene.camera),
+            track_events: Vec::new(),
             pending: VecDeque::with_capacity(MAX_IN_FLIGHT + 1),
             reads: 0,
             readback_fails_at: None,
@@ -138,14 +146,15 @@ impl<'g> Eyes<'g> {
         self.pending.iter().filter(|p| p.rendered).count() >= MAX_IN_FLIGHT
     }
 
-    /// Captures a frame at `step`: records its label and submits it when the run renders.
-    /// Call [`Eyes::see_one`] first while [`Eyes::full`].
+    /// Captures a frame at `step`, taken from odometry pose `odom`: records its label and
+    /// submits it when the run renders. Call [`Eyes::see_one`] first while [`Eyes::full`].
     pub fn capture(
         &mut self,
         world: &World,
         step: u64,
         truth: Option<ShirtTruth>,
         save: bool,
+        odom: Pose2,
     ) -> Result<()> {
         let rendered = match (self.gpu, self.camera.as_mut()) {
             (Some(gpu), Some(cam)) => {
@@ -158,6 +167,7 @@ impl<'g> Eyes<'g> {
             step,
             t: world.time,
             truth,
+            odom,
             rendered,
             save,
         });
@@ -193,7 +203,7 @@ impl<'g> Eyes<'g> {
                     let frame = p.save.then(|| view.to_frame());
                     let ready = Instant::now();
                     let detected = if camera_source {
-                        detector.detect_view(view)
+                        detector.detect_view_at(view, p.odom, p.t)
                     } else {
                         None
                     };
@@ -216,6 +226,19 @@ impl<'g> Eyes<'g> {
             frame,
         };
         Ok(Some((seen, ready)))
+    }
+
+    /// The id of the track the detector follows (issue 16; `None` with the tracker off, the
+    /// oracle, or no track).
+    pub fn track_id(&self) -> Option<u32> {
+        self.detector.track_id()
+    }
+
+    /// Moves the tracker's events since the last call onto `out` as `ControlEvent::Track`.
+    pub fn take_track_events(&mut self, out: &mut Vec<ControlEvent>) {
+        self.track_events.clear();
+        self.detector.take_track_events(&mut self.track_events);
+        out.extend(self.track_events.drain(..).map(ControlEvent::Track));
     }
 
     /// Renders an overview frame now, with the paths so far.

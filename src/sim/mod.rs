@@ -357,7 +357,9 @@ impl<'a> Sim<'a> {
             self.see_next()?;
         }
         let t0 = Instant::now();
-        self.eyes.capture(&self.world, step, truth, save)?;
+        // issue 16 (tracker): the frame carries the odometry pose at capture
+        let odom = self.odometry.pose();
+        self.eyes.capture(&self.world, step, truth, save, odom)?;
         self.stages.add(Stage::Render, t0);
         if overview && let Some((human, robot)) = &self.overview_tracks {
             let t0 = Instant::now();
@@ -404,6 +406,18 @@ impl<'a> Sim<'a> {
         self.seen += 1;
         self.metrics.camera(&record)?;
         self.fan(|s| s.camera(&record))?;
+        // issue 16 (tracker): the tracker's events of this frame, to the metrics and sinks
+        self.eyes.take_track_events(&mut self.events);
+        if !self.events.is_empty() {
+            let robot = self.world.robot_pose();
+            let events = std::mem::take(&mut self.events);
+            for ev in &events {
+                Sink::event(&mut self.metrics, ev, robot)?;
+                self.fan(|s| s.event(ev, robot))?;
+            }
+            self.events = events;
+            self.events.clear();
+        }
         self.stages.add(Stage::Record, t0);
         Ok(())
     }
@@ -421,6 +435,8 @@ impl<'a> Sim<'a> {
             state: self.controller.state_name(),
             status: self.controller.status(),
             clearance: self.world.robot_clearance(),
+            // issue 16 (tracker): the identity the detector follows
+            track_id: self.eyes.track_id(),
         };
         if let Some((h, r)) = self.overview_tracks.as_mut() {
             r.push((robot.x, robot.y));

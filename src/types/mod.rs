@@ -5,13 +5,15 @@
 //! * [`LaserScan`]: the laser's output, the controller's input;
 //! * [`Detection`]: the detector's output, the controller's input;
 //! * [`frame`]: camera images, owned ([`Frame`]) or borrowed ([`FrameView`]);
-//! * [`camera`]: the camera convention, pinhole [`Intrinsics`].
+//! * [`camera`]: the camera convention, pinhole [`Intrinsics`];
+//! * [`track`]: the target tracker's events, [`TrackEvent`] (issue 16).
 //!
 //! Each is re-exported from the path it had before (`control::WheelCommand`,
 //! `sensors::laser::LaserScan`, `vision::Detection`, `render::{Frame, FrameView, Intrinsics}`).
 
 pub mod camera;
 pub mod frame;
+pub mod track;
 
 use serde::Serialize;
 
@@ -19,6 +21,7 @@ use crate::geom::Pose2;
 
 pub use camera::Intrinsics;
 pub use frame::{Frame, FrameView};
+pub use track::{TrackEvent, TrackEventKind};
 
 /// A body velocity command for the differential drive.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]

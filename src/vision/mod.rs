@@ -20,6 +20,15 @@
 //!   centroid is nearest the track's, in px. A person walking past a red box of similar size
 //!   stays the target; a much larger red object wins over a small one even when tracked.
 //!
+//! With the tracker on (`vision.tracker.enabled`, the default) a run detects through
+//! [`Detector::detect_view_at`], which is given the odometry pose and time of capture: every
+//! blob is measured ([`measure`]: range, odometry-frame position, physical width, mean colour)
+//! and [`track::Tracker`] picks the target by gated association in the odometry frame,
+//! coasting through short occlusions; its [`TrackEvent`]s are taken with
+//! [`Detector::take_track_events`]. [`Detector::detect`] and [`Detector::detect_view`] (one
+//! frame, no pose: `render`, `eval`'s frame tests, the benchmarks) keep the image-space rule
+//! above, which is also what `detect_view_at` does with the tracker off.
+//!
 //! # When there is no detection
 //! `detect` returns `None` when no blob qualifies, when the frame's buffers do not match its
 //! size, and when the target blob has no pixel with finite depth (no range can be given: a
@@ -36,12 +45,15 @@
 
 pub mod eval;
 pub mod mask;
+mod measure;
 pub mod red;
 pub mod target;
+pub mod track;
 
+use crate::geom::Pose2;
 use crate::scene::{CameraDef, VisionDef};
 pub use crate::types::Detection;
-use crate::types::{Frame, FrameView};
+use crate::types::{Frame, FrameView, TrackEvent};
 pub use mask::Kernel;
 pub use red::{Blob, Connectivity, PixelRule, TargetRule};
 
@@ -60,6 +72,9 @@ pub struct Detector {
     target: Option<usize>,
     track: Option<(f64, f64)>,
     misses: u32,
+    /// The target tracker (issue 16), when the scene has it on.
+    tracker: Option<track::Tracker>,
+    measure: measure::Measure,
 }
 
 impl Detector {
@@ -76,6 +91,11 @@ impl Detector {
             target: None,
             track: None,
             misses: 0,
+            tracker: vision
+                .tracker
+                .enabled
+                .then(|| track::Tracker::new(&vision.tracker)),
+            measure: measure::Measure::default(),
         }
     }
 
@@ -136,20 +156,53 @@ impl Detector {
             &mut self.distances,
         );
         let range = target::median_of_bits(&mut self.distances)?;
-        let p = self
-            .mount
-            .to_robot(intr.pixel_ray(blob.cx, blob.cy) * range);
-        Some(Detection {
-            cx: blob.cx,
-            cy: blob.cy,
-            pixels: blob.pixels,
-            bbox: blob.bbox,
-            rel_size: blob.rel_size,
-            bearing: intr.bearing_of(blob.cx),
-            range,
-            x: p.x,
-            y: p.y,
-        })
+        Some(detection_of(&self.mount, frame, &blob, range))
+    }
+
+    /// As [`Detector::detect_view`] for a frame taken at time `t` (s) from odometry pose
+    /// `odom`: with the tracker on, the target is the tracked blob (see the module docs); a
+    /// frame without depth gives `None` and is not fed to the tracker (no blob has a
+    /// position). With the tracker off, [`Detector::detect_view`].
+    pub fn detect_view_at(
+        &mut self,
+        frame: &FrameView<'_>,
+        odom: Pose2,
+        t: f64,
+    ) -> Option<Detection> {
+        if self.tracker.is_none() {
+            return self.detect_view(frame);
+        }
+        self.target = None;
+        self.labeler.label_view(frame);
+        if !frame.has_depth() {
+            return None;
+        }
+        let m = &mut self.measure;
+        m.run(&self.labeler, &mut self.rays, &self.mount, frame, odom);
+        let c = self.tracker.as_mut()?.update(t, &m.candidates)?;
+        let index = m.blob_of[c];
+        self.target = Some(index);
+        let blob = self.labeler.blobs()[index];
+        let range = m.ranges[index]?;
+        Some(detection_of(&self.mount, frame, &blob, range))
+    }
+
+    /// The tracker, when the scene has it on.
+    pub fn tracker(&self) -> Option<&track::Tracker> {
+        self.tracker.as_ref()
+    }
+
+    /// The id of the track the target is on (also while it coasts); `None` with the tracker
+    /// off, before the first track and once one is lost.
+    pub fn track_id(&self) -> Option<u32> {
+        self.tracker.as_ref().and_then(|t| t.track_id())
+    }
+
+    /// Moves the tracker's events so far onto `out`, oldest first (none with it off).
+    pub fn take_track_events(&mut self, out: &mut Vec<TrackEvent>) {
+        if let Some(t) = self.tracker.as_mut() {
+            t.take_events(out);
+        }
     }
 
     /// Every blob of the last frame with at least `min_blob_pixels` pixels, in raster order of
@@ -169,10 +222,35 @@ impl Detector {
         self.track
     }
 
-    /// Forgets the track: the next frame's target is the largest blob.
+    /// Forgets the track (the image-space one and the tracker's): the next frame's target is
+    /// the largest blob.
     pub fn reset_track(&mut self) {
         self.track = None;
         self.misses = 0;
+        if let Some(t) = self.tracker.as_mut() {
+            t.reset();
+        }
+    }
+}
+
+/// The detection of `blob` at `range` in `frame`.
+fn detection_of(
+    mount: &target::Mount,
+    frame: &FrameView<'_>,
+    blob: &Blob,
+    range: f64,
+) -> Detection {
+    let (x, y) = measure::robot_position(mount, frame, blob, range);
+    Detection {
+        cx: blob.cx,
+        cy: blob.cy,
+        pixels: blob.pixels,
+        bbox: blob.bbox,
+        rel_size: blob.rel_size,
+        bearing: frame.intrinsics.bearing_of(blob.cx),
+        range,
+        x,
+        y,
     }
 }
 

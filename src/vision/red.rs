@@ -344,6 +344,18 @@ impl Labeler {
     }
 }
 
+impl Labeler {
+    /// Every run of the last image that lies in a kept blob, as `(blob, row, x0, x1)`
+    /// (columns `x0 .. x1`, end exclusive), in raster order: one pass over all blobs' pixels.
+    pub fn labelled_runs(&self) -> impl Iterator<Item = (usize, u32, u32, u32)> + '_ {
+        self.runs
+            .iter()
+            .zip(&self.run_label)
+            .filter(|(_, l)| **l != NONE)
+            .map(|(r, l)| (*l as usize, r.y, r.x0, r.x1))
+    }
+}
+
 /// Appends row `y`'s runs, found from its mask words by counting trailing zeros and ones.
 fn push_runs(words: &[u64], y: u32, width: u32, runs: &mut Vec<Run>) {
     let mut open: Option<u32> = None;

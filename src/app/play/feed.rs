@@ -11,6 +11,7 @@ use crate::geom::Pose2;
 use crate::output::sink::{CameraSeen, Contact, Sink, Tick};
 use crate::output::tracks::Track;
 use crate::render::Frame;
+use crate::types::TrackEventKind;
 use crate::vision::Detection;
 
 /// The latest of the run, as the window shows it.
@@ -20,7 +21,8 @@ pub struct Feed {
     pub tick: Option<Tick>,
     /// The latest robot camera frame and what the detector saw in it.
     pub camera: Option<(Arc<Frame>, Option<Detection>)>,
-    /// The latest state change, as text (`Search -> Follow: target seen ...`).
+    /// The latest state change, as text (`Search -> Follow: target seen ...`), or the
+    /// tracker's latest loss or switch of identity.
     pub last_event: Option<String>,
     /// Contacts the robot began so far.
     pub collisions: u64,
@@ -62,9 +64,25 @@ impl Sink for FeedSink {
     }
 
     fn event(&mut self, event: &ControlEvent, _robot: Pose2) -> Result<()> {
-        if let ControlEvent::State { t, from, to, cause } = event {
-            self.0.borrow_mut().last_event =
-                Some(format!("{t:.1}s {} -> {}: {cause}", from.name(), to.name()));
+        let text = match event {
+            ControlEvent::State { t, from, to, cause } => {
+                Some(format!("{t:.1}s {} -> {}: {cause}", from.name(), to.name()))
+            }
+            // issue 16: a lost track and a switch of identity show as the latest event
+            ControlEvent::Track(e) => match e.kind {
+                TrackEventKind::Lost { id, coasted } => Some(format!(
+                    "{:.1}s track {id} lost ({coasted:.1} s unseen)",
+                    e.t
+                )),
+                TrackEventKind::Switched { from, to } => {
+                    Some(format!("{:.1}s track switched: {from} -> {to}", e.t))
+                }
+                _ => None,
+            },
+            ControlEvent::DummyPoint { .. } => None,
+        };
+        if let Some(text) = text {
+            self.0.borrow_mut().last_event = Some(text);
         }
         Ok(())
     }

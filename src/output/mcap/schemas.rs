@@ -435,7 +435,7 @@ pub fn follower_json(tick: &Tick, reason: Option<&str>) -> Vec<u8> {
 pub fn event_reason(e: &ControlEvent) -> Option<String> {
     match e {
         ControlEvent::State { cause, .. } => Some(cause.to_string()),
-        ControlEvent::DummyPoint { .. } => None,
+        ControlEvent::DummyPoint { .. } | ControlEvent::Track(_) => None,
     }
 }
 
