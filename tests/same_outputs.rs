@@ -1,8 +1,9 @@
 //! Every shipped scene at its seed gives the outputs kept in `tests/baseline/` (written by the
 //! release binary before the architecture change of issue 13, `followbot run SCENE --out DIR`):
 //! `trajectory.csv` and `vision.csv` byte for byte, `events.jsonl` byte for byte apart from the
-//! `cause` key the change added, and `metrics.json` apart from the timings and the adapter's
-//! name.
+//! `cause` key the change added and the target tracker's lines (issue 16), and `metrics.json`
+//! apart from the timings, the adapter's name and the tracker's section. With one person in
+//! view the tracker must choose as the old rule did: the same trajectories and detections.
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet
@@ -16,8 +17,20 @@ use followbot::sim::RunOptions;
 #[path = "common/gpu.rs"]
 mod gpu_common;
 
-/// Keys of metrics.json that measure the machine, not the run.
-const TIMING_KEYS: [&str; 4] = ["wall_seconds", "real_time_factor", "stages", "adapter"];
+/// Keys of metrics.json that measure the machine, not the run, and the tracker's section
+/// (issue 16), which the baseline predates.
+const LEFT_OUT_KEYS: [&str; 5] = [
+    "wall_seconds",
+    "real_time_factor",
+    "stages",
+    "adapter",
+    "tracker",
+];
+
+/// The target tracker's lines of events.jsonl (issue 16), which the baseline predates.
+fn is_track_event(line: &str) -> bool {
+    line.starts_with(r#"{"event":"track","#)
+}
 
 fn baseline_dirs() -> Vec<PathBuf> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -46,7 +59,7 @@ fn metrics_without_timings(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).expect("metrics.json");
     let mut v: serde_json::Value = serde_json::from_str(&text).expect("metrics.json is JSON");
     let map = v.as_object_mut().expect("an object");
-    for k in TIMING_KEYS {
+    for k in LEFT_OUT_KEYS {
         map.remove(k);
     }
     v
@@ -90,7 +103,11 @@ fn every_shipped_scene_gives_the_kept_outputs() {
         }
         let a = std::fs::read_to_string(kept.join("events.jsonl")).expect("kept events");
         let b = std::fs::read_to_string(out.join("events.jsonl")).expect("new events");
-        let b: Vec<String> = b.lines().map(without_cause).collect();
+        let b: Vec<String> = b
+            .lines()
+            .filter(|l| !is_track_event(l))
+            .map(without_cause)
+            .collect();
         let a: Vec<&str> = a.lines().collect();
         if a != b {
             differ.push(format!("{name}/events.jsonl"));

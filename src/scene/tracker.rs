@@ -24,6 +24,13 @@ pub struct TrackerDef {
     /// gate of a 1 s occlusion (0.8 m) stays well under the 1.5 m or more between a person
     /// walking past behind an obstacle and that obstacle.
     pub gate_speed: f64,
+    /// Widening of the gate across the line of sight, m per m of range (rad). Default 0.1:
+    /// wheel odometry's yaw wanders from the body's by up to 0.06 rad from one camera frame
+    /// to the next while the robot turns (the shipped scenes, 1/15 s apart) and by some 0.1
+    /// rad over a few frames, which moves a target 4 m away sideways by 0.4 m in the odometry
+    /// frame. A look-alike crossing between the robot and the target is apart from it along
+    /// the line of sight, where the gate stays `gate`.
+    pub gate_bearing: f64,
     /// Longest coast, s: a track without an admissible blob for longer is lost, and the next
     /// frame with a blob starts a new one on the largest blob. Default 1.5: a person walking
     /// 1 m/s behind a 0.5 m occluder 2 m from the camera is hidden for well under a second.
@@ -38,15 +45,17 @@ pub struct TrackerDef {
     /// The speed the track's velocity is clamped to, m/s. Default 2.5: above the paper's
     /// fastest person (2 m/s), so that a noisy step cannot throw the prediction far.
     pub max_speed: f64,
-    /// Largest ratio between a blob's physical width and the track's, either way (> 1).
-    /// Default 2.0: a person half hidden by a thin post is still admissible; a blob merged
-    /// with a look-alike beside it, at least twice as wide, is not.
+    /// Largest ratio of a blob's physical width to the track's (> 1); a narrower blob is
+    /// admissible (a target partly hidden looks narrower), at a cost. Default 2.0: the width
+    /// of one person moves by some 10 % (range noise), while a blob merged with a look-alike
+    /// beside it is at least twice as wide.
     pub size_ratio: f64,
     /// Largest distance between a blob's mean colour and the track's, sRGB units (0 to 255 a
     /// channel, Euclidean over R, G, B). Default 60: the same shirt under the scene's light
     /// moves by a few tens (shading as the person turns); a red of another shade is refused.
     pub color_tolerance: f64,
-    /// Weight, in the association cost, of the size term `|ln(width ratio)| / ln(size_ratio)`,
+    /// Weight, in the association cost, of the size term `|ln(width ratio)| / ln(size_ratio)`
+    /// (at most 1),
     /// beside the position term `error / gate` (1 at the gate's edge). Default 0.2: look-
     /// alikes have the same size and colour, so position must decide.
     pub size_weight: f64,
@@ -61,6 +70,7 @@ impl Default for TrackerDef {
             enabled: true,
             gate: 0.3,
             gate_speed: 0.5,
+            gate_bearing: 0.1,
             coast: 1.5,
             alpha: 0.5,
             beta: 0.1,

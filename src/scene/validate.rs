@@ -107,6 +107,7 @@ fn tracker(t: &TrackerDef) -> VResult {
     let f = |n: &str| format!("vision.tracker.{n}");
     positive(&f("gate"), t.gate)?;
     non_negative(&f("gate_speed"), t.gate_speed)?;
+    non_negative(&f("gate_bearing"), t.gate_bearing)?;
     non_negative(&f("coast"), t.coast)?;
     positive(&f("alpha"), t.alpha)?;
     at_most(&f("alpha"), t.alpha, 1.0)?;

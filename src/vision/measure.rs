@@ -6,8 +6,11 @@
 //!   target ([`super::target`]); a blob without one is no candidate.
 //! * Position: the point at that range along the ray through the centroid, through the mount
 //!   into the robot frame, then through the odometry pose at capture.
-//! * Width: the box's width in pixels times the range over fx (the blob's angular width as a
-//!   length at its range; exact on the optical axis, a few percent small at the image's edge).
+//! * Width: the angular width of the blob's box (from the left edge of its first column to the
+//!   right edge of its last) times the range: the arc at its range, a fair measure of a
+//!   body's width whatever its bearing (130 degrees of view: a pixel at the image's edge
+//!   subtends a fifth of one at the centre). `None` for a blob that touches the image's left
+//!   or right edge: its width is cut.
 //! * Colour: the mean of the frame's 8-bit R, G, B (sRGB, as stored) over the blob's pixels.
 
 use super::red::{Blob, Labeler};
@@ -88,13 +91,24 @@ impl Measure {
             self.candidates.push(Candidate {
                 x,
                 y,
-                width: blob.w as f64 * range / intr.fx,
+                width: width_of(frame, blob, range),
                 color: [s[0] as f64 * k, s[1] as f64 * k, s[2] as f64 * k],
                 pixels: blob.pixels,
             });
             self.blob_of.push(i);
         }
     }
+}
+
+/// The physical width of `blob` at `range`, m; `None` when the image's side cuts it.
+pub(crate) fn width_of(frame: &FrameView<'_>, blob: &Blob, range: f64) -> Option<f64> {
+    let intr = &frame.intrinsics;
+    let [x0, _, x1, _] = blob.bbox;
+    if x0 == 0 || x1 + 1 >= intr.width {
+        return None;
+    }
+    let angle = intr.bearing_of(x0 as f64) - intr.bearing_of(x1 as f64 + 1.0);
+    Some(angle.abs() * range)
 }
 
 /// The blob's point at `range` along its centroid's ray, in the robot frame (x, y), m.

@@ -179,7 +179,10 @@ impl Detector {
         }
         let m = &mut self.measure;
         m.run(&self.labeler, &mut self.rays, &self.mount, frame, odom);
-        let c = self.tracker.as_mut()?.update(t, &m.candidates)?;
+        let c = self
+            .tracker
+            .as_mut()?
+            .update(t, (odom.x, odom.y), &m.candidates)?;
         let index = m.blob_of[c];
         self.target = Some(index);
         let blob = self.labeler.blobs()[index];

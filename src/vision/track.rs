@@ -4,22 +4,38 @@
 //! # The model
 //! The track holds a position and a velocity in the odometry frame (an alpha-beta filter: a
 //! constant-velocity model with fixed gains), the time it was last matched, and the target's
-//! appearance: its physical width (m, from the blob's box width, its range and fx) and its
-//! mean colour (the frame's 8-bit sRGB values averaged over the blob's pixels). Width and
-//! colour follow each match with weight [`APPEARANCE_RATE`].
+//! appearance: its physical width (m, the blob's angular width at its range) and its mean
+//! colour (the frame's 8-bit sRGB values averaged over the blob's pixels). The colour follows
+//! each match with weight [`APPEARANCE_RATE`]. The width is the mean of the first
+//! [`WIDTH_SETTLE`] widths matched, then follows with the same weight the matches at least
+//! [`WIDTH_TEACHES`] of it: a target going behind a post narrows faster than that from frame
+//! to frame, so its slivers do not shrink the width the size test holds it to. A blob cut by
+//! the image's left or right edge has no width (it would be too small): it is not checked
+//! for size and does not teach the track.
 //!
 //! # One frame ([`Tracker::update`])
 //! 1. Predict to the frame's time: `p = x + v dt`.
-//! 2. Gate: a candidate is admissible when its distance to the prediction is at most
-//!    `gate + gate_speed * (t - last match)`, its width is within `size_ratio` of the track's
-//!    either way and its colour within `color_tolerance` of the track's.
-//! 3. The admissible candidate of lowest cost wins: `error / gate_now` (position, 1 at the
-//!    gate's edge) `+ size_weight |ln(width ratio)| / ln(size_ratio) + color_weight
+//! 2. Gate: a candidate is admissible when its offset from the prediction, split along and
+//!    across the line of sight from the robot, lies in the ellipse of semi-axes
+//!    `g = gate + gate_speed * (t - last match)` along it and `g + gate_bearing * range`
+//!    across it (`range` the prediction's distance from the robot): wheel odometry's yaw
+//!    wanders from the body's by up to some 0.06 rad from one frame to the next while the
+//!    robot turns, which moves everything seen sideways in the odometry frame, the more the
+//!    farther; a look-alike crossing between robot and target is apart from it along the line
+//!    of sight, where the gate stays tight. Its width (when both have one, and the
+//!    track's has settled) at most `size_ratio` times the track's and its colour within
+//!    `color_tolerance` of the track's.
+//!    A narrower blob is admissible: a target partly hidden behind a post looks narrower,
+//!    never wider, while a blob merged with a red neighbour or a larger red object is
+//!    wider.
+//! 3. The admissible candidate of lowest cost wins: the offset's elliptical norm (position,
+//!    1 at the gate's edge) `+ size_weight min(1, |ln(width ratio)| / ln(size_ratio)) + color_weight
 //!    colour distance / color_tolerance`. Look-alikes share size and colour, so position
 //!    decides between them; ties go to the larger blob, then the first.
 //! 4. A match updates the filter (`x = p + alpha r`, `v += beta r / dt` for the residual `r`,
-//!    the speed clamped to `max_speed`). No match: the track coasts (no target, the prediction
-//!    goes on).
+//!    the speed clamped to `max_speed`); the first match after a coast takes the blob's
+//!    position as it is and the mean velocity over the gap (the prediction ran on unchecked).
+//!    No match: the track coasts (no target, the prediction goes on).
 //!
 //! A frame taken more than `coast` seconds after the last match finds the track lost before
 //! any association: a new track starts on that frame's largest candidate, or on the next
@@ -36,6 +52,15 @@ use crate::types::{TrackEvent, TrackEventKind};
 /// average over about five matches: the shirt's shading changes as the person turns).
 pub const APPEARANCE_RATE: f64 = 0.2;
 
+/// Matches with a width after which the track's width has settled: until then it is their
+/// mean and blobs are not refused for size (a track begun on a partly hidden target learns
+/// the whole width first).
+pub const WIDTH_SETTLE: u32 = 5;
+
+/// A settled width learns only from blobs at least this fraction of it (range noise moves a
+/// whole person's width by under 10 %).
+pub const WIDTH_TEACHES: f64 = 0.9;
+
 /// One blob as the tracker sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Candidate {
@@ -43,8 +68,9 @@ pub struct Candidate {
     pub x: f64,
     /// Position in the odometry frame, m.
     pub y: f64,
-    /// Physical width, m (box width, px, times range over fx).
-    pub width: f64,
+    /// Physical width, m: the blob's angular width times its range; `None` when the blob
+    /// touches the image's left or right edge (its width is cut).
+    pub width: Option<f64>,
     /// Mean colour, sRGB, 0 to 255 a channel.
     pub color: [f64; 3],
     /// Pixels in the blob: the largest starts a track.
@@ -66,8 +92,10 @@ pub struct TrackState {
     pub vy: f64,
     /// Time of the last match, s (the state's time: coasting does not move it).
     pub t: f64,
-    /// Physical width, m.
-    pub width: f64,
+    /// Physical width, m (`None` until a blob whole in the image is matched).
+    pub width: Option<f64>,
+    /// Matches that had a width (the width has settled from [`WIDTH_SETTLE`] on).
+    pub widths: u32,
     /// Mean colour, sRGB.
     pub color: [f64; 3],
     /// True while unmatched (after a `Coasting` event).
@@ -121,40 +149,75 @@ impl Tracker {
         self.track.map(|s| s.id)
     }
 
-    /// The position gate at time `t`, m: `gate + gate_speed * (t - last match)`.
+    /// The position gate along the line of sight at time `t`, m:
+    /// `gate + gate_speed * (t - last match)`.
     pub fn gate_at(&self, t: f64) -> Option<f64> {
         self.track
             .map(|s| self.def.gate + self.def.gate_speed * (t - s.t).max(0.0))
     }
 
-    /// Whether `c` is admissible for the track at time `t`, and its cost if so.
-    pub fn cost(&self, t: f64, c: &Candidate) -> Option<f64> {
+    /// The gate's semi-axes at time `t` seen from `from` (the robot's position, odometry
+    /// frame), m: along the line of sight to the prediction, and across it.
+    pub fn gates(&self, t: f64, from: (f64, f64)) -> Option<(f64, f64)> {
         let s = self.track.as_ref()?;
-        let gate = self.gate_at(t)?;
+        let along = self.gate_at(t)?;
         let (px, py) = s.predict(t);
-        let error = (c.x - px).hypot(c.y - py);
-        if !(error <= gate) {
+        let range = (px - from.0).hypot(py - from.1);
+        Some((along, along + self.def.gate_bearing * range))
+    }
+
+    /// The offset of `c` from the prediction at `t`, seen from `from`, in units of the gate:
+    /// 1 on its edge.
+    pub fn gated_error(&self, t: f64, from: (f64, f64), c: &Candidate) -> Option<f64> {
+        let s = self.track.as_ref()?;
+        let (along, across) = self.gates(t, from)?;
+        let (px, py) = s.predict(t);
+        let (ux, uy) = (px - from.0, py - from.1);
+        let n = ux.hypot(uy);
+        // Seen from on top of it, every direction is along the line of sight.
+        let (ux, uy) = if n > 1e-9 {
+            (ux / n, uy / n)
+        } else {
+            (1.0, 0.0)
+        };
+        let (ex, ey) = (c.x - px, c.y - py);
+        let (e_along, e_across) = (ex * ux + ey * uy, ey * ux - ex * uy);
+        Some((e_along / along).hypot(e_across / across))
+    }
+
+    /// Whether `c`, in a frame taken at `t` from `from` (the robot's odometry position), is
+    /// admissible for the track, and its cost if so.
+    pub fn cost(&self, t: f64, from: (f64, f64), c: &Candidate) -> Option<f64> {
+        let s = self.track.as_ref()?;
+        let error = self.gated_error(t, from, c)?;
+        if !(error <= 1.0) {
             return None;
         }
-        let size = (c.width / s.width).ln().abs();
         let max_size = self.def.size_ratio.ln();
-        if !(size <= max_size) {
+        let size = match (c.width, s.width) {
+            (Some(a), Some(b)) => (a / b).ln(),
+            _ => 0.0,
+        };
+        // Wider is refused once the width has settled; narrower (partly hidden) only costs.
+        if s.widths >= WIDTH_SETTLE && !(size <= max_size) {
             return None;
         }
+        let size = (size.abs() / max_size).min(1.0);
         let color = color_distance(&c.color, &s.color);
         if !(color <= self.def.color_tolerance) {
             return None;
         }
         Some(
-            error / gate
-                + self.def.size_weight * size / max_size
+            error
+                + self.def.size_weight * size
                 + self.def.color_weight * color / self.def.color_tolerance,
         )
     }
 
-    /// One frame taken at `t` (s) with these candidates: returns the index of the target's, or
-    /// `None` (no candidate, or the track coasts). Events go to [`Tracker::take_events`].
-    pub fn update(&mut self, t: f64, candidates: &[Candidate]) -> Option<usize> {
+    /// One frame taken at `t` (s) from `from` (the robot's position, odometry frame), with
+    /// these candidates: returns the index of the target's, or `None` (no candidate, or the
+    /// track coasts). Events go to [`Tracker::take_events`].
+    pub fn update(&mut self, t: f64, from: (f64, f64), candidates: &[Candidate]) -> Option<usize> {
         let Some(s) = self.track else {
             return self.start(t, candidates);
         };
@@ -174,7 +237,7 @@ impl Tracker {
         }
         let mut best: Option<(usize, f64)> = None;
         for (i, c) in candidates.iter().enumerate() {
-            let Some(cost) = self.cost(t, c) else {
+            let Some(cost) = self.cost(t, from, c) else {
                 continue;
             };
             let better = best
@@ -245,6 +308,7 @@ impl Tracker {
             vy: 0.0,
             t,
             width: c.width,
+            widths: u32::from(c.width.is_some()),
             color: c.color,
             coasting: false,
         });
@@ -262,13 +326,24 @@ impl Tracker {
             return;
         };
         let dt = (t - s.t).max(0.0);
-        let (px, py) = s.predict(t);
-        let (rx, ry) = (c.x - px, c.y - py);
-        s.x = px + alpha * rx;
-        s.y = py + alpha * ry;
-        if dt > 0.0 {
-            s.vx += beta * rx / dt;
-            s.vy += beta * ry / dt;
+        if s.coasting {
+            // Recovered: the prediction has run on unchecked, so the blob is taken as it is,
+            // and the velocity is the mean over the gap.
+            if dt > 0.0 {
+                s.vx = (c.x - s.x) / dt;
+                s.vy = (c.y - s.y) / dt;
+            }
+            s.x = c.x;
+            s.y = c.y;
+        } else {
+            let (px, py) = s.predict(t);
+            let (rx, ry) = (c.x - px, c.y - py);
+            s.x = px + alpha * rx;
+            s.y = py + alpha * ry;
+            if dt > 0.0 {
+                s.vx += beta * rx / dt;
+                s.vy += beta * ry / dt;
+            }
         }
         let speed = s.vx.hypot(s.vy);
         if speed > max_speed {
@@ -277,7 +352,16 @@ impl Tracker {
             s.vy *= k;
         }
         s.t = t;
-        s.width += APPEARANCE_RATE * (c.width - s.width);
+        if let Some(b) = c.width {
+            let a = s.width.unwrap_or(b);
+            if s.widths < WIDTH_SETTLE {
+                s.width = Some(a + (b - a) / (s.widths + 1) as f64);
+                s.widths += 1;
+            } else if b >= WIDTH_TEACHES * a {
+                s.width = Some(a + APPEARANCE_RATE * (b - a));
+                s.widths = s.widths.saturating_add(1);
+            }
+        }
         for (a, b) in s.color.iter_mut().zip(c.color) {
             *a += APPEARANCE_RATE * (b - *a);
         }
