@@ -190,7 +190,7 @@ impl Tracker {
     pub fn cost(&self, t: f64, from: (f64, f64), c: &Candidate) -> Option<f64> {
         let s = self.track.as_ref()?;
         let error = self.gated_error(t, from, c)?;
-        if !(error <= 1.0) {
+        if error.is_nan() || error > 1.0 {
             return None;
         }
         let max_size = self.def.size_ratio.ln();
@@ -199,12 +199,12 @@ impl Tracker {
             _ => 0.0,
         };
         // Wider is refused once the width has settled; narrower (partly hidden) only costs.
-        if s.widths >= WIDTH_SETTLE && !(size <= max_size) {
+        if s.widths >= WIDTH_SETTLE && (size.is_nan() || size > max_size) {
             return None;
         }
         let size = (size.abs() / max_size).min(1.0);
         let color = color_distance(&c.color, &s.color);
-        if !(color <= self.def.color_tolerance) {
+        if color.is_nan() || color > self.def.color_tolerance {
             return None;
         }
         Some(
