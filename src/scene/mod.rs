@@ -19,11 +19,13 @@ mod path_check;
 pub mod people;
 pub mod read;
 pub mod solid;
+pub mod tracker;
 pub mod validate;
 
 pub use avoidance::{AvoidanceDef, PfDef, SafetyDef, VfhDef};
 pub use load::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, load_bytes, load_file, load_str};
 pub use people::{CrowdDef, Heed, PedestrianDef, Role};
+pub use tracker::TrackerDef;
 
 use serde::{Deserialize, Serialize};
 
@@ -606,6 +608,9 @@ pub struct VisionDef {
     pub min_blob_pixels: u32,
     /// Where the controller's detections come from. Default `Camera`.
     pub source: VisionSource,
+    /// The target tracker among several red blobs (issue 16). Default: on, with the values
+    /// documented on [`TrackerDef`].
+    pub tracker: TrackerDef,
 }
 
 impl Default for VisionDef {
@@ -616,6 +621,7 @@ impl Default for VisionDef {
             b_max: 60,
             min_blob_pixels: 12,
             source: VisionSource::Camera,
+            tracker: TrackerDef::default(),
         }
     }
 }

@@ -13,9 +13,12 @@ use std::collections::VecDeque;
 use std::time::Instant;
 
 use crate::Result;
+use crate::control::ControlEvent;
+use crate::geom::Pose2;
 use crate::render::{Camera, Frame, Gpu, Intrinsics, Overview};
 use crate::scene::{MountDef, SceneDef, VisionSource};
 use crate::vision::PixelRule;
+use crate::types::TrackEvent;
 use crate::vision::{Detection, Detector};
 use crate::world::World;
 use crate::world::truth::{ShirtTruth, person_on_blob, shirt_truth};
@@ -32,6 +35,8 @@ struct Pending {
     truth: Option<ShirtTruth>,
     /// The camera's world pose at capture.
     cam: Pose,
+    /// The robot's odometry pose at capture (the tracker's frame).
+    odom: Pose2,
     /// Submitted to the GPU (read it back).
     rendered: bool,
     /// Write it to the camera PNG sequence.
@@ -64,6 +69,8 @@ pub struct Eyes<'g> {
     detector: Detector,
     /// The detector's pixel rule, for the ground truth of which person a blob lies on.
     red_rule: PixelRule,
+    /// The tracker's events, drained after each frame.
+    track_events: Vec<TrackEvent>,
     pending: VecDeque<Pending>,
     /// Frames read back so far.
     reads: u64,
@@ -124,6 +131,7 @@ impl<'g> Eyes<'g> {
             overview,
             detector: Detector::new(&scene.vision, &scene.camera),
             red_rule: PixelRule::from_def(&scene.vision),
+            track_events: Vec::new(),
             pending: VecDeque::with_capacity(MAX_IN_FLIGHT + 1),
             reads: 0,
             readback_fails_at: None,
@@ -147,14 +155,15 @@ impl<'g> Eyes<'g> {
         self.pending.iter().filter(|p| p.rendered).count() >= MAX_IN_FLIGHT
     }
 
-    /// Captures a frame at `step`: records its label and submits it when the run renders.
-    /// Call [`Eyes::see_one`] first while [`Eyes::full`].
+    /// Captures a frame at `step`, taken from odometry pose `odom`: records its label and
+    /// submits it when the run renders. Call [`Eyes::see_one`] first while [`Eyes::full`].
     pub fn capture(
         &mut self,
         world: &World,
         step: u64,
         truth: Option<ShirtTruth>,
         save: bool,
+        odom: Pose2,
     ) -> Result<()> {
         let rendered = match (self.gpu, self.camera.as_mut()) {
             (Some(gpu), Some(cam)) => {
@@ -168,6 +177,7 @@ impl<'g> Eyes<'g> {
             t: world.time,
             truth,
             cam: world.mount_pose(&self.mount),
+            odom,
             rendered,
             save,
         });
@@ -203,7 +213,7 @@ impl<'g> Eyes<'g> {
                     let frame = p.save.then(|| view.to_frame());
                     let ready = Instant::now();
                     let detected = if camera_source {
-                        detector.detect_view(view)
+                        detector.detect_view_at(view, p.odom, p.t)
                     } else {
                         None
                     };
@@ -247,6 +257,19 @@ impl<'g> Eyes<'g> {
             (d.cx, d.cy),
             is_red,
         )
+    }
+
+    /// The id of the track the detector follows (issue 16; `None` with the tracker off, the
+    /// oracle, or no track).
+    pub fn track_id(&self) -> Option<u32> {
+        self.detector.track_id()
+    }
+
+    /// Moves the tracker's events since the last call onto `out` as `ControlEvent::Track`.
+    pub fn take_track_events(&mut self, out: &mut Vec<ControlEvent>) {
+        self.track_events.clear();
+        self.detector.take_track_events(&mut self.track_events);
+        out.extend(self.track_events.drain(..).map(ControlEvent::Track));
     }
 
     /// Renders an overview frame now, with the paths so far.
