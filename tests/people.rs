@@ -1,0 +1,99 @@
+//! Issue 16's scenes, run with the camera: a crowd crossing between robot and target, a red
+//! look-alike crossing, a red look-alike walking beside the target and turning away, a
+//! corridor with people coming the other way. Each passes its `expect` (no contact, the right
+//! final distance, the detection never on anyone else), and the look-alike crossing fails
+//! without the tracker (the old pixel rule follows the look-alike): the check can fail.
+//! Also the person-id labels of `render --labels` against a rendered frame.
+
+use std::path::Path;
+
+use followbot::app::at_pose::{Which, render_at_pose_with};
+use followbot::geom::Pose2;
+use followbot::scene::{SceneDef, load_file};
+use followbot::sim::RunOptions;
+#[path = "common/gpu.rs"]
+mod gpu_common;
+
+fn scene(name: &str) -> SceneDef {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(format!("{name}.ron"));
+    load_file(&p).expect("scene loads")
+}
+
+fn passes(name: &str) {
+    let s = scene(name);
+    let m = gpu_common::run(&s, &RunOptions::default()).expect("run");
+    let v = m.verdict.as_ref().expect("the scene has expect");
+    assert_eq!(v.outcome.name(), "pass", "{name}: {:?}", v.failed);
+    let social = m.social.as_ref().expect("social metrics");
+    assert_eq!(social.identity_switches, 0, "{name}");
+    assert_eq!(social.wrong_person_seconds, Some(0.0), "{name}");
+    let c = m.collisions;
+    assert_eq!((c.obstacles, c.human, c.bystanders), (0, 0, 0), "{name}");
+}
+
+#[test]
+fn issue16_a_crowd_crossing_between_robot_and_target() {
+    let s = scene("crowd_crossing");
+    assert!(s.people.len() >= 10, "a crowd of at least 10");
+    passes("crowd_crossing");
+}
+
+#[test]
+fn issue16_a_red_look_alike_crossing_and_without_the_tracker() {
+    passes("lookalike_crossing");
+    // The same scene with the tracker off: the pixel rule takes the look-alike.
+    let mut s = scene("lookalike_crossing");
+    s.vision.tracker.enabled = false;
+    let m = gpu_common::run(&s, &RunOptions::default()).expect("run");
+    let social = m.social.expect("social metrics");
+    assert!(
+        social.identity_switches > 0 && social.wrong_person_seconds.unwrap_or(0.0) > 0.5,
+        "without the tracker the look-alike was never followed: {social:?}"
+    );
+}
+
+#[test]
+fn issue16_a_red_look_alike_beside_the_target_turning_away() {
+    passes("lookalike_beside");
+}
+
+#[test]
+fn issue16_a_corridor_with_people_coming_the_other_way() {
+    passes("corridor_oncoming");
+}
+
+#[test]
+fn issue16_person_labels_match_the_rendered_people() {
+    // Two people in view of the robot's camera, one partly behind the other.
+    let text = r#"(name: "labels",
+        human: (start: (x: 3.0, y: 0.3, yaw_deg: 0.0)),
+        people: [(id: 7, start: (x: 2.0, y: -0.4, yaw_deg: 0.0), shirt_color: (0.1, 0.3, 0.7))])"#;
+    let s = followbot::scene::load_str(text, Path::new("labels.ron")).expect("scene");
+    let empty = followbot::scene::load_str(r#"(name: "labels")"#, Path::new("e.ron")).expect("e");
+    let gpu = gpu_common::gpu();
+    let pose = Pose2::new(0.0, 0.0, 0.0);
+    let with = render_at_pose_with(&s, pose, Which::Robot, gpu, true).expect("render");
+    let without = render_at_pose_with(&empty, pose, Which::Robot, gpu, false).expect("render");
+    let labels = with.labels.as_ref().expect("labels");
+    let (a, b) = (&with.frame.rgb, &without.frame.rgb);
+    // Pixels the people changed against the empty scene, and pixels labelled with someone.
+    let (mut both, mut either, mut ids) = (0usize, 0usize, [0usize; 2]);
+    for (i, &id) in labels.iter().enumerate() {
+        let drawn = (0..3).any(|c| a[3 * i + c].abs_diff(b[3 * i + c]) > 8);
+        let labelled = id != 0;
+        both += usize::from(drawn && labelled);
+        either += usize::from(drawn || labelled);
+        match id {
+            1 => ids[0] += 1,
+            7 => ids[1] += 1,
+            _ => {}
+        }
+    }
+    let iou = both as f64 / either.max(1) as f64;
+    // Edges differ by antialiasing-free rasterisation rules and shading: 0.9 leaves them room.
+    assert!(iou > 0.9, "labels and drawn people overlap by {iou:.3} only");
+    assert!(ids[0] > 500 && ids[1] > 500, "both people labelled: {ids:?}");
+    assert!(labels.iter().all(|&id| id == 0 || id == 1 || id == 7));
+}
