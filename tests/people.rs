@@ -93,7 +93,13 @@ fn issue16_person_labels_match_the_rendered_people() {
     }
     let iou = both as f64 / either.max(1) as f64;
     // Edges differ by antialiasing-free rasterisation rules and shading: 0.9 leaves them room.
-    assert!(iou > 0.9, "labels and drawn people overlap by {iou:.3} only");
-    assert!(ids[0] > 500 && ids[1] > 500, "both people labelled: {ids:?}");
+    assert!(
+        iou > 0.9,
+        "labels and drawn people overlap by {iou:.3} only"
+    );
+    assert!(
+        ids[0] > 500 && ids[1] > 500,
+        "both people labelled: {ids:?}"
+    );
     assert!(labels.iter().all(|&id| id == 0 || id == 1 || id == 7));
 }
