@@ -340,7 +340,7 @@ fn check(mut s: SceneDef, dir: &Path, camera: bool) -> Result<(), String> {
         }
     }
     for (i, row) in read("vision.csv")?.lines().enumerate() {
-        if row.split(',').count() != 12 {
+        if row.split(',').count() != 13 {
             return Err(format!("vision.csv row {i} is not whole"));
         }
     }

@@ -36,9 +36,13 @@ const EMPTY: &str = r#"(
 /// Optional metrics no run here can fill, and why.
 const NOT_MADE_HERE: &[(&str, &str)] = &[
     ("adapter", "oracle runs render nothing"),
+    ("collisions.bystanders", "these runs have no bystanders"),
+    ("collisions.robot_on_person", "these runs touch no person"),
+    ("collisions.person_on_robot", "these runs touch no person"),
+    ("tracker.max_recovered_after", "oracle runs run no tracker"),
     (
         "social.min_bystander_distance",
-        "the world has no bystanders yet (issue 16's people)",
+        "these runs have no bystanders (tests/people.rs runs scenes with them)",
     ),
 ];
 

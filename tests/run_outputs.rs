@@ -59,7 +59,7 @@ fn a_short_run_writes_every_file_and_the_expected_frames() {
     let vision = lines(&out.join("vision.csv"));
     assert_eq!(
         vision[0],
-        "t,detected,cx,cy,pixels,bearing,range,gt_visible,gt_cx,gt_cy,gt_bearing,gt_range"
+        "t,detected,cx,cy,pixels,bearing,range,gt_visible,gt_cx,gt_cy,gt_bearing,gt_range,person"
     );
     assert_eq!(vision.len(), 1 + 30);
     let mut frames: Vec<String> = std::fs::read_dir(out.join("frames"))

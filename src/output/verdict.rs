@@ -253,7 +253,61 @@ mod tests {
             must_enter: vec!["Follow".into(), "Avoid".into(), "Reacquire".into()],
             max_lost_seconds: Some(5.0),
             reacquire_within: Some(5.0),
+            max_identity_switches: None,
+            max_wrong_person_seconds: None,
         }
+    }
+
+    #[test]
+    fn issue16_identity_criteria_and_bystander_contacts() {
+        let mut m = good();
+        let mut social = crate::output::social::SocialAccumulator::new();
+        let tick = |followed: Option<u32>| crate::output::social::SocialTick {
+            t: 0.0,
+            dt: 0.5,
+            robot: crate::geom::Pose2::new(0.0, 0.0, 0.0),
+            robot_radius: 0.3,
+            target: Some(crate::output::social::PersonSample {
+                id: 1,
+                x: 1.5,
+                y: 0.0,
+                radius: 0.25,
+            }),
+            bystanders: &[],
+            target_visible: Some(true),
+            target_detected: Some(followed == Some(1)),
+            followed,
+            in_contact: false,
+        };
+        // On the target, on person 2 for two ticks (1 s), back on the target: two switches.
+        for f in [Some(1), Some(2), Some(2), Some(1)] {
+            social.push(&tick(f));
+        }
+        m.social = social.finish();
+        let e = ExpectDef {
+            max_identity_switches: Some(1),
+            ..ExpectDef::default()
+        };
+        assert_eq!(only_failure(&e, &m).criterion, "max_identity_switches");
+        let e = ExpectDef {
+            max_wrong_person_seconds: Some(0.5),
+            ..ExpectDef::default()
+        };
+        assert_eq!(only_failure(&e, &m).criterion, "max_wrong_person_seconds");
+        let e = ExpectDef {
+            max_identity_switches: Some(2),
+            max_wrong_person_seconds: Some(1.0),
+            ..ExpectDef::default()
+        };
+        assert!(judge(&e, &m).passed());
+        // A bystander contact counts against max_collisions.
+        let mut m = good();
+        m.collisions.bystanders = 1;
+        let e = ExpectDef {
+            max_collisions: Some(0),
+            ..ExpectDef::default()
+        };
+        assert_eq!(only_failure(&e, &m).criterion, "max_collisions");
     }
 
     /// The single failure of `judge(e, m)`, which must have failed on it alone.

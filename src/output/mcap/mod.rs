@@ -68,6 +68,8 @@ pub struct McapSink<'a> {
     /// `/follower` message carries the reason of a state change made at that tick).
     pending: Option<Tick>,
     reason: Option<String>,
+    /// Each bystander's (id, shirt colour, height), for `/people` (issue 16).
+    looks: Vec<(u32, crate::scene::Rgb, f64)>,
 }
 
 fn keep(path: &mut Vec<(f64, f64)>, p: (f64, f64)) {
@@ -83,8 +85,20 @@ impl<'a> McapSink<'a> {
     /// Opens the recording of a run of `scene` (the file appears, whole, when the run
     /// finishes) and records the obstacles.
     pub fn new(scene: &'a SceneDef, opts: &McapOptions) -> Result<McapSink<'a>> {
+        let (_, bystanders) =
+            crate::scene::people::resolve(scene).map_err(|v| crate::Error::Invalid {
+                path: std::path::PathBuf::from(format!("scene {:?}", scene.name)),
+                loc: None,
+                field: v.field,
+                message: v.message,
+            })?;
+        let looks = bystanders
+            .iter()
+            .map(|b| (b.id.unwrap_or(0), b.shirt_color, b.height))
+            .collect();
         let writer = McapWriter::create(&opts.path, QUEUE)?;
         let mut sink = McapSink {
+            looks,
             scene,
             writer,
             image_every: opts.image_every.max(1),
@@ -158,8 +172,6 @@ impl Sink for McapSink<'_> {
         self.send(Topic::Odom, t, schemas::encode(&odom))?;
         let truth = schemas::pose_in_frame(t, schemas::WORLD, tick.robot);
         self.send(Topic::RobotPose, t, schemas::encode(&truth))?;
-        let people = schemas::people(self.scene, t, tick.human);
-        self.send(Topic::People, t, schemas::encode(&people))?;
         keep(&mut self.robot_path, (tick.robot.x, tick.robot.y));
         if let Some(h) = tick.human {
             keep(&mut self.human_path, h);
@@ -171,6 +183,15 @@ impl Sink for McapSink<'_> {
         self.ticks += 1;
         self.pending = Some(*tick);
         Ok(())
+    }
+
+    /// `/people` at each control tick: the target and every bystander (the social tick has
+    /// them all, and follows the tick).
+    fn social(&mut self, tick: &crate::output::social::SocialTick<'_>) -> Result<()> {
+        let t = tick.t;
+        let at = tick.target.map(|p| (p.x, p.y));
+        let people = schemas::people(self.scene, t, at, tick.bystanders, &self.looks);
+        self.send(Topic::People, t, schemas::encode(&people))
     }
 
     fn event(&mut self, event: &ControlEvent, robot: Pose2) -> Result<()> {

@@ -449,10 +449,37 @@ fn entity(t: f64, frame: &str, id: &str) -> SceneEntity {
     }
 }
 
-/// `/people`: the person's body (a cylinder of the scene's radius and height, in the shirt's
-/// colour) at `at`, marked as the target; empty in scenes without a person.
-pub fn people(scene: &SceneDef, t: f64, at: Option<(f64, f64)>) -> SceneUpdate {
+/// `/people`: the target's body (a cylinder of the scene's radius and height, in the shirt's
+/// colour) at `at`, marked as the target, and each bystander's (`person/<id>`, marked
+/// `target: false`, its shirt colour and height from `looks`: (id, colour, height)); empty
+/// in scenes without people.
+pub fn people(
+    scene: &SceneDef,
+    t: f64,
+    at: Option<(f64, f64)>,
+    bystanders: &[crate::output::social::PersonSample],
+    looks: &[(u32, Rgb, f64)],
+) -> SceneUpdate {
     let mut u = SceneUpdate::default();
+    for b in bystanders {
+        let (c, height) = looks
+            .iter()
+            .find(|l| l.0 == b.id)
+            .map_or(([0.5, 0.5, 0.5], 1.75), |l| (l.1, l.2));
+        let mut e = entity(t, WORLD, &format!("person/{}", b.id));
+        e.metadata.push(KeyValuePair {
+            key: "target".into(),
+            value: "false".into(),
+        });
+        e.cylinders.push(CylinderPrimitive {
+            pose: Some(pose(DVec3::new(b.x, b.y, height / 2.0), DQuat::IDENTITY)),
+            size: Some(vec3(DVec3::new(2.0 * b.radius, 2.0 * b.radius, height))),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color: Some(color(c, 0.9)),
+        });
+        u.entities.push(e);
+    }
     if let (Some(h), Some((x, y))) = (&scene.human, at) {
         let mut e = entity(t, WORLD, "person/0");
         e.metadata.push(KeyValuePair {
