@@ -130,6 +130,22 @@ fn bench(c: &mut Criterion) {
             );
             let id = BenchmarkId::new(format!("{kernel:?}_rgba_padded"), format!("{w}x{h}"));
             group.bench_with_input(id, &view, |b, v| b.iter(|| d.detect_view(black_box(v))));
+            // As a run detects with the tracker (issue 16): every blob measured (range, width,
+            // mean colour), the track updated a frame later each time.
+            let mut d = Detector::new(&VisionDef::default(), &camera).with_kernel(kernel);
+            let odom = followbot::geom::Pose2::new(0.0, 0.0, 0.0);
+            let mut t = 0.0;
+            assert!(d.detect_view_at(&view, odom, t).is_some());
+            let id = BenchmarkId::new(
+                format!("{kernel:?}_rgba_padded_tracked"),
+                format!("{w}x{h}"),
+            );
+            group.bench_with_input(id, &view, |b, v| {
+                b.iter(|| {
+                    t += 1.0 / 15.0;
+                    d.detect_view_at(black_box(v), odom, t)
+                })
+            });
         }
         // Blobs only: the same frame without depth (no range, so no Detection).
         let mut d = Detector::new(&VisionDef::default(), &camera);

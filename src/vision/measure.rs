@@ -68,10 +68,12 @@ impl Measure {
                 .and_then(|r| r.get(ch * x0 as usize..ch * x1 as usize))
             {
                 let s = &mut self.rgb[b];
-                for p in px.chunks_exact(ch) {
-                    s[0] += p[0] as u64;
-                    s[1] += p[1] as u64;
-                    s[2] += p[2] as u64;
+                let sum = match ch {
+                    4 => sum_rgb::<4>(px),
+                    _ => sum_rgb::<3>(px),
+                };
+                for (a, v) in s.iter_mut().zip(sum) {
+                    *a += v as u64;
                 }
             }
         }
@@ -98,6 +100,18 @@ impl Measure {
             self.blob_of.push(i);
         }
     }
+}
+
+/// Sums of R, G, B over pixels of `N` bytes (one run: at most 4096 pixels of 255, so u32
+/// holds it); `N` a constant so that the loop is unrolled.
+fn sum_rgb<const N: usize>(px: &[u8]) -> [u32; 3] {
+    let mut s = [0u32; 3];
+    for p in px.chunks_exact(N) {
+        s[0] += p[0] as u32;
+        s[1] += p[1] as u32;
+        s[2] += p[2] as u32;
+    }
+    s
 }
 
 /// The physical width of `blob` at `range`, m; `None` when the image's side cuts it.
