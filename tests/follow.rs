@@ -86,10 +86,14 @@ fn issue_6_person_walking_away_is_followed_to_one_metre() {
     let f = m.following.expect("following stats");
     assert!(f.min > 0.5, "closest approach {} m", f.min);
     assert!(m.state_seconds.get("Follow").copied().unwrap_or(0.0) > 10.0);
-    // The first transition is Search -> Follow, with its reason, in events.jsonl.
+    // The first transition is Search -> Follow, with its reason, in events.jsonl (the
+    // tracker's first track starts a frame before it: issue 16).
     let events = std::fs::read_to_string(dir.path().join("events.jsonl")).expect("events");
-    let first: serde_json::Value =
-        serde_json::from_str(events.lines().next().expect("an event")).expect("JSON line");
+    let first: serde_json::Value = events
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).expect("JSON line"))
+        .find(|e| e["event"] != "track")
+        .expect("an event");
     assert_eq!(first["event"], "state");
     assert_eq!(first["from"], "Search");
     assert_eq!(first["to"], "Follow");

@@ -22,12 +22,12 @@
 //!
 //! With the tracker on (`vision.tracker.enabled`, the default) a run detects through
 //! [`Detector::detect_view_at`], which is given the odometry pose and time of capture: every
-//! blob is measured ([`measure`]: range, odometry-frame position, physical width, mean colour)
-//! and [`track::Tracker`] picks the target by gated association in the odometry frame,
+//! blob is measured (`measure.rs`: range, odometry-frame position, physical width, mean
+//! colour) and [`track::Tracker`] picks the target by gated association in the odometry frame,
 //! coasting through short occlusions; its [`TrackEvent`]s are taken with
 //! [`Detector::take_track_events`]. [`Detector::detect`] and [`Detector::detect_view`] (one
-//! frame, no pose: `render`, `eval`'s frame tests, the benchmarks) keep the image-space rule
-//! above, which is also what `detect_view_at` does with the tracker off.
+//! frame, no pose: `followbot render`, the frame tests, the benchmarks) keep the image-space
+//! rule above, which is also what `detect_view_at` does with the tracker off.
 //!
 //! # When there is no detection
 //! `detect` returns `None` when no blob qualifies, when the frame's buffers do not match its
