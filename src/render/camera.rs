@@ -112,8 +112,10 @@ impl Camera {
     /// At most two frames may be in flight.
     pub fn submit(&mut self, gpu: &Gpu, world: &World) -> Result<()> {
         let eye = world.mount_pose(&self.def.mount).translation;
-        self.painter.prepare(gpu, world, Some(eye), None);
         let g = self.globals(world);
+        let view_proj = glam::Mat4::from_cols_array_2d(&g.view_proj);
+        self.painter
+            .prepare_culled(gpu, world, Some(eye), None, Some(view_proj));
         self.target
             .submit(gpu, &self.painter, &g, self.read_depth, world.time)
     }

@@ -299,6 +299,20 @@ impl Painter {
         eye: Option<glam::Vec3>,
         paths: Option<Paths<'_>>,
     ) {
+        self.prepare_culled(gpu, world, eye, paths, None);
+    }
+
+    /// As [`Painter::prepare`]; with `view_proj` (the view's projection times view), people
+    /// wholly outside the view are left out (the image is the same: they would be clipped;
+    /// in a crowd most of the rasteriser's work is people behind or beside the camera).
+    pub fn prepare_culled(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        eye: Option<glam::Vec3>,
+        paths: Option<Paths<'_>>,
+        view_proj: Option<Mat4>,
+    ) {
         if let Some(eye) = eye {
             self.order_nearest_first(gpu, eye);
         }
@@ -308,7 +322,13 @@ impl Painter {
             .push(Instance::new(Mat4::IDENTITY, [1.0; 3], true));
         self.scratch
             .push(Instance::new(Mat4::IDENTITY, [1.0; 3], false));
-        mesh::body_instances(world, &self.look, &mut self.scratch, &mut self.counts);
+        mesh::body_instances(
+            world,
+            &self.look,
+            view_proj.as_ref(),
+            &mut self.scratch,
+            &mut self.counts,
+        );
         self.scratch.truncate(self.capacity);
         gpu.queue
             .write_buffer(&self.instances, 0, bytemuck::cast_slice(&self.scratch));

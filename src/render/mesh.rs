@@ -334,6 +334,7 @@ impl BodyLook {
 pub fn body_instances(
     world: &World,
     look: &BodyLook,
+    view_proj: Option<&Mat4>,
     out: &mut Vec<Instance>,
     counts: &mut [u32; 3],
 ) {
@@ -369,13 +370,18 @@ pub fn body_instances(
     }
     // Every person: legs and shirt (cylinders) here, heads with the spheres below.
     let people = || {
-        world.people.iter().map(|h| {
+        world.people.iter().filter_map(|h| {
             let (x, y) = h.position(&world.physics);
+            if let Some(m) = view_proj
+                && outside_view(m, x as f32, y as f32, h.def.radius as f32, h.def.height as f32)
+            {
+                return None;
+            }
             let at = Mat4::from_rotation_translation(
                 Quat::from_rotation_z(h.heading as f32),
                 Vec3::new(x as f32, y as f32, 0.0),
             );
-            (BodyParts::of(&h.def), &h.def, at)
+            Some((BodyParts::of(&h.def), &h.def, at))
         })
     };
     for (parts, def, at) in people() {
@@ -415,6 +421,30 @@ pub fn body_instances(
         ));
     }
     counts[2] = (out.len() - start) as u32 - counts[0] - counts[1];
+}
+
+/// True when the upright box round a person (axis at (x, y), radius `r`, height `h`) lies
+/// wholly outside one plane of the clip volume of `m` (projection times view; wgpu's depth
+/// runs 0..w): nothing of it can be drawn.
+fn outside_view(m: &Mat4, x: f32, y: f32, r: f32, h: f32) -> bool {
+    let corners = [
+        (x - r, y - r, 0.0),
+        (x + r, y - r, 0.0),
+        (x - r, y + r, 0.0),
+        (x + r, y + r, 0.0),
+        (x - r, y - r, h),
+        (x + r, y - r, h),
+        (x - r, y + r, h),
+        (x + r, y + r, h),
+    ]
+    .map(|(a, b, c)| *m * glam::Vec4::new(a, b, c, 1.0));
+    let all = |f: &dyn Fn(&glam::Vec4) -> bool| corners.iter().all(f);
+    all(&|c| c.x < -c.w)
+        || all(&|c| c.x > c.w)
+        || all(&|c| c.y < -c.w)
+        || all(&|c| c.y > c.w)
+        || all(&|c| c.z < 0.0)
+        || all(&|c| c.z > c.w)
 }
 
 /// Appends a flat ribbon along `path` at height `z` (unlit colour `color`, normal up) to
