@@ -120,12 +120,12 @@ pub struct Painter {
     index_scratch: Vec<u32>,
     shape_vb: wgpu::Buffer,
     shape_ib: wgpu::Buffer,
-    shape_ranges: [Range<u32>; 3],
+    shape_ranges: [Range<u32>; mesh::SHAPES],
     instances: wgpu::Buffer,
     /// Instances the buffer holds.
     capacity: usize,
     scratch: Vec<Instance>,
-    counts: [u32; 3],
+    counts: [u32; mesh::SHAPES],
     path_vb: Option<wgpu::Buffer>,
     path_count: u32,
     path_scratch: Vec<Vertex>,
@@ -277,7 +277,7 @@ impl Painter {
             }),
             scratch: Vec::with_capacity(capacity),
             capacity,
-            counts: [0; 3],
+            counts: [0; mesh::SHAPES],
             path_vb: None,
             path_count: 0,
             path_scratch: Vec::new(),
@@ -325,7 +325,7 @@ impl Painter {
         mesh::body_instances(
             world,
             &self.look,
-            view_proj.as_ref(),
+            view_proj.as_ref().zip(eye),
             &mut self.scratch,
             &mut self.counts,
         );

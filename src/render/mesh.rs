@@ -127,8 +127,12 @@ pub fn cuboid(h: Vec3, color: Rgb) -> MeshData {
 
 /// An upright cylinder of radius `r` from z0 to z1, axis on the origin, with caps.
 pub fn cylinder(r: f32, z0: f32, z1: f32, color: Rgb) -> MeshData {
+    cylinder_of(r, z0, z1, color, CYLINDER_SEGMENTS)
+}
+
+/// As [`cylinder`], with `n` segments round.
+pub fn cylinder_of(r: f32, z0: f32, z1: f32, color: Rgb, n: usize) -> MeshData {
     let mut m = MeshData::default();
-    let n = CYLINDER_SEGMENTS;
     let dir = |i: usize| {
         let a = i as f32 / n as f32 * std::f32::consts::TAU;
         Vec3::new(a.cos(), a.sin(), 0.0)
@@ -160,8 +164,12 @@ pub fn cylinder(r: f32, z0: f32, z1: f32, color: Rgb) -> MeshData {
 
 /// A sphere of radius `r` centred on the origin.
 pub fn sphere(r: f32, color: Rgb) -> MeshData {
+    sphere_of(r, color, SPHERE_RINGS, SPHERE_SEGMENTS)
+}
+
+/// As [`sphere`], with `rings` rings of `segs` segments.
+pub fn sphere_of(r: f32, color: Rgb, rings: usize, segs: usize) -> MeshData {
     let mut m = MeshData::default();
-    let (rings, segs) = (SPHERE_RINGS, SPHERE_SEGMENTS);
     for i in 0..=rings {
         let theta = i as f32 / rings as f32 * std::f32::consts::PI;
         for j in 0..=segs {
@@ -290,8 +298,21 @@ pub enum Shape {
     Sphere,
 }
 
+/// People farther than this from the camera are drawn with the coarse shapes, m: at 5 m a
+/// 16-sided 0.25 m cylinder departs from the 32-sided one by 5 mm, under a tenth of a pixel
+/// of the 320x240 camera (and a crowd's triangles are most of a frame's rasterising).
+pub const PERSON_LOD_DISTANCE: f32 = 5.0;
+/// Segments of a far person's cylinders.
+const FAR_CYLINDER_SEGMENTS: usize = 16;
+/// Rings and segments of a far person's head.
+const FAR_SPHERE: (usize, usize) = (6, 12);
+
+/// Instance groups, in draw order: cube, cylinder, sphere, then the coarse cylinder and
+/// sphere of far people.
+pub const SHAPES: usize = 5;
+
 /// The unit shapes in one mesh, white, and each one's index range in it.
-pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; 3]) {
+pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; SHAPES]) {
     let mut m = MeshData::default();
     let mut range = |part: MeshData| {
         let start = m.indices.len() as u32;
@@ -301,7 +322,9 @@ pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; 3]) {
     let cube = range(cuboid(Vec3::splat(0.5), [1.0; 3]));
     let cyl = range(cylinder(1.0, -0.5, 0.5, [1.0; 3]));
     let sph = range(sphere(1.0, [1.0; 3]));
-    (m, [cube, cyl, sph])
+    let far_cyl = range(cylinder_of(1.0, -0.5, 0.5, [1.0; 3], FAR_CYLINDER_SEGMENTS));
+    let far_sph = range(sphere_of(1.0, [1.0; 3], FAR_SPHERE.0, FAR_SPHERE.1));
+    (m, [cube, cyl, sph, far_cyl, far_sph])
 }
 
 /// Colours of the moving bodies, taken from the scene.
@@ -334,10 +357,12 @@ impl BodyLook {
 pub fn body_instances(
     world: &World,
     look: &BodyLook,
-    view_proj: Option<&Mat4>,
+    view: Option<(&Mat4, glam::Vec3)>,
     out: &mut Vec<Instance>,
-    counts: &mut [u32; 3],
+    counts: &mut [u32; SHAPES],
 ) {
+    let view_proj = view.map(|v| v.0);
+    let eye = view.map(|v| v.1);
     let base = world.robot_base_pose();
     let base = Mat4::from_rotation_translation(base.rotation, base.translation);
     let [len, width, height] = world.robot.body_size.map(|v| v as f32);
@@ -373,7 +398,13 @@ pub fn body_instances(
         world.people.iter().filter_map(|h| {
             let (x, y) = h.position(&world.physics);
             if let Some(m) = view_proj
-                && outside_view(m, x as f32, y as f32, h.def.radius as f32, h.def.height as f32)
+                && outside_view(
+                    m,
+                    x as f32,
+                    y as f32,
+                    h.def.radius as f32,
+                    h.def.height as f32,
+                )
             {
                 return None;
             }
@@ -381,46 +412,61 @@ pub fn body_instances(
                 Quat::from_rotation_z(h.heading as f32),
                 Vec3::new(x as f32, y as f32, 0.0),
             );
-            Some((BodyParts::of(&h.def), &h.def, at))
+            let far =
+                eye.is_some_and(|e| (e.x - x as f32).hypot(e.y - y as f32) > PERSON_LOD_DISTANCE);
+            Some((BodyParts::of(&h.def), &h.def, at, far))
         })
     };
-    for (parts, def, at) in people() {
-        let upright = |(z0, z1): (f64, f64), radius: f64| {
-            let (z0, z1, radius) = (z0 as f32, z1 as f32, radius as f32);
-            at * scaled(
-                Vec3::new(0.0, 0.0, (z0 + z1) / 2.0),
-                Vec3::new(radius, radius, z1 - z0),
-            )
-        };
-        out.push(Instance::new(
-            upright(parts.legs, parts.legs_radius),
-            def.legs_color,
-            true,
-        ));
-        out.push(Instance::new(
-            upright(parts.shirt, parts.shirt_radius),
-            def.shirt_color,
-            true,
-        ));
-    }
+    let cylinders = |out: &mut Vec<Instance>, far: bool| {
+        for (parts, def, at, _) in people().filter(|p| p.3 == far) {
+            let upright = |(z0, z1): (f64, f64), radius: f64| {
+                let (z0, z1, radius) = (z0 as f32, z1 as f32, radius as f32);
+                at * scaled(
+                    Vec3::new(0.0, 0.0, (z0 + z1) / 2.0),
+                    Vec3::new(radius, radius, z1 - z0),
+                )
+            };
+            out.push(Instance::new(
+                upright(parts.legs, parts.legs_radius),
+                def.legs_color,
+                true,
+            ));
+            out.push(Instance::new(
+                upright(parts.shirt, parts.shirt_radius),
+                def.shirt_color,
+                true,
+            ));
+        }
+    };
+    let heads = |out: &mut Vec<Instance>, far: bool| {
+        for (parts, def, at, _) in people().filter(|p| p.3 == far) {
+            out.push(Instance::new(
+                at * scaled(
+                    Vec3::new(0.0, 0.0, parts.head_z as f32),
+                    Vec3::splat(parts.head_radius as f32),
+                ),
+                def.head_color,
+                true,
+            ));
+        }
+    };
+    cylinders(out, false);
     counts[1] = (out.len() - start) as u32 - counts[0];
-    // Spheres: the rear caster, then the person's head.
+    // Spheres: the rear caster, then the people's heads.
     out.push(Instance::new(
         base * scaled(Vec3::new(-len / 2.0 + cr + 0.02, 0.0, cr), Vec3::splat(cr)),
         WHEEL_COLOR,
         true,
     ));
-    for (parts, def, at) in people() {
-        out.push(Instance::new(
-            at * scaled(
-                Vec3::new(0.0, 0.0, parts.head_z as f32),
-                Vec3::splat(parts.head_radius as f32),
-            ),
-            def.head_color,
-            true,
-        ));
-    }
+    heads(out, false);
     counts[2] = (out.len() - start) as u32 - counts[0] - counts[1];
+    // The coarse shapes: far people's legs and shirts, then their heads.
+    let before = out.len();
+    cylinders(out, true);
+    counts[3] = (out.len() - before) as u32;
+    let before = out.len();
+    heads(out, true);
+    counts[4] = (out.len() - before) as u32;
 }
 
 /// True when the upright box round a person (axis at (x, y), radius `r`, height `h`) lies
@@ -532,7 +578,7 @@ mod tests {
         assert!(outward(&sphere(1.0, [1.0; 3])));
         let (m, r) = unit_shapes();
         assert!(outward(&m));
-        assert_eq!(r[2].end as usize, m.indices.len());
+        assert_eq!(r[SHAPES - 1].end as usize, m.indices.len());
     }
 
     #[test]

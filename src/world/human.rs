@@ -165,9 +165,13 @@ impl Human {
         ));
         let collider = physics.insert_collider(
             ColliderBuilder::capsule_z(half, def.radius as Real)
+                // Contacts with the robot only: a kinematic body against a fixed obstacle is
+                // never resolved by the solver (the character controller keeps people off
+                // walls), so those pairs would be narrow-phase work for nothing. The
+                // controller's own queries, the laser and the camera's truth still see people.
                 .collision_groups(InteractionGroups::new(
                     GROUP_HUMAN,
-                    GROUP_ROBOT | GROUP_OBSTACLE,
+                    GROUP_ROBOT,
                     InteractionTestMode::And,
                 ))
                 .user_data(UD_PERSON0 + id as u128),
