@@ -317,7 +317,7 @@ fn heed_robot(
     }
     let (dx, dy) = (robot.x - p.0, robot.y - p.1);
     let d = (dx * dx + dy * dy).sqrt();
-    if d > CURIOUS_FROM || d < 1e-9 {
+    if !(1e-9..=CURIOUS_FROM).contains(&d) {
         return (dir, speed);
     }
     let k = ((d - CURIOUS_STOP) / 1.0).clamp(0.0, 1.0);
@@ -358,7 +358,7 @@ fn watch_progress(h: &mut Human, def: &PedestrianDef, dir: (f64, f64), speed: f6
         h.detours = 0;
         return;
     }
-    let side = if h.detours % 2 == 0 { 1.0 } else { -1.0 };
+    let side = if h.detours.is_multiple_of(2) { 1.0 } else { -1.0 };
     h.detours += 1;
     h.detour = Some((side * DETOUR_TURN, DETOUR_SECONDS));
 }
