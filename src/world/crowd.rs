@@ -358,7 +358,11 @@ fn watch_progress(h: &mut Human, def: &PedestrianDef, dir: (f64, f64), speed: f6
         h.detours = 0;
         return;
     }
-    let side = if h.detours.is_multiple_of(2) { 1.0 } else { -1.0 };
+    let side = if h.detours.is_multiple_of(2) {
+        1.0
+    } else {
+        -1.0
+    };
     h.detours += 1;
     h.detour = Some((side * DETOUR_TURN, DETOUR_SECONDS));
 }
