@@ -218,6 +218,17 @@ pub fn resolve(scene: &SceneDef) -> Result<(Option<HumanDef>, Vec<HumanDef>), Va
     Ok((target, bystanders))
 }
 
+/// As [`resolve`], for a scene already validated: an error (a crowd that no longer fits
+/// after a caller changed the scene) is an [`crate::Error::Invalid`] naming the scene.
+pub fn resolve_checked(scene: &SceneDef) -> crate::Result<(Option<HumanDef>, Vec<HumanDef>)> {
+    resolve(scene).map_err(|v| crate::Error::Invalid {
+        path: std::path::PathBuf::from(format!("scene {:?}", scene.name)),
+        loc: None,
+        field: v.field,
+        message: v.message,
+    })
+}
+
 /// The target's id (1 unless set otherwise), when the scene has a target.
 pub fn target_id(scene: &SceneDef) -> Option<u32> {
     let t = scene

@@ -105,13 +105,7 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
         })
         .collect();
     let robot = Robot::build(&mut physics, &scene.robot);
-    let (target, bystanders) =
-        crate::scene::people::resolve(scene).map_err(|v| crate::Error::Invalid {
-            path: std::path::PathBuf::from(format!("scene {:?}", scene.name)),
-            loc: None,
-            field: v.field,
-            message: v.message,
-        })?;
+    let (target, bystanders) = crate::scene::people::resolve_checked(scene)?;
     let floor_size = scene.world.floor.size;
     let mut people = Vec::with_capacity(bystanders.len() + 1);
     people.extend(

@@ -17,8 +17,8 @@
 
 use rapier3d::prelude::*;
 
-use super::human::{Human, Intent, obstacle_queries};
-use super::{GROUP_HUMAN, GROUP_ROBOT};
+use super::GROUP_ROBOT;
+use super::human::{Human, Intent, obstacle_queries, queries_of};
 use crate::scene::PedestrianDef;
 use crate::scene::people::Heed;
 
@@ -111,7 +111,7 @@ impl Crowd {
             }
         }
         let obstacles = obstacle_queries(physics);
-        let robot_body = robot_queries(physics);
+        let robot_body = queries_of(physics, GROUP_ROBOT);
         let velocities: Vec<(f64, f64)> = people.iter().map(|h| h.velocity).collect();
         let radii: Vec<f64> = people.iter().map(|h| h.def.radius).collect();
         for i in 0..n {
@@ -288,20 +288,6 @@ impl Crowd {
             watch_progress(h, def, dir, speed, dt);
         }
     }
-}
-
-/// Point queries against the robot's parts only.
-fn robot_queries(physics: &PhysicsWorld) -> QueryPipeline<'_> {
-    physics.broad_phase.as_query_pipeline(
-        physics.narrow_phase.query_dispatcher(),
-        &physics.bodies,
-        &physics.colliders,
-        QueryFilter::default().groups(InteractionGroups::new(
-            GROUP_HUMAN,
-            GROUP_ROBOT,
-            InteractionTestMode::And,
-        )),
-    )
 }
 
 /// What the robot does to a person's wish: a curious person walks up to it.

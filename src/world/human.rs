@@ -478,13 +478,18 @@ fn body_queries(physics: &PhysicsWorld, me: ColliderHandle) -> QueryPipeline<'_>
 
 /// Ray and shape queries against the obstacles only, as the person meets them.
 pub(crate) fn obstacle_queries(physics: &PhysicsWorld) -> QueryPipeline<'_> {
+    queries_of(physics, GROUP_OBSTACLE)
+}
+
+/// Queries, as a person makes them, against the colliders of `group` only.
+pub(crate) fn queries_of(physics: &PhysicsWorld, group: Group) -> QueryPipeline<'_> {
     physics.broad_phase.as_query_pipeline(
         physics.narrow_phase.query_dispatcher(),
         &physics.bodies,
         &physics.colliders,
         QueryFilter::default().groups(InteractionGroups::new(
             GROUP_HUMAN,
-            GROUP_OBSTACLE,
+            group,
             InteractionTestMode::And,
         )),
     )

@@ -85,13 +85,7 @@ impl<'a> McapSink<'a> {
     /// Opens the recording of a run of `scene` (the file appears, whole, when the run
     /// finishes) and records the obstacles.
     pub fn new(scene: &'a SceneDef, opts: &McapOptions) -> Result<McapSink<'a>> {
-        let (_, bystanders) =
-            crate::scene::people::resolve(scene).map_err(|v| crate::Error::Invalid {
-                path: std::path::PathBuf::from(format!("scene {:?}", scene.name)),
-                loc: None,
-                field: v.field,
-                message: v.message,
-            })?;
+        let (_, bystanders) = crate::scene::people::resolve_checked(scene)?;
         let looks = bystanders
             .iter()
             .map(|b| (b.id.unwrap_or(0), b.shirt_color, b.height))
