@@ -38,6 +38,19 @@ fn main() -> ExitCode {
         .with_ansi(std::io::stderr().is_terminal())
         .init();
     let cli = Cli::parse();
+    // A panic is a bug: the default hook has printed it; the exit code is a failure's (1),
+    // not Rust's 101 (issue 14).
+    match std::panic::catch_unwind(move || dispatch(cli)) {
+        Ok(code) => code,
+        Err(_) => {
+            warn!("error: internal error (a bug in followbot): see the panic message above");
+            ExitCode::from(EXIT_FAILURE)
+        }
+    }
+}
+
+/// Runs the command and turns its result into the exit code.
+fn dispatch(cli: Cli) -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run(args),
         Command::Validate { scenes } => Ok(validate(&scenes)),
@@ -63,7 +76,7 @@ fn main() -> ExitCode {
         Command::Preview { scene, out } => scene::load_file(&scene)
             .and_then(|s| followbot::app::preview::preview(&s, &out))
             .map(|()| {
-                println!("wrote {}", out.display());
+                say!("wrote {}", out.display());
                 ExitCode::SUCCESS
             }),
         #[cfg(feature = "play")]
@@ -72,7 +85,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
+            warn!("error: {e}");
             ExitCode::from(if e.is_input_error() {
                 EXIT_INPUT
             } else {
@@ -88,7 +101,7 @@ fn validate(scenes: &[PathBuf]) -> ExitCode {
         match scene::load_file(path) {
             Ok(s) => say!("{}: ok ({})", path.display(), s.name),
             Err(e) => {
-                eprintln!("{e}");
+                warn!("{e}");
                 bad += 1;
             }
         }
@@ -96,7 +109,7 @@ fn validate(scenes: &[PathBuf]) -> ExitCode {
     if bad == 0 {
         ExitCode::SUCCESS
     } else {
-        eprintln!("{bad} of {} scene files invalid", scenes.len());
+        warn!("{bad} of {} scene files invalid", scenes.len());
         ExitCode::from(EXIT_INPUT)
     }
 }
@@ -106,7 +119,7 @@ fn stop_flag() -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     if let Err(e) = ctrlc::set_handler(move || s.store(true, Ordering::SeqCst)) {
-        eprintln!("warning: Ctrl-C will not stop the run cleanly: {e}");
+        warn!("warning: Ctrl-C will not stop the run cleanly: {e}");
     }
     stop
 }
@@ -335,10 +348,10 @@ fn suite(args: cli::SuiteArgs) -> followbot::Result<ExitCode> {
         }
         match p {
             SuiteProgress::Skipped(path) => {
-                eprintln!("{}: skipped (no expect section)", path.display())
+                warn!("{}: skipped (no expect section)", path.display())
             }
             SuiteProgress::Running(path, name) => {
-                eprintln!("{}: running {name} ...", path.display())
+                warn!("{}: running {name} ...", path.display())
             }
         }
     });
@@ -396,7 +409,7 @@ fn compare(args: cli::CompareArgs) -> followbot::Result<ExitCode> {
                 break;
             }
             if !args.quiet {
-                eprintln!(
+                warn!(
                     "{}: {} with {} ...",
                     path.display(),
                     scene.name,
@@ -432,14 +445,14 @@ fn compare(args: cli::CompareArgs) -> followbot::Result<ExitCode> {
         let img = compare::side_by_side(&scene, &tracks, 640, 480);
         let png = args.out.join("trajectories.png");
         followbot::output::plot::save_png(&img, &png)?;
-        println!("trajectories of {}: {}", scene.name, png.display());
+        say!("trajectories of {}: {}", scene.name, png.display());
     } else if let Some(p) = &args.plot {
         return Err(followbot::Error::Arg {
             arg: "--plot",
             message: format!("no scene named {p:?} among those run"),
         });
     }
-    println!(
+    say!(
         "summary: {}, {}",
         args.out.join("compare.json").display(),
         args.out.join("compare.md").display()
@@ -466,7 +479,7 @@ fn bench(args: cli::BenchArgs) -> followbot::Result<ExitCode> {
     if args.sweep {
         let r = bench::sweep::bench(args.jobs as usize, args.repeat as usize, backend)?;
         if args.json {
-            println!("{}", to_json(&r)?);
+            say!("{}", to_json(&r)?);
         } else {
             print!("{}", r.table());
         }
@@ -563,7 +576,7 @@ fn sweep(args: cli::SweepArgs) -> followbot::Result<ExitCode> {
     }
     let p = report.progress;
     if !args.quiet {
-        println!(
+        say!(
             "{}: shard {}/{}: {} runs: {} ran, {} skipped (complete), {} failed; {:.1} simulated s per wall s; {}",
             sw.plan.name,
             shard.index,
@@ -576,7 +589,7 @@ fn sweep(args: cli::SweepArgs) -> followbot::Result<ExitCode> {
             opts.out.display()
         );
         for (id, e) in &report.failures {
-            eprintln!("run {id} failed: {e}");
+            warn!("run {id} failed: {e}");
         }
     }
     if args.merge && !report.interrupted {
@@ -595,11 +608,14 @@ fn sweep(args: cli::SweepArgs) -> followbot::Result<ExitCode> {
 }
 
 fn print_merge(r: &followbot::app::sweep::report::MergeReport) {
-    println!(
+    say!(
         "merged {} runs: {} ok, {} failed, {} missing",
-        r.runs, r.ok, r.errors, r.missing
+        r.runs,
+        r.ok,
+        r.errors,
+        r.missing
     );
     for f in &r.files {
-        println!("  {}", f.display());
+        say!("  {}", f.display());
     }
 }

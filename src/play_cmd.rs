@@ -29,7 +29,7 @@ pub fn play(args: PlayArgs) -> followbot::Result<ExitCode> {
     };
     let s = play::play(&opts)?;
     if args.bench_fps {
-        println!(
+        say!(
             "{{\"width\": {}, \"height\": {}, \"frames\": {}, \"median_fps\": {:.2}, \"sim_seconds\": {:.3}, \"wall_seconds\": {:.3}, \"real_time_factor\": {:.3}, \"adapter\": {:?}}}",
             s.size.0,
             s.size.1,
@@ -45,7 +45,7 @@ pub fn play(args: PlayArgs) -> followbot::Result<ExitCode> {
             .person
             .map(|(x, y)| format!("({x:.3}, {y:.3})"))
             .unwrap_or_else(|| "none".into());
-        println!(
+        say!(
             "played {:.2} s in {:.2} s wall ({} frames, median {:.1} fps); robot at ({:.3}, {:.3}), person at {person}; {} collisions",
             s.sim_seconds,
             s.wall_seconds,

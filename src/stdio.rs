@@ -24,6 +24,15 @@ macro_rules! say {
     };
 }
 
+/// `eprintln!` that never panics: a closed or failing stderr loses the line, nothing more
+/// (issue 14: `eprintln!` panics when stderr is gone).
+macro_rules! warn {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 /// `print!` through [`write_stdout`].
 macro_rules! say_raw {
     ($($t:tt)*) => {
