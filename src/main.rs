@@ -180,14 +180,20 @@ fn run(args: RunArgs) -> followbot::Result<ExitCode> {
     let total = sim.total_steps();
     let metrics = with_progress(args.quiet, total, |p| sim.run(&stop, p))?;
     if !args.quiet {
+        let c = &metrics.collisions;
+        let bystanders = if c.bystanders > 0 {
+            format!(", {} bystander", c.bystanders)
+        } else {
+            String::new()
+        };
         say!(
-            "{}: {:.1} s simulated in {:.2} s ({:.1}x real time); collisions: {} obstacle, {} person; output in {}",
+            "{}: {:.1} s simulated in {:.2} s ({:.1}x real time); collisions: {} obstacle, {} person{bystanders}; output in {}",
             metrics.scene,
             metrics.sim_seconds,
             metrics.wall_seconds,
             metrics.real_time_factor,
-            metrics.collisions.obstacles,
-            metrics.collisions.human,
+            c.obstacles,
+            c.human,
             out.display()
         );
         if let Some(v) = &metrics.verdict {
