@@ -211,3 +211,44 @@ fn a_crowd_of_forty_never_overlaps_and_keeps_walking() {
         "someone touched the robot"
     );
 }
+
+#[test]
+fn how_much_a_person_heeds_the_robot_sets_the_room_they_give_it() {
+    // A path straight past a standing robot, 0.9 m from its centre: the closest approach
+    // grows from impassive to regular to scared, and a curious person walks up and stops.
+    let closest = |heed: &str, path: &str| {
+        let text = format!(
+            r#"(name: "heed", sim: (duration: 10.0), {STANDING_ROBOT},
+                robot: (start: (x: 0.0, y: 0.0, yaw_deg: 90.0)),
+                human: (start: (x: -4.0, y: 0.9, yaw_deg: 0.0), speed: 1.0, heed: {heed},
+                        motion: {path}))"#
+        );
+        let mut best = f64::INFINITY;
+        walk(&text, |at| best = best.min(at[0].1.hypot(at[0].2)));
+        best
+    };
+    let past = "Path([(x: 4.0, y: 0.9)])";
+    let (imp, reg, scared) = (
+        closest("Impassive", past),
+        closest("Regular", past),
+        closest("Scared", past),
+    );
+    assert!(
+        imp < reg && reg < scared,
+        "impassive {imp}, regular {reg}, scared {scared}"
+    );
+    // Curious: standing 3 m off, it walks up to about 1.2 m and stays there.
+    let text = format!(
+        r#"(name: "curious", sim: (duration: 8.0), {STANDING_ROBOT},
+            robot: (start: (x: 0.0, y: 0.0, yaw_deg: 90.0)),
+            human: (start: (x: 3.0, y: 0.0, yaw_deg: 180.0), speed: 1.0, heed: Curious,
+                    motion: Cycle([(x: 3.0, y: 2.0), (x: 3.0, y: -2.0)])))"#
+    );
+    let sim = walk(&text, |_| {});
+    let (x, y) = sim.world.human_position().expect("person");
+    let d = x.hypot(y);
+    assert!(
+        (1.0..1.6).contains(&d),
+        "the curious person ended {d} m from the robot"
+    );
+}
