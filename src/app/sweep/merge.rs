@@ -158,7 +158,7 @@ pub fn read_row(plan: &Plan, key: &super::RunKey, dir: &Path) -> Row {
     if let Some(m) = run::read_metrics(dir) {
         flatten("", &m, &mut row.metrics);
         let c = |k: &str| row.num(k).unwrap_or(0.0);
-        let total = c("collisions.obstacles") + c("collisions.human");
+        let total = c("collisions.obstacles") + c("collisions.human") + c("collisions.bystanders");
         row.metrics
             .insert("collisions.total".into(), serde_json::json!(total as u64));
         row.status = "ok";
