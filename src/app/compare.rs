@@ -136,7 +136,11 @@ fn cells(r: &CompareRow) -> [String; 10] {
         r.strategy.to_string(),
         r.row.outcome().name().to_string(),
         m.map_or("-".into(), |m| {
-            format!("{}/{}", m.collisions.obstacles, m.collisions.human)
+            // obstacles/person, and /bystanders when the scene has any contact with them
+            match m.collisions.bystanders {
+                0 => format!("{}/{}", m.collisions.obstacles, m.collisions.human),
+                b => format!("{}/{}/{b}", m.collisions.obstacles, m.collisions.human),
+            }
         }),
         num(m.and_then(|m| m.min_clearance), 3),
         num(
@@ -151,7 +155,7 @@ fn cells(r: &CompareRow) -> [String; 10] {
 }
 
 /// A fixed-width text table, one line per run: scene, strategy, verdict, collisions
-/// (obstacles/person), minimum clearance, time in `Follow`, mean following distance, time
+/// (obstacles/person, then /bystanders when any), minimum clearance, time in `Follow`, mean following distance, time
 /// lost, the robot's path length, the failed criteria (or the error); then a totals line.
 pub fn table(rows: &[CompareRow]) -> String {
     let body: Vec<[String; 10]> = rows.iter().map(cells).collect();

@@ -210,7 +210,11 @@ fn cells(r: &SuiteRow) -> [String; 12] {
         r.scene.clone(),
         r.outcome().name().to_string(),
         m.map_or("-".into(), |m| {
-            format!("{}/{}", m.collisions.obstacles, m.collisions.human)
+            // obstacles/person, and /bystanders when the scene has any contact with them
+            match m.collisions.bystanders {
+                0 => format!("{}/{}", m.collisions.obstacles, m.collisions.human),
+                b => format!("{}/{}/{b}", m.collisions.obstacles, m.collisions.human),
+            }
         }),
         num(m.and_then(|m| m.min_clearance), 3),
         num(m.and_then(|m| m.following.map(|f| f.mean)), 3),
@@ -225,7 +229,7 @@ fn cells(r: &SuiteRow) -> [String; 12] {
 }
 
 /// A fixed-width text table, one line per scene and a totals line: scene, verdict, collisions
-/// (obstacles/person), minimum clearance, mean and final distance, avoidance manoeuvres, the
+/// (obstacles/person, then /bystanders when any), minimum clearance, mean and final distance, avoidance manoeuvres, the
 /// longest reacquisition (and an open loss), simulated and wall seconds, real-time factor, and the failed
 /// criteria (or the error message).
 pub fn table(rows: &[SuiteRow]) -> String {
