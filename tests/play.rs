@@ -194,13 +194,25 @@ fn scripted_session_moves_follows_shoots_and_replays() {
 }
 
 fn xdotool(display: &str, args: &[&str]) -> String {
-    let out = Command::new("timeout")
-        .arg("10")
-        .arg("xdotool")
-        .args(args)
-        .env("DISPLAY", display)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run xdotool ({e}): apt-get install xdotool"));
+    let run = || {
+        Command::new("timeout")
+            .arg("10")
+            .arg("xdotool")
+            .args(args)
+            .env("DISPLAY", display)
+            .output()
+            .unwrap_or_else(|e| panic!("cannot run xdotool ({e}): apt-get install xdotool"))
+    };
+    // Xvfb's socket appears before the server takes connections: on a loaded machine the
+    // first connection can be refused ("Can't open display"); try again for a few seconds.
+    let mut out = run();
+    for _ in 0..10 {
+        if out.status.success() || !String::from_utf8_lossy(&out.stderr).contains("open display") {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(500));
+        out = run();
+    }
     check(&out, &format!("xdotool {args:?}"));
     String::from_utf8_lossy(&out.stdout).trim().to_string()
 }
