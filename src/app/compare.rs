@@ -12,7 +12,7 @@ use image::RgbImage;
 use serde_json::{Value, json};
 
 use super::GpuCache;
-use super::suite::{RowOutcome, SuiteRow};
+use super::suite::{RowOutcome, SuiteRow, collisions_cell, text_table};
 use crate::error::{Error, Result};
 use crate::output::metrics::Metrics;
 use crate::output::plot::{PlotData, plot_trajectory};
@@ -135,13 +135,7 @@ fn cells(r: &CompareRow) -> [String; 10] {
         r.row.scene.clone(),
         r.strategy.to_string(),
         r.row.outcome().name().to_string(),
-        m.map_or("-".into(), |m| {
-            // obstacles/person, and /bystanders when the scene has any contact with them
-            match m.collisions.bystanders {
-                0 => format!("{}/{}", m.collisions.obstacles, m.collisions.human),
-                b => format!("{}/{}/{b}", m.collisions.obstacles, m.collisions.human),
-            }
-        }),
+        m.map_or("-".into(), collisions_cell),
         num(m.and_then(|m| m.min_clearance), 3),
         num(
             m.map(|m| m.state_seconds.get("Follow").copied().unwrap_or(0.0)),
@@ -159,29 +153,7 @@ fn cells(r: &CompareRow) -> [String; 10] {
 /// lost, the robot's path length, the failed criteria (or the error); then a totals line.
 pub fn table(rows: &[CompareRow]) -> String {
     let body: Vec<[String; 10]> = rows.iter().map(cells).collect();
-    let mut width = HEADERS.map(str::len);
-    for c in &body {
-        for (w, s) in width.iter_mut().zip(c) {
-            *w = (*w).max(s.chars().count());
-        }
-    }
-    let line = |c: &[String]| {
-        let mut s = String::new();
-        for (i, (cell, w)) in c.iter().zip(width).enumerate() {
-            if i + 1 == c.len() {
-                s.push_str(cell);
-            } else if i < 3 {
-                s.push_str(&format!("{cell:<w$}  "));
-            } else {
-                s.push_str(&format!("{cell:>w$}  "));
-            }
-        }
-        s.trim_end().to_string() + "\n"
-    };
-    let mut out = line(&HEADERS.map(String::from));
-    for c in &body {
-        out.push_str(&line(c));
-    }
+    let mut out = text_table(&HEADERS, &body, 3);
     let pass = rows
         .iter()
         .filter(|r| r.row.outcome() == RowOutcome::Pass)

@@ -209,13 +209,7 @@ fn cells(r: &SuiteRow) -> [String; 12] {
     [
         r.scene.clone(),
         r.outcome().name().to_string(),
-        m.map_or("-".into(), |m| {
-            // obstacles/person, and /bystanders when the scene has any contact with them
-            match m.collisions.bystanders {
-                0 => format!("{}/{}", m.collisions.obstacles, m.collisions.human),
-                b => format!("{}/{}/{b}", m.collisions.obstacles, m.collisions.human),
-            }
-        }),
+        m.map_or("-".into(), collisions_cell),
         num(m.and_then(|m| m.min_clearance), 3),
         num(m.and_then(|m| m.following.map(|f| f.mean)), 3),
         num(m.and_then(|m| m.final_distance), 3),
@@ -234,8 +228,22 @@ fn cells(r: &SuiteRow) -> [String; 12] {
 /// criteria (or the error message).
 pub fn table(rows: &[SuiteRow]) -> String {
     let body: Vec<[String; 12]> = rows.iter().map(cells).collect();
-    let mut width = HEADERS.map(str::len);
-    for c in &body {
+    let mut out = text_table(&HEADERS, &body, 2);
+    out.push_str(&totals(rows));
+    out.push('\n');
+    out
+}
+
+/// A fixed-width text table: a header line, then one line per row; the first `left` columns
+/// are left-aligned, the others right-aligned, the last one not padded. Shared by `suite` and
+/// `compare`.
+pub(crate) fn text_table<const N: usize>(
+    headers: &[&str; N],
+    body: &[[String; N]],
+    left: usize,
+) -> String {
+    let mut width = headers.map(str::len);
+    for c in body {
         for (w, s) in width.iter_mut().zip(c) {
             *w = (*w).max(s.chars().count());
         }
@@ -245,7 +253,7 @@ pub fn table(rows: &[SuiteRow]) -> String {
         for (i, (cell, w)) in c.iter().zip(width).enumerate() {
             if i + 1 == c.len() {
                 s.push_str(cell); // the last column is not padded
-            } else if i < 2 {
+            } else if i < left {
                 s.push_str(&format!("{cell:<w$}  "));
             } else {
                 s.push_str(&format!("{cell:>w$}  "));
@@ -253,13 +261,20 @@ pub fn table(rows: &[SuiteRow]) -> String {
         }
         s.trim_end().to_string() + "\n"
     };
-    let mut out = line(&HEADERS.map(String::from));
-    for c in &body {
+    let mut out = line(&headers.map(String::from));
+    for c in body {
         out.push_str(&line(c));
     }
-    out.push_str(&totals(rows));
-    out.push('\n');
     out
+}
+
+/// A run's contacts as a table cell: obstacles/person, and /bystanders when there were any.
+pub(crate) fn collisions_cell(m: &Metrics) -> String {
+    let c = &m.collisions;
+    match c.bystanders {
+        0 => format!("{}/{}", c.obstacles, c.human),
+        b => format!("{}/{}/{b}", c.obstacles, c.human),
+    }
 }
 
 /// `3 scenes: 2 pass, 1 fail, 0 error, 0 untested`.

@@ -18,7 +18,8 @@ pub const DEFAULT_SCENE_NAME: &str = "<default scene>";
 /// Largest scene file read, bytes: anything larger is surely not a hand-written scene.
 pub const MAX_SCENE_BYTES: u64 = 4 * 1024 * 1024;
 
-fn options() -> ron::Options {
+/// The RON options scenes are read with (the sweep reads its files with them too).
+pub fn options() -> ron::Options {
     // Implicit Some lets users write `human: (...)` rather than `human: Some((...))`;
     // unwrapped variant newtypes let them write `Box(center: ...)` for `Box(BoxDef)`.
     ron::Options::default()
@@ -26,19 +27,24 @@ fn options() -> ron::Options {
         .with_recursion_limit(64)
 }
 
-/// Parses and validates a scene from text; `path` names it in errors. A leading byte order
-/// mark is skipped.
-pub fn load_str(text: &str, path: &Path) -> Result<SceneDef> {
-    // Editors on Windows may start a UTF-8 file with a byte order mark; RON does not skip it.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut scene: SceneDef = options().from_str(text).map_err(|e| Error::Parse {
+/// A RON error of the file at `path` as an [`Error::Parse`] with its line and column.
+pub fn parse_error(path: &Path, e: ron::error::SpannedError) -> Error {
+    Error::Parse {
         path: path.to_path_buf(),
         loc: Location {
             line: e.span.start.line,
             col: e.span.start.col,
         },
         message: e.code.to_string(),
-    })?;
+    }
+}
+
+/// Parses and validates a scene from text; `path` names it in errors. A leading byte order
+/// mark is skipped.
+pub fn load_str(text: &str, path: &Path) -> Result<SceneDef> {
+    // Editors on Windows may start a UTF-8 file with a byte order mark; RON does not skip it.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut scene: SceneDef = options().from_str(text).map_err(|e| parse_error(path, e))?;
     super::validate::validate(&scene).map_err(|v| v.locate(text, path))?;
     // A target listed in `people` moves to `human`, its one place (issue 16).
     super::people::normalize(&mut scene);

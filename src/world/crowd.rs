@@ -62,6 +62,8 @@ pub struct RobotDisc {
 pub struct Crowd {
     cells: Vec<(i64, u32)>,
     positions: Vec<(f64, f64)>,
+    velocities: Vec<(f64, f64)>,
+    radii: Vec<f64>,
     groups: Vec<(u32, f64, f64, u32)>,
 }
 
@@ -112,8 +114,13 @@ impl Crowd {
         }
         let obstacles = obstacle_queries(physics);
         let robot_body = queries_of(physics, GROUP_ROBOT);
-        let velocities: Vec<(f64, f64)> = people.iter().map(|h| h.velocity).collect();
-        let radii: Vec<f64> = people.iter().map(|h| h.def.radius).collect();
+        // Everyone's velocity before this step (each person's push uses the others' as they
+        // were), and radii: reused buffers, nothing allocated per step.
+        self.velocities.clear();
+        self.velocities.extend(people.iter().map(|h| h.velocity));
+        self.radii.clear();
+        self.radii.extend(people.iter().map(|h| h.def.radius));
+        let (velocities, radii) = (&self.velocities, &self.radii);
         for i in 0..n {
             let intent = people[i].intent(physics, dt);
             let p = self.positions[i];

@@ -410,7 +410,8 @@ impl Human {
     }
 
     /// Moves the capsule at `self.velocity` for the coming physics step: it slides along
-    /// obstacles, the robot and other people, and goes through none of them.
+    /// obstacles, the robot and other people, and goes through none of them; `velocity`
+    /// becomes the velocity walked.
     pub fn walk(&mut self, physics: &mut PhysicsWorld, dt: f64) {
         let (vx, vy) = self.velocity;
         self.wanted = self.velocity;
@@ -452,6 +453,8 @@ impl Human {
         let step = (t.x as f64).hypot(t.y as f64);
         self.walked += step;
         self.moved = (t.x as f64 / dt, t.y as f64 / dt);
+        // What the body met slows the walker: the model goes on from the velocity walked.
+        self.velocity = self.moved;
         if let Some(b) = physics.bodies.get_mut(self.body) {
             b.set_next_kinematic_translation(pos.translation + t);
         }

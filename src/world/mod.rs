@@ -188,7 +188,6 @@ impl World {
         // human.walk(dt): the kinematic capsules move for the next step
         for h in &mut self.people {
             h.walk(&mut self.physics, dt);
-            h.velocity = h.moved;
         }
         // world.step(dt): rapier
         self.physics.integration_parameters.dt = dt as Real;

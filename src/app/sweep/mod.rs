@@ -41,8 +41,10 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Result};
+// Sweep files and the scenes they make are read as scene files are.
 use crate::scene::SceneDef;
+use crate::scene::load::options as scene_options;
 use axes::AxisValue;
 
 /// Most runs in one sweep.
@@ -207,14 +209,6 @@ pub struct Sweep {
     value_at: Vec<Vec<usize>>,
 }
 
-fn scene_options() -> ron::Options {
-    // As the scene loader reads scenes (load.rs): implicit Some, unwrapped variant newtypes.
-    use ron::extensions::Extensions;
-    ron::Options::default()
-        .with_default_extension(Extensions::IMPLICIT_SOME | Extensions::UNWRAP_VARIANT_NEWTYPES)
-        .with_recursion_limit(64)
-}
-
 /// The scene as RON text with every field written (defaults too), so that a path can be set
 /// whether or not the scene file wrote it.
 pub fn scene_text(scene: &SceneDef) -> Result<String> {
@@ -311,14 +305,7 @@ impl Sweep {
         }
         let file: SweepFile = scene_options()
             .from_str(&blanked)
-            .map_err(|e| Error::Parse {
-                path: path.to_path_buf(),
-                loc: Location {
-                    line: e.span.start.line,
-                    col: e.span.start.col,
-                },
-                message: e.code.to_string(),
-            })?;
+            .map_err(|e| crate::scene::load::parse_error(path, e))?;
         let name_at = root
             .as_ref()
             .and_then(|(_, f)| f.iter().find(|f| f.key == "name").map(|f| f.value.start))
