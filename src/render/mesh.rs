@@ -327,33 +327,26 @@ pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; SHAPES]) {
     (m, [cube, cyl, sph, far_cyl, far_sph])
 }
 
-/// Colours of the moving bodies, taken from the scene.
+/// Colours of the moving bodies, taken from the scene (people are drawn from their own
+/// definitions in the world, `Human::def`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyLook {
     /// Robot chassis colour.
     pub robot: Rgb,
-    /// The target's parts and colours, if the scene has a target (every person is drawn
-    /// from its own definition in the world).
-    pub human: Option<(BodyParts, [Rgb; 3])>,
 }
 
 impl BodyLook {
-    /// The look of the scene's robot and person.
+    /// The look of the scene's robot.
     pub fn of(scene: &SceneDef) -> BodyLook {
         BodyLook {
             robot: scene.robot.color,
-            human: scene.human.as_ref().map(|h| {
-                (
-                    BodyParts::of(h),
-                    [h.legs_color, h.shirt_color, h.head_color],
-                )
-            }),
         }
     }
 }
 
 /// The moving bodies' instances this frame, grouped by shape in the order cube, cylinder,
-/// sphere; `counts` gets how many of each.
+/// sphere, then the far people's coarse cylinder and sphere ([`SHAPES`]); `counts` gets how
+/// many of each.
 pub fn body_instances(
     world: &World,
     look: &BodyLook,
