@@ -252,3 +252,54 @@ fn how_much_a_person_heeds_the_robot_sets_the_room_they_give_it() {
         "the curious person ended {d} m from the robot"
     );
 }
+
+/// The pedestrian model's grid of obstacles gives what rapier's query pipeline gives: the
+/// nearest obstacle within the reach, or none, at points all over a floor of boxes,
+/// cylinders and walls (people in the world, which the pipeline's filter passes over).
+#[test]
+fn the_obstacle_grid_answers_as_the_query_pipeline_does() {
+    use followbot::world::statics::ObstacleGrid;
+    use followbot::world::{GROUP_HUMAN, GROUP_OBSTACLE, World};
+    use rapier3d::prelude::*;
+    let scene = sim_of(&format!(
+        "(name: \"grid\", {STANDING_ROBOT}, obstacles: [
+            Box(center: (2.0, 1.0), size: (0.6, 0.4, 1.0), yaw_deg: 30.0),
+            Box(center: (-3.0, -2.0), size: (1.0, 1.0, 0.3), yaw_deg: 0.0),
+            Cylinder(center: (0.5, -4.0), radius: 0.3, height: 1.2),
+            Wall(from: (-6.0, 5.0), to: (6.0, 6.0), thickness: 0.2, height: 2.0),
+        ], crowd: (count: 20, area: ((-8.0, -8.0), (8.0, 8.0)), seed: 4))"
+    ));
+    let world = World::build(&scene).expect("world");
+    let reach = 1.45;
+    let grid = ObstacleGrid::build(&world.physics, &world.obstacles, reach);
+    let qp = world.physics.broad_phase.as_query_pipeline(
+        world.physics.narrow_phase.query_dispatcher(),
+        &world.physics.bodies,
+        &world.physics.colliders,
+        QueryFilter::default().groups(InteractionGroups::new(
+            GROUP_HUMAN,
+            GROUP_OBSTACLE,
+            InteractionTestMode::And,
+        )),
+    );
+    let (mut found, mut none) = (0, 0);
+    for i in 0..120 {
+        for j in 0..120 {
+            let at = Vector::new(-12.0 + 0.2 * i as Real, -12.0 + 0.2 * j as Real, 0.5);
+            for max in [0.4, reach as Real] {
+                let want = qp.project_point(at, max, true).map(|(_, p)| p);
+                let got = grid.nearest(&world.physics, at, max);
+                match (want, got) {
+                    (Some(w), Some(g)) => {
+                        found += 1;
+                        assert_eq!(w.is_inside, g.is_inside, "{at:?}");
+                        assert!((w.point - g.point).length() < 1e-6, "{at:?}: {w:?} {g:?}");
+                    }
+                    (None, None) => none += 1,
+                    (w, g) => panic!("{at:?} within {max}: pipeline {w:?}, grid {g:?}"),
+                }
+            }
+        }
+    }
+    assert!(found > 1000 && none > 1000, "{found} found, {none} none");
+}

@@ -93,9 +93,14 @@ pub fn arc_pose(v: f64, w: f64, t: f64) -> Pose2 {
 
 /// Distance from (x, y) to the rectangle `fp`, m (0 inside).
 pub fn clearance_to(fp: &Footprint, x: f64, y: f64) -> f64 {
+    clearance_squared(fp, x, y).sqrt()
+}
+
+/// The square of [`clearance_to`], m² (the guard compares squares: no root per point).
+fn clearance_squared(fp: &Footprint, x: f64, y: f64) -> f64 {
     let dx = (fp.back - x).max(x - fp.front).max(0.0);
     let dy = (y.abs() - fp.half_width).max(0.0);
-    dx.hypot(dy)
+    dx * dx + dy * dy
 }
 
 /// The first time in (0, `t_max`] at which the footprint, driven at (v, w), comes nearer one
@@ -119,15 +124,17 @@ pub fn first_contact(
     let reach = fp.reach() + margin + travel;
     let near: Vec<(f64, f64)> = points
         .iter()
-        .filter(|p| p.0.is_finite() && p.1.is_finite() && p.0.hypot(p.1) <= reach)
+        .filter(|p| p.0.is_finite() && p.1.is_finite() && p.0 * p.0 + p.1 * p.1 <= reach * reach)
         .copied()
         .collect();
     let now = near
         .iter()
-        .map(|p| clearance_to(fp, p.0, p.1))
-        .fold(f64::INFINITY, f64::min);
+        .map(|p| clearance_squared(fp, p.0, p.1))
+        .fold(f64::INFINITY, f64::min)
+        .sqrt();
     // a millimetre of slack, so that sampling a wall alongside does not read as closing in
     let limit = (margin.min(now) - 1e-3).max(0.0);
+    let limit2 = limit * limit;
     let steps = ((travel / 0.01)
         .max((w * t_max).abs() / 1f64.to_radians())
         .ceil() as usize)
@@ -137,8 +144,8 @@ pub fn first_contact(
         let q = arc_pose(v, w, t);
         let hit = near.iter().any(|p| {
             let (x, y) = q.inverse_transform_point(p.0, p.1);
-            let c = clearance_to(fp, x, y);
-            c <= 0.0 || c < limit
+            let c2 = clearance_squared(fp, x, y);
+            c2 <= 0.0 || c2 < limit2
         });
         if hit {
             return Some(t);

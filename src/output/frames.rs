@@ -74,16 +74,20 @@ pub fn encode_gray16(values: &[u16], w: u32, h: u32, path: &Path) -> Result<Vec<
 /// Depth in metres to 16-bit millimetres: 0 where there is no depth (inf, NaN, <= 0),
 /// saturated at 65535 (65.535 m).
 pub fn depth_to_mm(depth: &[f32]) -> Vec<u16> {
-    depth
-        .iter()
-        .map(|&d| {
-            if d.is_finite() && d > 0.0 {
-                (d as f64 * 1000.0).round().clamp(1.0, 65535.0) as u16
-            } else {
-                0
-            }
-        })
-        .collect()
+    depth.iter().map(|&d| mm_of(d)).collect()
+}
+
+/// One depth in metres as [`depth_to_mm`] gives it, rounded half away from zero. An `f32`
+/// times 1000 has at most 34 significant bits, so adding a half is exact in `f64` and its
+/// floor is that rounding (no libm call: this runs for every pixel of a recorded frame).
+#[inline]
+pub fn mm_of(d: f32) -> u16 {
+    if d.is_finite() && d > 0.0 {
+        // `as` truncates a positive toward zero (its floor) and saturates at u16::MAX.
+        ((d as f64 * 1000.0 + 0.5).min(65535.0) as u16).max(1)
+    } else {
+        0
+    }
 }
 
 struct Job {
@@ -235,5 +239,28 @@ mod tests {
             depth_to_mm(&[f32::INFINITY, 1.2345, 70.0, -1.0, f32::NAN]),
             vec![0, 1235, 65535, 0, 0]
         );
+    }
+
+    /// The add-a-half rounding equals libm's round for every f32 from 0 to 70 m (every
+    /// 7th bit pattern) and at the exact halves (0.0625 m is 62.5 mm).
+    #[test]
+    fn millimetres_round_as_libm_does() {
+        let reference = |d: f32| -> u16 {
+            if d.is_finite() && d > 0.0 {
+                (d as f64 * 1000.0).round().clamp(1.0, 65535.0) as u16
+            } else {
+                0
+            }
+        };
+        let top = 70.0f32.to_bits();
+        let mut bits = 0u32;
+        while bits <= top {
+            let d = f32::from_bits(bits);
+            assert_eq!(mm_of(d), reference(d), "{d}");
+            bits += 7;
+        }
+        for d in [0.0625f32, 0.0005, 1.0625, 65.5345, 1e30, -0.0, 0.0] {
+            assert_eq!(mm_of(d), reference(d), "{d}");
+        }
     }
 }

@@ -298,14 +298,22 @@ pub enum Shape {
     Sphere,
 }
 
-/// People farther than this from the camera are drawn with the coarse shapes, m: at 5 m a
-/// 16-sided 0.25 m cylinder departs from the 32-sided one by 5 mm, under a tenth of a pixel
-/// of the 320x240 camera (and a crowd's triangles are most of a frame's rasterising).
+/// People farther than this from the camera are drawn with the coarse shapes, m: at 5 m an
+/// 8-sided 0.25 m cylinder departs from a round one by at most 19 mm, under 0.3 pixel of the
+/// 320x240 camera, and its head's 4 rings by 2 mm (a crowd's triangles are most of a frame's
+/// rasterising on a software renderer: drawing every person at the near shapes' detail cost
+/// 200 people 7 ms a frame).
 pub const PERSON_LOD_DISTANCE: f32 = 5.0;
+/// Segments of the unit cylinder of the moving bodies (wheels, near people's legs and shirts):
+/// at 1 m from the camera a 0.25 m body departs from round by 4.8 mm, 0.36 pixel.
+const BODY_CYLINDER_SEGMENTS: usize = 16;
+/// Rings and segments of the unit sphere of the moving bodies (the caster, near heads): a
+/// 0.12 m head departs from round by 2.3 mm.
+const BODY_SPHERE: (usize, usize) = (8, 16);
 /// Segments of a far person's cylinders.
-const FAR_CYLINDER_SEGMENTS: usize = 16;
+const FAR_CYLINDER_SEGMENTS: usize = 8;
 /// Rings and segments of a far person's head.
-const FAR_SPHERE: (usize, usize) = (6, 12);
+const FAR_SPHERE: (usize, usize) = (4, 8);
 
 /// Instance groups, in draw order: cube, cylinder, sphere, then the coarse cylinder and
 /// sphere of far people.
@@ -320,8 +328,14 @@ pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; SHAPES]) {
         start..m.indices.len() as u32
     };
     let cube = range(cuboid(Vec3::splat(0.5), [1.0; 3]));
-    let cyl = range(cylinder(1.0, -0.5, 0.5, [1.0; 3]));
-    let sph = range(sphere(1.0, [1.0; 3]));
+    let cyl = range(cylinder_of(
+        1.0,
+        -0.5,
+        0.5,
+        [1.0; 3],
+        BODY_CYLINDER_SEGMENTS,
+    ));
+    let sph = range(sphere_of(1.0, [1.0; 3], BODY_SPHERE.0, BODY_SPHERE.1));
     let far_cyl = range(cylinder_of(1.0, -0.5, 0.5, [1.0; 3], FAR_CYLINDER_SEGMENTS));
     let far_sph = range(sphere_of(1.0, [1.0; 3], FAR_SPHERE.0, FAR_SPHERE.1));
     (m, [cube, cyl, sph, far_cyl, far_sph])

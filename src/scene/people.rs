@@ -133,6 +133,11 @@ pub struct PedestrianDef {
     /// A walker who makes less than a tenth of its speed in progress for this long steps
     /// aside for a while (or, on a cycle, takes its next goal), s. Default 3.0.
     pub stuck_after: f64,
+    /// How often the pushes (people, robot, obstacles, group) are worked out, Hz: between
+    /// two evaluations each walker keeps its push, while its pull toward its goal, its body's
+    /// move and the rule that keeps people apart are applied at every physics step. At or
+    /// above the physics rate: every step. Default 20.0.
+    pub rate_hz: f64,
 }
 
 impl Default for PedestrianDef {
@@ -151,6 +156,19 @@ impl Default for PedestrianDef {
             max_speed_factor: 1.3,
             cutoff: 3.0,
             stuck_after: 3.0,
+            rate_hz: 20.0,
+        }
+    }
+}
+
+impl PedestrianDef {
+    /// Physics steps between two evaluations of the pushes, for steps of `dt` s (at least 1).
+    pub fn steps_per_push(&self, dt: f64) -> u64 {
+        let k = (1.0 / (self.rate_hz * dt)).round();
+        if k.is_finite() && k >= 1.0 {
+            k.min(1e6) as u64
+        } else {
+            1
         }
     }
 }

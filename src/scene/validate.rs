@@ -414,6 +414,8 @@ fn people_checks(s: &SceneDef) -> VResult {
     positive("pedestrians.cutoff", m.cutoff)?;
     at_most("pedestrians.cutoff", m.cutoff, 100.0)?;
     positive("pedestrians.stuck_after", m.stuck_after)?;
+    positive("pedestrians.rate_hz", m.rate_hz)?;
+    at_most("pedestrians.rate_hz", m.rate_hz, 10_000.0)?;
     // The crowd is drawn here so that a crowd that does not fit is an error at load time.
     people::resolve(s)?;
     Ok(())

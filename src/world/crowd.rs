@@ -18,7 +18,8 @@
 use rapier3d::prelude::*;
 
 use super::GROUP_ROBOT;
-use super::human::{Human, Intent, obstacle_queries, queries_of};
+use super::human::{Human, Intent, queries_of};
+use super::statics::ObstacleGrid;
 use crate::scene::PedestrianDef;
 use crate::scene::people::Heed;
 
@@ -29,6 +30,15 @@ const WAIST: f64 = 0.5;
 pub const CLEAR_CAP: f64 = 1.2;
 /// People closer than this (surface to surface, m) hold back their approach to each other.
 const TOUCH_GAP: f64 = 0.03;
+/// People nearer than this many (within a step's reach) are kept apart by the model; past it
+/// a walker's move is swept by the character controller.
+const NEAR_KEPT: usize = 8;
+/// Margin on the reach within which two people may meet in a step, m.
+const NEAR_MARGIN: f64 = 0.05;
+/// What a walker leaves of its half of a gap, m (rounding never closes it).
+const HALF_GAP_SLACK: f64 = 1e-3;
+/// The interaction is skipped past this many of its ranges (exp(-14) < 1e-6).
+const NEGLIGIBLE_RANGES: f64 = 14.0;
 /// Height at which a person meets the robot's body, m (the P3-DX's chassis is under 0.3 m).
 const ROBOT_WAIST: f64 = 0.2;
 /// Time constant of a walker coming to a stop, s (at most: a faster relaxation wins).
@@ -57,6 +67,19 @@ pub struct RobotDisc {
     pub radius: f64,
 }
 
+/// What a full evaluation found for one person, kept for the steps until the next one.
+#[derive(Debug, Clone, Copy, Default)]
+struct Pushed {
+    /// The pushes of people, the robot, obstacles and the group, m/s².
+    force: (f64, f64),
+    /// Room to obstacles and the robot, m, less what both may close in the block.
+    clear: f64,
+    /// People near enough to meet in the block (indices into `people`).
+    near: [u32; NEAR_KEPT],
+    /// How many of `near` are set.
+    n_near: u8,
+}
+
 /// Reused buffers of the model (the grid and the forces), so a step allocates nothing.
 #[derive(Debug, Clone, Default)]
 pub struct Crowd {
@@ -65,6 +88,11 @@ pub struct Crowd {
     velocities: Vec<(f64, f64)>,
     radii: Vec<f64>,
     groups: Vec<(u32, f64, f64, u32)>,
+    pushed: Vec<Pushed>,
+    /// Steps since the last full evaluation.
+    since: u64,
+    /// The obstacles by cell, built at the first step (they never move).
+    grid: Option<ObstacleGrid>,
 }
 
 fn cell_key(cx: i64, cy: i64) -> i64 {
@@ -73,11 +101,14 @@ fn cell_key(cx: i64, cy: i64) -> i64 {
 }
 
 impl Crowd {
-    /// Sets every walker's `velocity` for the coming step of `dt` seconds.
+    /// Sets every walker's `velocity` for the coming step of `dt` seconds. The pushes are
+    /// worked out every [`PedestrianDef::steps_per_push`] steps and kept in between; the
+    /// pull toward the goal and the rule that keeps people apart apply at every step.
     pub fn plan(
         &mut self,
         people: &mut [Human],
         physics: &PhysicsWorld,
+        obstacles: &[ColliderHandle],
         robot: &RobotDisc,
         def: &PedestrianDef,
         dt: f64,
@@ -86,6 +117,112 @@ impl Crowd {
         self.positions.clear();
         self.positions
             .extend(people.iter().map(|h| h.position(physics)));
+        // Everyone's velocity before this step (each person's push uses the others' as they
+        // were), and radii: reused buffers, nothing allocated per step.
+        self.velocities.clear();
+        self.velocities.extend(people.iter().map(|h| h.velocity));
+        self.radii.clear();
+        self.radii.extend(people.iter().map(|h| h.def.radius));
+        let k = def.steps_per_push(dt);
+        if self.since.is_multiple_of(k) || self.pushed.len() != n {
+            self.since = 0;
+            self.push(people, physics, obstacles, robot, def, k as f64 * dt);
+        }
+        let elapsed = self.since as f64;
+        self.since += 1;
+        let robot_speed = robot.vx.hypot(robot.vy);
+        for (i, h) in people.iter_mut().enumerate() {
+            let intent = h.intent(physics, dt);
+            let p = self.positions[i];
+            let v = self.velocities[i];
+            let (dir, speed) = match intent {
+                Intent::Exact(vx, vy) => {
+                    h.velocity = (vx, vy);
+                    h.clear = 0.0;
+                    continue;
+                }
+                Intent::Stop => {
+                    // Standing people stay where they stand: they stop within a few tenths of
+                    // a second and nothing pushes them.
+                    let rate = (def.goal_factor / def.relaxation_time).max(1.0 / STOP_SECONDS);
+                    let k = (1.0 - rate * dt).max(0.0);
+                    h.velocity = (v.0 * k, v.1 * k);
+                    h.clear = 0.0;
+                    continue;
+                }
+                Intent::Walk { dir, speed, .. } => (dir, speed),
+            };
+            let (dir, speed) = heed_robot(h.def.heed, p, dir, speed, robot);
+            let dir = detoured(h, dir, dt);
+            let pushed = &self.pushed[i];
+            // The pull toward the preferred velocity, and the pushes.
+            let f = (
+                def.goal_factor * (speed * dir.0 - v.0) / def.relaxation_time + pushed.force.0,
+                def.goal_factor * (speed * dir.1 - v.1) / def.relaxation_time + pushed.force.1,
+            );
+            let mut nv = (v.0 + f.0 * dt, v.1 + f.1 * dt);
+            let top = def.max_speed_factor * speed;
+            let s = (nv.0 * nv.0 + nv.1 * nv.1).sqrt();
+            if s > top {
+                nv = if top > 0.0 {
+                    (nv.0 * top / s, nv.1 * top / s)
+                } else {
+                    (0.0, 0.0)
+                };
+            }
+            // No walking into someone already touched, and toward anyone near at most half
+            // the gap in this step: each of two neighbours holds back its own approach, so
+            // together they never overlap whatever order they move in.
+            let mut near = [((0.0f64, 0.0f64), 0.0f64); NEAR_KEPT];
+            for (slot, &j) in near.iter_mut().zip(&pushed.near[..pushed.n_near as usize]) {
+                let q = self.positions[j as usize];
+                let (ex, ey) = (q.0 - p.0, q.1 - p.1);
+                let d = (ex * ex + ey * ey).sqrt().max(1e-9);
+                *slot = ((ex / d, ey / d), d - h.def.radius - self.radii[j as usize]);
+            }
+            let near = &near[..pushed.n_near as usize];
+            for &((ex, ey), gap) in near {
+                let toward = nv.0 * ex + nv.1 * ey;
+                let allowed = if gap < TOUCH_GAP {
+                    0.0
+                } else {
+                    (0.5 * gap - HALF_GAP_SLACK).max(0.0) / dt
+                };
+                if toward > allowed {
+                    let cut = toward - allowed;
+                    nv = (nv.0 - cut * ex, nv.1 - cut * ey);
+                }
+            }
+            // One side's cut can add to the approach on another: then slow down as a whole.
+            let mut scale = 1.0f64;
+            for &((ex, ey), gap) in near {
+                let toward = nv.0 * ex + nv.1 * ey;
+                let allowed = (0.5 * gap - HALF_GAP_SLACK).max(0.0) / dt;
+                if toward > allowed + 1e-12 {
+                    scale = scale.min(allowed / toward);
+                }
+            }
+            nv = (nv.0 * scale, nv.1 * scale);
+            h.velocity = nv;
+            // The room found at the evaluation, less what this walker and the robot may have
+            // closed since.
+            h.clear = pushed.clear - elapsed * (top + robot_speed) * dt;
+            watch_progress(h, def, dir, speed, dt);
+        }
+    }
+
+    /// The full evaluation, for a block of `span` seconds: each person's pushes, room and
+    /// near neighbours, into `self.pushed`.
+    fn push(
+        &mut self,
+        people: &[Human],
+        physics: &PhysicsWorld,
+        obstacles: &[ColliderHandle],
+        robot: &RobotDisc,
+        def: &PedestrianDef,
+        span: f64,
+    ) {
+        let n = people.len();
         // The grid: (cell key, person index), sorted by key.
         let size = def.cutoff.max(1e-3);
         let cell_of = |p: (f64, f64)| ((p.0 / size).floor() as i64, (p.1 / size).floor() as i64);
@@ -112,48 +249,30 @@ impl Crowd {
                 }
             }
         }
-        let obstacles = obstacle_queries(physics);
+        let reach_of = |h: &Human| h.def.radius + 6.0 * def.obstacle_sigma.max(CLEAR_CAP / 6.0);
+        let reach_all = people.iter().map(reach_of).fold(0.0f64, f64::max);
+        if self.grid.as_ref().is_none_or(|g| g.reach() < reach_all) {
+            self.grid = Some(ObstacleGrid::build(physics, obstacles, reach_all));
+        }
         let robot_body = queries_of(physics, GROUP_ROBOT);
-        // Everyone's velocity before this step (each person's push uses the others' as they
-        // were), and radii: reused buffers, nothing allocated per step.
-        self.velocities.clear();
-        self.velocities.extend(people.iter().map(|h| h.velocity));
-        self.radii.clear();
-        self.radii.extend(people.iter().map(|h| h.def.radius));
         let (velocities, radii) = (&self.velocities, &self.radii);
-        for i in 0..n {
-            let intent = people[i].intent(physics, dt);
+        // Two people can meet within the block only if their gap is under both walks' length:
+        // the fastest anyone walks or may walk, twice, and a margin.
+        let top = people
+            .iter()
+            .zip(velocities)
+            .map(|(h, v)| (def.max_speed_factor * h.def.speed).max(v.0.hypot(v.1)))
+            .fold(0.0f64, f64::max);
+        let near_gap = 2.0 * top * span + NEAR_MARGIN;
+        self.pushed.clear();
+        for (i, h) in people.iter().enumerate() {
             let p = self.positions[i];
-            let h = &mut people[i];
             let v = velocities[i];
-            let (dir, speed) = match intent {
-                Intent::Exact(vx, vy) => {
-                    h.velocity = (vx, vy);
-                    h.clear = 0.0;
-                    continue;
-                }
-                Intent::Stop => {
-                    // Standing people stay where they stand: they stop within a few tenths of
-                    // a second and nothing pushes them.
-                    let rate = (def.goal_factor / def.relaxation_time).max(1.0 / STOP_SECONDS);
-                    let k = (1.0 - rate * dt).max(0.0);
-                    h.velocity = (v.0 * k, v.1 * k);
-                    h.clear = 0.0;
-                    continue;
-                }
-                Intent::Walk { dir, speed, .. } => (dir, speed),
-            };
-            let (dir, speed) = heed_robot(h.def.heed, p, dir, speed, robot);
-            let dir = detoured(h, dir, dt);
-            // The pull toward the preferred velocity.
-            let mut f = (
-                def.goal_factor * (speed * dir.0 - v.0) / def.relaxation_time,
-                def.goal_factor * (speed * dir.1 - v.1) / def.relaxation_time,
-            );
-            // Other people near by; those almost touching are kept (touching: no walking into
-            // them this step).
-            let mut touching = [(0.0f64, 0.0f64); 4];
-            let mut n_touching = 0;
+            let mut f = (0.0, 0.0);
+            let mut out = Pushed::default();
+            let mut crowded = false;
+            // `clear` is the room to obstacles and the robot only: people are kept apart by
+            // the model, not by the character controller's sweeps.
             let mut clear = CLEAR_CAP;
             let cutoff2 = def.cutoff * def.cutoff;
             if n > 1 {
@@ -176,12 +295,14 @@ impl Crowd {
                             if d2 > cutoff2 {
                                 continue;
                             }
-                            let d = d2.sqrt();
-                            let gap = d - h.def.radius - radii[j];
-                            clear = clear.min(gap);
-                            if gap < TOUCH_GAP && n_touching < touching.len() && d > 1e-9 {
-                                touching[n_touching] = (ex / d, ey / d);
-                                n_touching += 1;
+                            let gap = d2.sqrt() - h.def.radius - radii[j];
+                            if gap < near_gap {
+                                if (out.n_near as usize) < NEAR_KEPT {
+                                    out.near[out.n_near as usize] = j as u32;
+                                    out.n_near += 1;
+                                } else {
+                                    crowded = true;
+                                }
                             }
                             let g = social(def, p, v, q, velocities[j], 1.0);
                             f.0 += g.0;
@@ -218,10 +339,11 @@ impl Crowd {
                 (dx * dx + dy * dy).sqrt() - robot.radius - h.def.radius
             };
             clear = clear.min(near_robot.max(0.0));
-            if scale > 0.0 {
+            let body_reach = h.def.radius + 6.0 * def.obstacle_sigma * reach;
+            // The body lies inside the disc: a walker that far from the disc needs no probe.
+            if scale > 0.0 && near_robot < body_reach + 0.05 {
                 let at = Vector::new(p.0 as Real, p.1 as Real, ROBOT_WAIST as Real);
-                let reach = h.def.radius + 6.0 * def.obstacle_sigma * reach;
-                if let Some((_, proj)) = robot_body.project_point(at, reach as Real, true)
+                if let Some((_, proj)) = robot_body.project_point(at, body_reach as Real, true)
                     && !proj.is_inside
                 {
                     let (dx, dy) = (p.0 - proj.point.x as f64, p.1 - proj.point.y as f64);
@@ -231,7 +353,7 @@ impl Crowd {
                         clear = clear.min(gap);
                         let k = scale
                             * def.obstacle_factor
-                            * (-gap / (def.obstacle_sigma * reach)).exp()
+                            * (-gap / (def.obstacle_sigma * body_reach)).exp()
                             / d;
                         f.0 += k * dx;
                         f.1 += k * dy;
@@ -239,10 +361,14 @@ impl Crowd {
                 }
             }
             // The nearest obstacle (its push not on a path as written: its author routed it).
-            let reach = h.def.radius + 6.0 * def.obstacle_sigma.max(CLEAR_CAP / 6.0);
+            let reach = reach_of(h);
             let at = Vector::new(p.0 as Real, p.1 as Real, WAIST as Real);
-            match obstacles.project_point(at, reach as Real, true) {
-                Some((_, proj)) if !proj.is_inside => {
+            let nearest = self
+                .grid
+                .as_ref()
+                .and_then(|g| g.nearest(physics, at, reach as Real));
+            match nearest {
+                Some(proj) if !proj.is_inside => {
                     let (dx, dy) = (p.0 - proj.point.x as f64, p.1 - proj.point.y as f64);
                     let d = (dx * dx + dy * dy).sqrt();
                     let gap = (d - h.def.radius).max(0.0);
@@ -272,27 +398,10 @@ impl Crowd {
                     f.1 += k * dy;
                 }
             }
-            let mut nv = (v.0 + f.0 * dt, v.1 + f.1 * dt);
-            let top = def.max_speed_factor * speed;
-            let s = (nv.0 * nv.0 + nv.1 * nv.1).sqrt();
-            if s > top {
-                nv = if top > 0.0 {
-                    (nv.0 * top / s, nv.1 * top / s)
-                } else {
-                    (0.0, 0.0)
-                };
-            }
-            // No walking into someone already touched (each of the two holds back its own
-            // approach, so together they never close in).
-            for &(ex, ey) in &touching[..n_touching] {
-                let toward = nv.0 * ex + nv.1 * ey;
-                if toward > 0.0 {
-                    nv = (nv.0 - toward * ex, nv.1 - toward * ey);
-                }
-            }
-            h.velocity = nv;
-            h.clear = clear;
-            watch_progress(h, def, dir, speed, dt);
+            out.force = f;
+            // More people near than kept: the character controller sweeps the moves.
+            out.clear = if crowded { 0.0 } else { clear };
+            self.pushed.push(out);
         }
     }
 }
@@ -385,21 +494,66 @@ pub fn social(
     if dn < 1e-9 {
         return (0.0, 0.0);
     }
+    let b = def.gamma * dn * reach;
+    // Past 14 ranges the push is under a millionth of its weight: not worth the angle.
+    if d > NEGLIGIBLE_RANGES * b {
+        return (0.0, 0.0);
+    }
     let t = (dv.0 / dn, dv.1 / dn);
     // The angle from the interaction direction to the other person; zero counts as positive,
     // so two walkers head-on both step to their right and pass.
-    let theta = (t.0 * e.1 - t.1 * e.0).atan2(t.0 * e.0 + t.1 * e.1);
-    let b = def.gamma * dn * reach;
-    let fall = (-d / b).exp();
-    let brake = -fall * (-(def.n_prime * b * theta).powi(2)).exp();
+    let theta = atan2(t.0 * e.1 - t.1 * e.0, t.0 * e.0 + t.1 * e.1);
+    // exp(-d/B) times each angular fall-off, as one exponential each.
+    let fall = -d / b;
+    let brake = -(fall - (def.n_prime * b * theta).powi(2)).exp();
     let sign = if theta < 0.0 { -1.0 } else { 1.0 };
-    let evade = -sign * fall * (-(def.n * b * theta).powi(2)).exp();
+    let evade = -sign * (fall - (def.n * b * theta).powi(2)).exp();
     // The normal to the left of t.
     let nl = (-t.1, t.0);
     (
         def.social_factor * (brake * t.0 + evade * nl.0),
         def.social_factor * (brake * t.1 + evade * nl.1),
     )
+}
+
+/// atan2(y, x) within 5e-8 rad (Abramowitz and Stegun 4.4.49's polynomial for atan on
+/// [0, 1], folded to the four quadrants): a third of the libm call's cost, in the model's
+/// innermost loop. Signed zeros give what `f64::atan2` gives.
+pub fn atan2(y: f64, x: f64) -> f64 {
+    const A: [f64; 8] = [
+        0.999_999_332_9,
+        -0.333_298_560_5,
+        0.199_465_359_9,
+        -0.139_085_335_1,
+        0.096_420_044_1,
+        -0.055_909_886_1,
+        0.021_861_228_8,
+        -0.004_054_058_0,
+    ];
+    let (ax, ay) = (x.abs(), y.abs());
+    let (num, den) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    if den == 0.0 {
+        return if x.is_sign_negative() {
+            std::f64::consts::PI.copysign(y)
+        } else {
+            0.0f64.copysign(y)
+        };
+    }
+    let z = num / den;
+    let z2 = z * z;
+    let mut p = A[7];
+    for &a in A[..7].iter().rev() {
+        p = p * z2 + a;
+    }
+    let mut r = p * z;
+    if ay > ax {
+        r = std::f64::consts::FRAC_PI_2 - r;
+    }
+    if x < 0.0 {
+        r = std::f64::consts::PI - r;
+    }
+    // The sign of y, a negative zero's included, as libm has it (atan2(-0, -1) = -pi).
+    if y.is_sign_negative() { -r } else { r }
 }
 
 #[cfg(test)]

@@ -32,3 +32,27 @@ fn a_longer_reach_pushes_harder_at_the_same_distance() {
     let b = social(&def, (0.0, 0.0), (1.0, 0.0), (2.0, 0.3), (0.0, 0.0), 2.0);
     assert!(b.0.hypot(b.1) > a.0.hypot(a.1));
 }
+
+#[test]
+fn atan2_matches_libm_within_its_bound_in_every_quadrant() {
+    let mut worst = 0.0f64;
+    for i in 0..2000 {
+        let a = -std::f64::consts::PI + i as f64 * (2.0 * std::f64::consts::PI / 2000.0);
+        for r in [1e-6, 0.3, 1.0, 7.5] {
+            let (y, x) = (r * a.sin(), r * a.cos());
+            worst = worst.max((atan2(y, x) - y.atan2(x)).abs());
+        }
+    }
+    assert!(worst < 5e-8, "worst error {worst}");
+    // Axes and zeros as libm has them (zero counts as positive).
+    for (y, x) in [
+        (0.0, 1.0),
+        (1.0, 0.0),
+        (-1.0, 0.0),
+        (0.0, -1.0),
+        (0.0, 0.0),
+        (-0.0, -1.0),
+    ] {
+        assert!((atan2(y, x) - f64::atan2(y, x)).abs() < 1e-12, "{y} {x}");
+    }
+}

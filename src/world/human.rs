@@ -143,7 +143,8 @@ pub struct Human {
     pub(crate) detour: Option<(f64, f64)>,
     /// Sidesteps taken since the last waypoint reached (they alternate sides).
     pub(crate) detours: u32,
-    /// Room all round found by the pedestrian model this step, m (0: unknown or none).
+    /// Room to obstacles and the robot found by the pedestrian model this step, m (0:
+    /// unknown or none; other people are kept apart by the model itself).
     pub(crate) clear: f64,
 }
 

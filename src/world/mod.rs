@@ -9,6 +9,7 @@ pub mod crowd;
 pub mod human;
 pub mod labels;
 pub mod robot;
+pub mod statics;
 pub mod tiles;
 pub mod touch;
 pub mod truth;
@@ -180,6 +181,7 @@ impl World {
             self.crowd.plan(
                 &mut self.people,
                 &self.physics,
+                &self.obstacles,
                 &robot,
                 &self.pedestrians,
                 dt,
@@ -200,15 +202,13 @@ impl World {
     /// Checks that every moving body's pose and velocity are finite: a body that is not (a
     /// solver blow-up, a NaN command) is named in the error, with the time.
     pub fn check_finite(&self) -> crate::Result<()> {
+        // Named only when one is found wanting: no string is made per body per step.
         let robot = [
-            ("robot chassis".to_string(), self.robot.chassis),
-            ("robot left wheel".to_string(), self.robot.left_wheel),
-            ("robot right wheel".to_string(), self.robot.right_wheel),
+            (Err("robot chassis"), self.robot.chassis),
+            (Err("robot left wheel"), self.robot.left_wheel),
+            (Err("robot right wheel"), self.robot.right_wheel),
         ];
-        let people = self
-            .people
-            .iter()
-            .map(|h| (format!("person {}", h.id), h.body));
+        let people = self.people.iter().map(|h| (Ok(h.id), h.body));
         for (name, h) in robot.into_iter().chain(people) {
             let Some(b) = self.physics.bodies.get(h) else {
                 continue;
@@ -219,6 +219,10 @@ impl World {
                 && b.linvel().is_finite()
                 && b.angvel().is_finite();
             if !finite {
+                let name = match name {
+                    Ok(id) => format!("person {id}"),
+                    Err(part) => part.to_string(),
+                };
                 return Err(crate::Error::Physics(format!(
                     "{name} has a non-finite state at t = {:.3} s (step {}): position {:?}, \
                      velocity {:?}; the run is stopped",

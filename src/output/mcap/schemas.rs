@@ -322,10 +322,10 @@ pub fn depth_image(t: f64, frame: &Frame) -> Option<RawImage> {
     if frame.depth.is_empty() {
         return None;
     }
-    let mm = crate::output::frames::depth_to_mm(&frame.depth);
-    let mut data = Vec::with_capacity(mm.len() * 2);
-    for v in mm {
-        data.extend_from_slice(&v.to_le_bytes());
+    // Straight into the message's bytes, little-endian, one pass.
+    let mut data = vec![0u8; frame.depth.len() * 2];
+    for (out, &d) in data.chunks_exact_mut(2).zip(&frame.depth) {
+        out.copy_from_slice(&crate::output::frames::mm_of(d).to_le_bytes());
     }
     Some(RawImage {
         timestamp: Some(stamp(t)),
