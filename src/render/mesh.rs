@@ -308,8 +308,8 @@ pub const PERSON_LOD_DISTANCE: f32 = 5.0;
 /// at 1 m from the camera a 0.25 m body departs from round by 4.8 mm, 0.36 pixel.
 const BODY_CYLINDER_SEGMENTS: usize = 16;
 /// Rings and segments of the unit sphere of the moving bodies (the caster, near heads): a
-/// 0.12 m head departs from round by 2.3 mm.
-const BODY_SPHERE: (usize, usize) = (8, 16);
+/// 0.12 m head departs from round by 4.1 mm, 0.3 pixel at 1 m.
+const BODY_SPHERE: (usize, usize) = (6, 12);
 /// Segments of a far person's cylinders.
 const FAR_CYLINDER_SEGMENTS: usize = 8;
 /// Rings and segments of a far person's head.
