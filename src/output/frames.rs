@@ -82,12 +82,16 @@ pub fn depth_to_mm(depth: &[f32]) -> Vec<u16> {
 /// floor is that rounding (no libm call: this runs for every pixel of a recorded frame).
 #[inline]
 pub fn mm_of(d: f32) -> u16 {
-    if d.is_finite() && d > 0.0 {
-        // `as` truncates a positive toward zero (its floor) and saturates at u16::MAX.
-        ((d as f64 * 1000.0 + 0.5).min(65535.0) as u16).max(1)
-    } else {
-        0
-    }
+    // Branch-free, so that a frame's worth vectorises: the value is clamped to [1, 65535]
+    // (NaN and infinities too, then masked), truncated (a positive's floor), and kept only
+    // for a finite positive depth.
+    let keep = d > 0.0 && d < f32::INFINITY;
+    let d = if keep { d } else { 0.0 };
+    let x = (d as f64 * 1000.0 + 0.5).clamp(1.0, 65535.0);
+    // SAFETY: `d` is finite, so `x` is a number in [1, 65535], which an i32 holds; the
+    // checked `as` would add a NaN test per pixel that keeps the loop from vectorising.
+    let mm = unsafe { x.to_int_unchecked::<i32>() } as u16;
+    mm * u16::from(keep)
 }
 
 struct Job {

@@ -322,11 +322,13 @@ pub fn depth_image(t: f64, frame: &Frame) -> Option<RawImage> {
     if frame.depth.is_empty() {
         return None;
     }
-    // Straight into the message's bytes, little-endian, one pass.
-    let mut data = vec![0u8; frame.depth.len() * 2];
-    for (out, &d) in data.chunks_exact_mut(2).zip(&frame.depth) {
-        out.copy_from_slice(&crate::output::frames::mm_of(d).to_le_bytes());
-    }
+    // Millimetres (a loop the compiler vectorises), then their little-endian bytes.
+    let mm = crate::output::frames::depth_to_mm(&frame.depth);
+    let data: Vec<u8> = if cfg!(target_endian = "little") {
+        bytemuck::cast_slice::<u16, u8>(&mm).to_vec()
+    } else {
+        mm.iter().flat_map(|v| v.to_le_bytes()).collect()
+    };
     Some(RawImage {
         timestamp: Some(stamp(t)),
         frame_id: CAMERA_OPTICAL.into(),
