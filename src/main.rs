@@ -550,6 +550,8 @@ fn sweep(args: cli::SweepArgs) -> followbot::Result<ExitCode> {
         .jobs
         .map(|j| j as usize)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    // Before the stop flag's thread and the workers (it sets an environment variable).
+    stdio::rasterizer_threads_for(jobs);
     let opts = SweepOptions {
         out: args
             .out

@@ -68,3 +68,22 @@ pub fn private_runtime_dir() {
         unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
     }
 }
+
+/// Mesa's software rasterizer (llvmpipe, under lavapipe too) starts a thread per core for
+/// every device; `jobs` runs at once on `cores` cores would keep `jobs * cores` of them. When
+/// the user has not set `LP_NUM_THREADS`, gives each run `cores / jobs - 1` helper threads
+/// (0: the run's own queue thread rasterises), so that the runs share the cores without
+/// contending for them (issue 18: a 2-job sweep on 2 cores, 10 % more simulated seconds per
+/// wall second than with Mesa's default). Returns the value set, if any. A GPU ignores it.
+/// Call before any thread starts.
+pub fn rasterizer_threads_for(jobs: usize) -> Option<usize> {
+    if jobs < 2 || std::env::var_os("LP_NUM_THREADS").is_some() {
+        return None;
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = (cores / jobs).saturating_sub(1);
+    // SAFETY: called from the sweep command before its stop flag's thread or any worker
+    // starts: no other thread reads the environment.
+    unsafe { std::env::set_var("LP_NUM_THREADS", threads.to_string()) };
+    Some(threads)
+}

@@ -23,6 +23,17 @@ pub enum Backend {
     Vulkan,
 }
 
+impl Backend {
+    /// The name `--backend` takes for it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Backend::Auto => "auto",
+            Backend::Gl => "gl",
+            Backend::Vulkan => "vulkan",
+        }
+    }
+}
+
 impl FromStr for Backend {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {

@@ -16,8 +16,7 @@ use serde::Serialize;
 
 use super::{STANDARD_SCENE, Variant, run_variant};
 use crate::Result;
-use crate::app::sweep::run::{SweepOptions, run};
-use crate::app::sweep::{Sweep, shard::Shard};
+use crate::app::sweep::Sweep;
 use crate::render::Backend;
 
 /// The target: sweep throughput over one run's real-time factor, at least.
@@ -94,18 +93,11 @@ fn bench_in(tmp: &Path, jobs: usize, rounds: usize, backend: Backend) -> Result<
     let (mut failed, mut first_failure) = (0, None);
     for round in 0..rounds {
         let single = run_variant(None, Variant::Standard, None, backend, &stop)?;
-        let opts = SweepOptions {
-            out: tmp.join(format!("round{round}")),
-            jobs,
-            shard: Shard::ALL,
-            backend,
-        };
-        let cpu0 = super::cpu_time();
-        let r = run(&sweep, &opts, &stop, |_| {})?;
-        let cpu = cpu0.zip(super::cpu_time()).map_or(0.0, |(a, b)| b - a);
-        let sim = r.throughput * r.wall_seconds;
-        failed += r.failures.len();
-        first_failure = first_failure.or_else(|| r.failures.first().map(|f| f.1.clone()));
+        let dir = tmp.join(format!("round{round}"));
+        let r = sweep_command(&file, &dir, jobs, backend, &sweep)?;
+        let (cpu, sim) = (r.cpu, r.sim);
+        failed += r.failed;
+        first_failure = first_failure.or(r.first_failure);
         out.push(SweepRound {
             single_rtf: single.real_time_factor,
             throughput: r.throughput,
@@ -132,6 +124,86 @@ fn bench_in(tmp: &Path, jobs: usize, rounds: usize, backend: Backend) -> Result<
         rounds: out,
         median: med,
     })
+}
+
+/// What one `followbot sweep` child did.
+struct ChildSweep {
+    throughput: f64,
+    wall_seconds: f64,
+    /// CPU seconds of the child, its threads and Mesa's included.
+    cpu: f64,
+    sim: f64,
+    failed: usize,
+    first_failure: Option<String>,
+}
+
+/// Runs `followbot sweep FILE -j JOBS --out DIR --quiet` as a child process, as a user runs
+/// it (with its own choice of rasteriser threads), timed whole; every run's sim time counts
+/// when its metrics.json is complete.
+fn sweep_command(
+    file: &Path,
+    dir: &Path,
+    jobs: usize,
+    backend: Backend,
+    sweep: &Sweep,
+) -> Result<ChildSweep> {
+    let exe = std::env::current_exe()
+        .map_err(|e| crate::Error::io("finding the followbot executable", Path::new("."), e))?;
+    let cpu0 = children_cpu_time();
+    let started = std::time::Instant::now();
+    let out = std::process::Command::new(&exe)
+        .arg("sweep")
+        .arg(file)
+        .args([
+            "--jobs",
+            &jobs.to_string(),
+            "--quiet",
+            "--backend",
+            backend.name(),
+        ])
+        .arg("--out")
+        .arg(dir)
+        .stdin(std::process::Stdio::null())
+        .output()
+        .map_err(|e| crate::Error::io("running", &exe, e))?;
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let cpu = cpu0.zip(children_cpu_time()).map_or(0.0, |(a, b)| b - a);
+    let (mut sim, mut failed, mut first_failure) = (0.0, 0, None);
+    for key in sweep.plan.runs() {
+        match crate::app::sweep::run::read_metrics(&crate::app::sweep::run::run_dir(dir, &key.id)) {
+            Some(m) => sim += m.get("sim_seconds").and_then(|v| v.as_f64()).unwrap_or(0.0),
+            None => {
+                failed += 1;
+                first_failure.get_or_insert_with(|| {
+                    format!(
+                        "run {} did not complete (sweep exited with {}: {})",
+                        key.id,
+                        out.status,
+                        String::from_utf8_lossy(&out.stderr).trim()
+                    )
+                });
+            }
+        }
+    }
+    Ok(ChildSweep {
+        throughput: sim / wall_seconds.max(1e-9),
+        wall_seconds,
+        cpu,
+        sim,
+        failed,
+        first_failure,
+    })
+}
+
+/// CPU seconds of this process's waited-for children (Linux), s.
+fn children_cpu_time() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = &stat[stat.rfind(')')? + 1..];
+    // Fields 16 and 17 (cutime, cstime), counting the state as field 3.
+    let mut f = rest.split_whitespace().skip(13);
+    let cutime: f64 = f.next()?.parse().ok()?;
+    let cstime: f64 = f.next()?.parse().ok()?;
+    Some((cutime + cstime) / 100.0)
 }
 
 impl SweepBench {

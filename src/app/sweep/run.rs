@@ -21,7 +21,7 @@ use super::shard::Shard;
 use super::{Plan, RunKey, Sweep};
 use crate::error::{Error, Result};
 use crate::output::metrics::Metrics;
-use crate::render::Backend;
+use crate::render::{Backend, Gpu};
 use crate::scene::SceneDef;
 use crate::sim::{RunOptions, Sim};
 
@@ -117,21 +117,31 @@ pub fn read_metrics(dir: &Path) -> Option<serde_json::Value> {
     (!interrupted && !error).then_some(v)
 }
 
-/// Runs one scene into `dir`: the sweep's one call into the simulation.
+/// Runs one scene into `dir`: the sweep's one call into the simulation. `gpu` is the
+/// worker's own device, opened at its first run that renders and kept for the next ones
+/// (opening one costs a run's set-up again; a device shared by all the workers queued their
+/// frames on one queue and was slower on lavapipe, measured in issue 18). After a failed run
+/// the device is dropped, so that a lost device is not lent again.
 pub fn run_scene(
     scene: SceneDef,
     dir: &Path,
     backend: Backend,
+    gpu: &mut Option<Gpu>,
     stop: &AtomicBool,
 ) -> Result<Metrics> {
     let opts = RunOptions {
         out: Some(dir.to_path_buf()),
         ..RunOptions::default()
     };
-    // One device per run: a device shared by the sweep's workers queued their frames on one
-    // queue and was slower on lavapipe (measured, issue 18).
-    let gpu = opts.open_gpu(&scene, backend)?;
-    Sim::new(&scene, gpu.as_ref(), &opts)?.run(stop, |_, _| {})
+    if gpu.is_none() && opts.needs_gpu(&scene) {
+        *gpu = Some(Gpu::new(backend)?);
+    }
+    let lent = gpu.as_ref().filter(|_| opts.needs_gpu(&scene));
+    let result = Sim::new(&scene, lent, &opts).and_then(|sim| sim.run(stop, |_, _| {}));
+    if result.is_err() {
+        *gpu = None;
+    }
+    result
 }
 
 /// `sweep.json` and the runs folder.
@@ -170,15 +180,16 @@ fn one(
     sweep: &Sweep,
     key: &RunKey,
     opts: &SweepOptions,
+    gpu: &mut Option<Gpu>,
     stop: &AtomicBool,
 ) -> std::result::Result<Metrics, String> {
     let dir = run_dir(&opts.out, &key.id);
-    let attempt = || -> Result<Metrics> {
+    let mut attempt = || -> Result<Metrics> {
         crate::output::log::create_dir(&dir)?;
         let _ = std::fs::remove_file(dir.join("failed.json"));
         write_shared(&dir.join("run.json"), run_json(&sweep.plan, key).as_bytes())?;
         let scene = sweep.scene_for(&key.index, key.seed)?;
-        run_scene(scene, &dir, opts.backend, stop)
+        run_scene(scene, &dir, opts.backend, gpu, stop)
     };
     attempt().map_err(|e| {
         let msg = e.to_string();
@@ -225,13 +236,15 @@ pub fn run(
             let tx = tx.clone();
             let (todo, next, failures) = (&todo, &next, &failures);
             s.spawn(move || {
+                // This worker's device, kept from run to run.
+                let mut gpu = None;
                 loop {
                     if stop.load(Ordering::SeqCst) {
                         break;
                     }
                     let i = next.fetch_add(1, Ordering::SeqCst);
                     let Some(key) = todo.get(i) else { break };
-                    let r = match one(sweep, key, opts, stop) {
+                    let r = match one(sweep, key, opts, &mut gpu, stop) {
                         Ok(m) if m.interrupted => break,
                         Ok(m) => Ok(m.sim_seconds),
                         Err(e) => {
