@@ -70,6 +70,8 @@ pub struct Follower {
     track: std::collections::VecDeque<Pose2>,
     person_vel: Option<steer::PersonTrack>,
     steer_blind: bool,
+    // issue 16: the last scans' points near the robot, to tell what walks at it
+    front: steer::FrontWatch,
 }
 
 impl Follower {
@@ -107,6 +109,7 @@ impl Follower {
             track: std::collections::VecDeque::new(),
             person_vel: None,
             steer_blind: false,
+            front: steer::FrontWatch::default(),
         }
     }
 
@@ -200,17 +203,22 @@ impl Follower {
             return Vec::new();
         };
         self.scan_spacing = f64::from(scan.angle_increment).abs();
-        let at = match self.scan_ref {
-            Some((stamp, pose)) if stamp == scan.stamp => pose,
+        let (at, new_scan) = match self.scan_ref {
+            Some((stamp, pose)) if stamp == scan.stamp => (pose, false),
             _ => {
                 self.scan_ref = Some((scan.stamp, odom));
-                odom
+                (odom, true)
             }
         };
         // then-robot frame expressed in the now-robot frame, composed with the mount
         let (x, y) = odom.inverse_transform_point(at.x, at.y);
         let moved = Pose2::new(x, y, wrap_angle(at.yaw - odom.yaw));
-        avoid::returns(scan, moved.compose(&scan.frame))
+        let returns = avoid::returns(scan, moved.compose(&scan.frame));
+        if new_scan {
+            let reach = self.def.safety.back_off_distance + steer::WATCH_BEYOND;
+            self.front.push(scan.stamp, odom, &returns, reach);
+        }
+        returns
     }
 
     fn enter(&mut self, t: f64, to: State, cause: Cause) {

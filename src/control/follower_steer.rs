@@ -8,14 +8,86 @@ use crate::control::avoid::{self, Return};
 use crate::control::cause::{AvoidEnd, Cause};
 use crate::control::safety::{self, Action, Situation};
 use crate::control::{WheelCommand, potential, vfh};
-use crate::geom::Pose2;
+use crate::geom::{Pose2, wrap_angle};
 use crate::scene::AvoidanceDef;
 
 /// The person's last position (odometry frame), velocity (m/s) and frame time (s).
 pub(super) type PersonTrack = ((f64, f64), (f64, f64), f64);
 
-/// Odometry poses kept for the known-clear way behind: 5 s at 30 Hz.
+/// Odometry poses kept for the known-clear way behind: 3 m of the way at TRACK_SPACING.
 const TRACK_LEN: usize = 150;
+/// A pose is kept once the robot has moved this far from the last kept one, m (or turned
+/// TRACK_TURN): a robot that stands keeps the way it came by, a waiting follower included.
+const TRACK_SPACING: f64 = 0.02;
+/// ... or turned this far, rad (2 degrees).
+const TRACK_TURN: f64 = 0.035;
+
+/// Scan points are kept this far beyond the back-off distance, m.
+pub(super) const WATCH_BEYOND: f64 = 1.0;
+/// Half the sector ahead watched for something walking at the robot, rad (90 degrees: the
+/// front half, front corners included, where a walker meets a standing robot).
+const WATCH_HALF_ANGLE: f64 = std::f64::consts::FRAC_PI_2;
+
+/// The last three scans' points near the robot, in the odometry frame (so that the robot's
+/// own motion cancels out when they are compared): what came nearer in front over two scan
+/// periods, faster than a walking pace, walks at the robot (issue 16: a bystander closing in
+/// gets room). Two periods and a pace of `yield_speed` keep the laser's noise (1 cm) from
+/// reading as motion: 0.3 m/s over 0.2 s is 6 cm.
+#[derive(Debug, Clone, Default)]
+pub(super) struct FrontWatch {
+    scans: std::collections::VecDeque<(f64, Vec<(f64, f64)>)>,
+}
+
+impl FrontWatch {
+    /// Keeps scan `stamp`'s returns (robot frame at `odom`) within `reach`.
+    pub(super) fn push(&mut self, stamp: f64, odom: Pose2, returns: &[Return], reach: f64) {
+        let mut points = if self.scans.len() == 3 {
+            self.scans.pop_front().map(|s| s.1).unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        points.clear();
+        points.extend(
+            returns
+                .iter()
+                .filter(|r| r.range <= reach)
+                .map(|r| odom.transform_point(r.x, r.y)),
+        );
+        self.scans.push_back((stamp, points));
+    }
+
+    /// The nearest point ahead (robot frame at `odom`) nearer than `within` m, when the
+    /// nearest thing in the sector ahead has come nearer at more than `speed` m/s over the
+    /// last two scan periods and nearer in the last one.
+    pub(super) fn approaching(&self, odom: Pose2, within: f64, speed: f64) -> Option<(f64, f64)> {
+        if self.scans.len() < 3 {
+            return None;
+        }
+        let nearest = |pts: &[(f64, f64)]| {
+            pts.iter()
+                .map(|p| odom.inverse_transform_point(p.0, p.1))
+                .filter(|q| q.0 > 0.0 && q.1.atan2(q.0).abs() <= WATCH_HALF_ANGLE)
+                .map(|q| (q.0.hypot(q.1), q))
+                .fold(None, |best: Option<(f64, (f64, f64))>, c| {
+                    if best.is_none_or(|b| c.0 < b.0) {
+                        Some(c)
+                    } else {
+                        best
+                    }
+                })
+        };
+        let (t0, first) = &self.scans[0];
+        let (_, middle) = &self.scans[1];
+        let (t2, last) = &self.scans[2];
+        let (d2, q) = nearest(last)?;
+        if d2 >= within || t2 <= t0 {
+            return None;
+        }
+        let d0 = nearest(first).map_or(f64::INFINITY, |n| n.0);
+        let d1 = nearest(middle).map_or(f64::INFINITY, |n| n.0);
+        (d0 - d2 > speed * (t2 - t0) && d1 > d2).then_some(q)
+    }
+}
 impl Follower {
     /// The return that blocks the robot's footprint swept straight ahead for `range` m past
     /// its front (the bare rectangle grown by the hard stop's margin): the paper's obstacle
@@ -191,10 +263,16 @@ impl Follower {
         odom: Pose2,
         all: &[Return],
     ) -> WheelCommand {
-        if self.track.len() == TRACK_LEN {
-            self.track.pop_front();
+        let moved = self.track.back().is_none_or(|p| {
+            (p.x - odom.x).hypot(p.y - odom.y) >= TRACK_SPACING
+                || wrap_angle(p.yaw - odom.yaw).abs() >= TRACK_TURN
+        });
+        if moved {
+            if self.track.len() == TRACK_LEN {
+                self.track.pop_front();
+            }
+            self.track.push_back(odom);
         }
-        self.track.push_back(odom);
         let points: Vec<(f64, f64)> = all.iter().map(|r| (r.x, r.y)).collect();
         let person = self.target_here(odom).filter(|_| self.visible(t));
         let track: Vec<Pose2> = self.track.iter().copied().collect();
@@ -208,6 +286,11 @@ impl Follower {
             } else {
                 0.0
             },
+            approaching: self.front.approaching(
+                odom,
+                self.def.safety.back_off_distance,
+                self.def.safety.yield_speed,
+            ),
         };
         let (mut out, action) = safety::guard(&self.def.safety, &self.fp, cmd, &situation);
         if let Action::BackOff { .. } | Action::Reverse = action {

@@ -773,3 +773,62 @@ fn issue_7_commands_ramp_but_the_hard_stop_does_not() {
     let cmd = f.update(&obs(1.3, HOME, Some(&wall), Some(1.3), Some(&d)));
     assert_eq!(cmd.v, 0.0, "{cmd:?}");
 }
+
+/// Returns at robot-frame points `pts` (bearing and range from them).
+fn returns_at(pts: &[(f64, f64)]) -> Vec<crate::control::avoid::Return> {
+    pts.iter()
+        .enumerate()
+        .map(|(index, &(x, y))| crate::control::avoid::Return {
+            index,
+            range: x.hypot(y),
+            x,
+            y,
+            bearing: y.atan2(x),
+        })
+        .collect()
+}
+
+#[test]
+fn the_front_watch_sees_what_walks_at_the_robot_and_not_what_stands() {
+    use super::steer::FrontWatch;
+    // The robot drives forward 5 cm a scan toward a wall 0.6 m ahead; the wall's points,
+    // in the robot frame, come nearer only by the robot's own motion: nothing walks at it.
+    let mut w = FrontWatch::default();
+    for k in 0..4 {
+        let odom = Pose2::new(0.05 * k as f64, 0.0, 0.0);
+        let wall: Vec<(f64, f64)> = (-3..=3)
+            .map(|i| (0.6 - 0.05 * k as f64, 0.1 * i as f64))
+            .collect();
+        w.push(0.1 * k as f64, odom, &returns_at(&wall), 1.55);
+        assert_eq!(w.approaching(odom, 0.55, 0.3), None, "scan {k}");
+    }
+    // Standing still, a person walks at the robot at 0.5 m/s: seen once three scans show
+    // it, nearer than 0.55 m.
+    let mut w = FrontWatch::default();
+    let odom = Pose2::new(0.0, 0.0, 0.0);
+    let mut seen = None;
+    for k in 0..10 {
+        let x = 0.8 - 0.05 * k as f64;
+        w.push(0.1 * k as f64, odom, &returns_at(&[(x, 0.02)]), 1.55);
+        if let Some(p) = w.approaching(odom, 0.55, 0.3) {
+            seen = seen.or(Some((k, p)));
+        }
+    }
+    let (k, p) = seen.expect("the walker is seen");
+    assert!(
+        k >= 2 && (p.0 - (0.8 - 0.05 * k as f64)).abs() < 1e-9,
+        "{k} {p:?}"
+    );
+    // A standing person with a centimetre of range noise is not walking.
+    let mut w = FrontWatch::default();
+    for k in 0..6 {
+        let noise = if k % 2 == 0 { 0.01 } else { -0.01 };
+        w.push(
+            0.1 * k as f64,
+            odom,
+            &returns_at(&[(0.4 + noise, 0.0)]),
+            1.55,
+        );
+        assert_eq!(w.approaching(odom, 0.55, 0.3), None, "scan {k}");
+    }
+}

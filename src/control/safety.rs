@@ -16,7 +16,10 @@
 //!   faster than `yield_speed` (their own velocity, estimated from the target's positions in
 //!   the odometry frame) is not driven at: the robot stands and turns to face them.
 //! - **Backing off.** When the tracked person is nearer than `back_off_distance` and ahead,
-//!   the robot reverses, but only as far as the way behind is known to be clear.
+//!   or anything ahead nearer than that has been walking at the robot (a bystander closing
+//!   in: the nearest thing in the sector ahead came nearer faster than `yield_speed` over the
+//!   last two scans, in the odometry frame), the robot reverses, but only as far as the way
+//!   behind is known to be clear.
 //!   The URG-04LX sees 240 degrees: the 120 degrees behind it are blind, and the ground right
 //!   behind the chassis is never in view. "Known clear" is therefore the length of the
 //!   robot's own recent track straight behind it (ground its body has just covered, see
@@ -177,9 +180,10 @@ pub fn track_behind(track: &[Pose2], now: Pose2, lateral: f64) -> f64 {
     for p in track.iter().rev() {
         let (x, y) = now.inverse_transform_point(p.x, p.y);
         let turned = wrap_angle(p.yaw - now.yaw).abs();
-        if x > 0.01 || y.abs() > lateral || turned > 20f64.to_radians() {
+        if y.abs() > lateral || turned > 20f64.to_radians() {
             break;
         }
+        // Poses ahead (the way just reversed over) are passed, not the end of the track.
         best = best.max(-x);
     }
     best
@@ -233,6 +237,9 @@ pub struct Situation<'a> {
     /// How fast the person walks toward the robot, m/s (their own motion, not the robot's;
     /// 0 when unknown).
     pub closing: f64,
+    /// The nearest scan point ahead (robot frame) of something that walks at the robot,
+    /// nearer than `back_off_distance`: a bystander closing in (issue 16).
+    pub approaching: Option<(f64, f64)>,
 }
 
 /// The command let through, and what was done to it.
@@ -245,8 +252,13 @@ pub fn guard(
     if !def.enabled {
         return (cmd, Action::Clear);
     }
-    if let Some(out) = back_off(def, fp, cmd, s) {
-        return out;
+    // the tracked person too near, or anyone walking at the robot: room, if the way back is
+    // known clear
+    let near = [(s.person, true), (s.approaching, false)];
+    for (p, turn) in near.into_iter().filter_map(|(p, t)| p.map(|p| (p, t))) {
+        if let Some(out) = back_off(def, fp, cmd, p, turn, s) {
+            return out;
+        }
     }
     let (mut v, w) = (cmd.v, cmd.w);
     if let Some(p) = s
@@ -336,19 +348,22 @@ fn turn(def: &SafetyDef, fp: &Footprint, v: f64, w: f64, s: &Situation) -> f64 {
     }
 }
 
-/// Reversing from a person who closes in, when the way behind is known clear.
+/// Reversing from a person at `p` (robot frame) who closes in, when the way behind is known
+/// clear: turning as the strategy asks (within 0.5 rad/s) when `turn`, else straight back
+/// (away from a bystander, whom no strategy faces, along the track that is known clear).
 fn back_off(
     def: &SafetyDef,
     fp: &Footprint,
     cmd: WheelCommand,
+    p: (f64, f64),
+    turn: bool,
     s: &Situation,
 ) -> Option<(WheelCommand, Action)> {
-    let p = s.person?;
     let d = p.0.hypot(p.1);
     if d.is_nan()
         || d >= def.back_off_distance
         || p.0 <= 0.0
-        || p.1.atan2(p.0).abs() > 60f64.to_radians()
+        || p.1.atan2(p.0).abs() > if turn { 60f64 } else { 90f64 }.to_radians()
     {
         return None;
     }
@@ -356,7 +371,7 @@ fn back_off(
         return None;
     }
     let v = -def.back_speed;
-    let w = cmd.w.clamp(-0.5, 0.5);
+    let w = if turn { cmd.w.clamp(-0.5, 0.5) } else { 0.0 };
     // the way behind: the track, and whatever the laser does see there
     let want = (def.back_off_distance - d) + 0.1;
     let t_max = want / def.back_speed;

@@ -15,6 +15,7 @@ fn situation(points: &[(f64, f64)]) -> Situation<'_> {
         behind: 0.0,
         max_speed: 1.2,
         closing: 0.0,
+        approaching: None,
     }
 }
 
@@ -139,6 +140,12 @@ fn track_behind_is_the_straight_ground_just_covered() {
         track_behind(&[Pose2::default()], Pose2::default(), 0.05),
         0.0
     );
+    // forward 1 m, then 0.2 m back over it: the poses just reversed over lie ahead and
+    // the 0.8 m behind are still known (backing off used to end after a centimetre here)
+    let mut back = track.clone();
+    back.extend((1..=4).map(|k| Pose2::new(1.0 - 0.05 * f64::from(k), 0.0, 0.0)));
+    let now = Pose2::new(0.8, 0.0, 0.0);
+    assert!((track_behind(&back, now, 0.05) - 0.8).abs() < 1e-9);
 }
 
 #[test]
@@ -167,4 +174,22 @@ fn a_person_closing_in_is_backed_away_from_only_over_known_ground() {
     s.person = Some((0.9, 0.0));
     let (_, action) = guard(&def, &fp(), WheelCommand::STOP, &s);
     assert_eq!(action, Action::Clear);
+}
+
+#[test]
+fn something_walking_at_the_robot_gets_room_when_the_way_back_is_known() {
+    let def = SafetyDef::default();
+    // A bystander 0.4 m ahead (not the tracked person), 1 m of track behind.
+    let pts = [(0.4, 0.05)];
+    let mut s = situation(&pts);
+    s.behind = 1.0;
+    s.approaching = Some((0.4, 0.05));
+    let (out, action) = guard(&def, &fp(), WheelCommand { v: 0.0, w: 0.0 }, &s);
+    assert!(matches!(action, Action::BackOff { .. }), "{action:?}");
+    assert!(out.v < 0.0, "{out:?}");
+    // Nothing known behind: it stands.
+    s.behind = 0.0;
+    let (out, action) = guard(&def, &fp(), WheelCommand { v: 0.0, w: 0.0 }, &s);
+    assert!(!matches!(action, Action::BackOff { .. }), "{action:?}");
+    assert!(out.v >= 0.0, "{out:?}");
 }
