@@ -900,6 +900,21 @@ mod tests {
     }
 
     #[test]
+    fn the_pushes_rate_is_positive_and_gives_whole_steps() {
+        assert!(
+            err("(name: \"d\", pedestrians: (rate_hz: 0.0))")
+                .contains("pedestrians.rate_hz must be > 0, got 0")
+        );
+        let p = crate::scene::PedestrianDef::default();
+        assert_eq!(p.steps_per_push(1.0 / 60.0), 3);
+        let every = crate::scene::PedestrianDef {
+            rate_hz: 240.0,
+            ..p
+        };
+        assert_eq!(every.steps_per_push(1.0 / 60.0), 1);
+    }
+
+    #[test]
     fn nan_and_infinity_are_rejected() {
         assert!(
             err("(name: \"d\", sim: (dt: NaN))")

@@ -532,13 +532,27 @@ pub fn peak_memory_mb() -> Option<f64> {
 /// User plus system CPU time of this process so far, s: fields 14 and 15 of
 /// `/proc/self/stat`, in the kernel's user-visible ticks (100 a second on Linux).
 pub fn cpu_time() -> Option<f64> {
+    // utime and stime: fields 14 and 15
+    proc_stat_seconds(14)
+}
+
+/// CPU seconds of this process's waited-for children (Linux), s.
+pub fn children_cpu_time() -> Option<f64> {
+    // cutime and cstime: fields 16 and 17
+    proc_stat_seconds(16)
+}
+
+/// The sum of `/proc/self/stat`'s clock-tick fields `field` and `field + 1` (1-based, as
+/// proc(5) numbers them), in seconds.
+fn proc_stat_seconds(field: usize) -> Option<f64> {
     let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // The command name (field 2) may hold spaces: count from the closing parenthesis.
+    // The command name (field 2) may hold spaces: count from the closing parenthesis, after
+    // which comes field 3.
     let rest = &stat[stat.rfind(')')? + 1..];
-    let mut f = rest.split_whitespace().skip(11);
-    let utime: f64 = f.next()?.parse().ok()?;
-    let stime: f64 = f.next()?.parse().ok()?;
-    Some((utime + stime) / 100.0)
+    let mut f = rest.split_whitespace().skip(field - 3);
+    let a: f64 = f.next()?.parse().ok()?;
+    let b: f64 = f.next()?.parse().ok()?;
+    Some((a + b) / 100.0)
 }
 
 fn cpu_model() -> Option<String> {

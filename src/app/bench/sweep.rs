@@ -149,7 +149,7 @@ fn sweep_command(
 ) -> Result<ChildSweep> {
     let exe = std::env::current_exe()
         .map_err(|e| crate::Error::io("finding the followbot executable", Path::new("."), e))?;
-    let cpu0 = children_cpu_time();
+    let cpu0 = super::children_cpu_time();
     let started = std::time::Instant::now();
     let out = std::process::Command::new(&exe)
         .arg("sweep")
@@ -167,7 +167,9 @@ fn sweep_command(
         .output()
         .map_err(|e| crate::Error::io("running", &exe, e))?;
     let wall_seconds = started.elapsed().as_secs_f64();
-    let cpu = cpu0.zip(children_cpu_time()).map_or(0.0, |(a, b)| b - a);
+    let cpu = cpu0
+        .zip(super::children_cpu_time())
+        .map_or(0.0, |(a, b)| b - a);
     let (mut sim, mut failed, mut first_failure) = (0.0, 0, None);
     for key in sweep.plan.runs() {
         match crate::app::sweep::run::read_metrics(&crate::app::sweep::run::run_dir(dir, &key.id)) {
@@ -193,17 +195,6 @@ fn sweep_command(
         failed,
         first_failure,
     })
-}
-
-/// CPU seconds of this process's waited-for children (Linux), s.
-fn children_cpu_time() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    let rest = &stat[stat.rfind(')')? + 1..];
-    // Fields 16 and 17 (cutime, cstime), counting the state as field 3.
-    let mut f = rest.split_whitespace().skip(13);
-    let cutime: f64 = f.next()?.parse().ok()?;
-    let cstime: f64 = f.next()?.parse().ok()?;
-    Some((cutime + cstime) / 100.0)
 }
 
 impl SweepBench {
