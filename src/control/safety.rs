@@ -125,14 +125,16 @@ pub fn first_contact(
     let margin = margin.max(0.0);
     let travel = v.abs() * t_max;
     let reach = fp.reach() + margin + travel;
-    let near: Vec<(f64, f64)> = points
+    // (distance from the axle, x, y), nearest first
+    let mut near: Vec<(f64, f64, f64)> = points
         .iter()
         .filter(|p| p.0.is_finite() && p.1.is_finite() && p.0 * p.0 + p.1 * p.1 <= reach * reach)
-        .copied()
+        .map(|p| (p.0.hypot(p.1), p.0, p.1))
         .collect();
+    near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
     let now = near
         .iter()
-        .map(|p| clearance_squared(fp, p.0, p.1))
+        .map(|p| clearance_squared(fp, p.1, p.2))
         .fold(f64::INFINITY, f64::min)
         .sqrt();
     // a millimetre of slack, so that sampling a wall alongside does not read as closing in
@@ -145,8 +147,11 @@ pub fn first_contact(
     for k in 1..=steps {
         let t = t_max * k as f64 / steps as f64;
         let q = arc_pose(v, w, t);
-        let hit = near.iter().any(|p| {
-            let (x, y) = q.inverse_transform_point(p.0, p.1);
+        // The arc pose lies within its arc length of the axle, and the footprint within its
+        // reach of the pose: points farther than both and the limit cannot be touched yet.
+        let bound = v.abs() * t + fp.reach() + limit + 1e-9;
+        let hit = near.iter().take_while(|p| p.0 <= bound).any(|p| {
+            let (x, y) = q.inverse_transform_point(p.1, p.2);
             let c2 = clearance_squared(fp, x, y);
             c2 <= 0.0 || c2 < limit2
         });
