@@ -12,7 +12,7 @@ pub(crate) fn byte_location(bytes: &[u8], offset: usize) -> Location {
     Location { line, col }
 }
 
-/// Finds where a dotted field path (`robot.start.x`, `obstacles[2].size`) is written in the
+/// Finds where a dotted field path (`robot.start.x`, `obstacles[2].size`, `crowd.area[0][1]`) is written in the
 /// text, by looking for each key in turn inside the value of the one before. Best effort:
 /// `None` when a key is not written (the value is a default) or the path cannot be followed.
 pub fn find_field(text: &str, field: &str) -> Option<Location> {
@@ -20,18 +20,15 @@ pub fn find_field(text: &str, field: &str) -> Option<Location> {
     let (mut lo, mut hi) = (0usize, text.len());
     let mut found = None;
     for part in field.split('.') {
-        let (key, index) = match part.find('[') {
-            Some(i) => (
-                &part[..i],
-                part[i + 1..].trim_end_matches(']').parse::<usize>().ok(),
-            ),
-            None => (part, None),
-        };
+        // `key`, then any indices: `obstacles[2]`, `area[0][1]` (an element of an element)
+        let mut pieces = part.split('[');
+        let key = pieces.next().unwrap_or(part);
+        let indices = pieces.map(|p| p.trim_end_matches(']').parse::<usize>().ok());
         let at = find_key(&text[lo..hi], key)? + lo;
         found = Some(at);
         let colon = text[at + key.len()..hi].find(':')? + at + key.len();
         (lo, hi) = (colon + 1, value_end(text, colon + 1, hi));
-        if let Some(n) = index {
+        for n in indices.flatten() {
             // Skip to the n-th element: of the list, or of the tuple when there is no list.
             let window = &text[lo..hi];
             let open = window.find('[').or_else(|| window.find('('))? + lo;

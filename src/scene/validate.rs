@@ -360,16 +360,16 @@ fn people_checks(s: &SceneDef) -> VResult {
     if let Some(c) = &s.crowd {
         let ((x0, y0), (x1, y1)) = c.area;
         for (k, v) in [
-            ("area.0.0", x0),
-            ("area.0.1", y0),
-            ("area.1.0", x1),
-            ("area.1.1", y1),
+            ("area[0][0]", x0),
+            ("area[0][1]", y0),
+            ("area[1][0]", x1),
+            ("area[1][1]", y1),
         ] {
             finite(&format!("crowd.{k}"), v)?;
         }
-        non_negative("crowd.speed.0", c.speed.0)?;
-        non_negative("crowd.speed.1", c.speed.1)?;
-        at_most("crowd.speed.1", c.speed.1, 10.0)?;
+        non_negative("crowd.speed[0]", c.speed.0)?;
+        non_negative("crowd.speed[1]", c.speed.1)?;
+        at_most("crowd.speed[1]", c.speed.1, 10.0)?;
         if c.speed.1 < c.speed.0 {
             return fail(
                 "crowd.speed",
@@ -897,6 +897,20 @@ mod tests {
         assert_eq!(s.follower.follow_distance, 1.0);
         assert_eq!(s.laser.steps, 683);
         assert!(s.human.is_none());
+    }
+
+    #[test]
+    fn a_crowd_area_error_is_located_at_its_element() {
+        let e = err("(name: \"d\", crowd: (count: 0, area: ((-6.0, -6.0), (12.0, NaN))))");
+        assert!(
+            e.starts_with("t.ron:1:59: crowd.area[1][1] must be a finite number, got NaN"),
+            "{e}"
+        );
+        let e = err("(name: \"d\", crowd: (count: 0, speed: (-1.0, 1.0)))");
+        assert!(
+            e.starts_with("t.ron:1:39: crowd.speed[0] must be >= 0"),
+            "{e}"
+        );
     }
 
     #[test]
