@@ -72,7 +72,8 @@ pub struct RobotDisc {
 struct Pushed {
     /// The pushes of people, the robot, obstacles and the group, m/s².
     force: (f64, f64),
-    /// Room to obstacles and the robot, m, less what both may close in the block.
+    /// Room to obstacles and the robot at the evaluation, m (each step takes off what the
+    /// walker and the robot may have closed since).
     clear: f64,
     /// People near enough to meet in the block (indices into `people`).
     near: [u32; NEAR_KEPT],
