@@ -1,5 +1,12 @@
-// followbot's one shader: ambient plus one directional Lambert light, linear colour out (the
-// Rgba8UnormSrgb target encodes it to sRGB), and depth along the optical axis for RGB-D.
+// followbot's one shader: ambient plus one directional Lambert light, and depth along the
+// optical axis for RGB-D.
+//
+// Light and the sRGB encoding are worked out per vertex and the encoded colour interpolated
+// (Gouraud shading into an Rgba8Unorm target): on llvmpipe the per-pixel normalize and the
+// target's sRGB encoding took about 30 % of the standard bench run's CPU time (issue 18).
+// Every face of the floor and the obstacles has one normal, so its colour is constant and
+// comes out as per-pixel lighting gives it; only the bodies' curved sides (16-sided
+// cylinders, 6x12 spheres) differ, by a few levels of 255 between a face's edges.
 
 struct Globals {
     view_proj: mat4x4<f32>,
@@ -30,10 +37,15 @@ struct VIn {
 struct VOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) color: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) depth: f32,
-    @location(3) lit: f32,
+    @location(1) depth: f32,
 };
+
+// Linear to sRGB (IEC 61966-2-1), each channel; `srgb` in src/render/draw.rs is the same.
+fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
+    let low = 12.92 * c;
+    let high = 1.055 * pow(max(c, vec3<f32>(0.0031308)), vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(high, low, c <= vec3<f32>(0.0031308));
+}
 
 @vertex
 fn vs_main(v: VIn) -> VOut {
@@ -41,20 +53,19 @@ fn vs_main(v: VIn) -> VOut {
     let world = model * vec4<f32>(v.pos, 1.0);
     var out: VOut;
     out.clip = g.view_proj * world;
-    out.color = v.color * v.tint.rgb;
-    out.normal = mat3x3<f32>(v.n0.xyz, v.n1.xyz, v.n2.xyz) * v.normal;
+    let n = normalize(mat3x3<f32>(v.n0.xyz, v.n1.xyz, v.n2.xyz) * v.normal);
+    let lambert = max(dot(n, g.light_dir.xyz), 0.0);
+    // tint.w: 1 for lit surfaces, 0 for unlit ones (the overview's paths).
+    let light = mix(1.0, g.shade.x + g.shade.y * lambert, v.tint.w);
+    out.color = encode_srgb(v.color * v.tint.rgb * light);
     // View-space depth is affine in world space, so its perspective-correct interpolation is
     // exact on every plane.
     out.depth = -(g.view * world).z;
-    out.lit = v.tint.w;
     return out;
 }
 
 fn shaded(in: VOut) -> vec4<f32> {
-    let n = normalize(in.normal);
-    let lambert = max(dot(n, g.light_dir.xyz), 0.0);
-    let light = mix(1.0, g.shade.x + g.shade.y * lambert, in.lit);
-    return vec4<f32>(in.color * light, 1.0);
+    return vec4<f32>(in.color, 1.0);
 }
 
 struct RgbdOut {

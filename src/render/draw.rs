@@ -18,7 +18,7 @@ use crate::world::World;
 use crate::{Error, Result};
 
 /// Colour target: the shader writes linear colour, the target stores sRGB, as PNGs expect.
-pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Depth-as-bits target (see the shader: GL cannot render R32Float nor copy depth textures).
 pub const DEPTH_BITS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 /// The z-buffer used for hidden-surface removal only; never read back.
@@ -585,9 +585,9 @@ impl Target {
             });
         {
             let sky = wgpu::Color {
-                r: SKY[0],
-                g: SKY[1],
-                b: SKY[2],
+                r: srgb(SKY[0]),
+                g: srgb(SKY[1]),
+                b: srgb(SKY[2]),
                 a: 1.0,
             };
             // Nothing hit reads back as +inf: clear the depth bits to inf's bit pattern
@@ -747,5 +747,15 @@ impl Target {
         }
         gpu.check()?;
         Ok(out)
+    }
+}
+
+/// Linear to sRGB (IEC 61966-2-1) for one channel in 0..=1: the shader's `encode_srgb`, for the
+/// clear colour (the colour target stores encoded values).
+pub fn srgb(c: f64) -> f64 {
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
     }
 }

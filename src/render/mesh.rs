@@ -3,7 +3,7 @@
 //! person, and ribbons for the overview's paths.
 //!
 //! Every triangle winds counter-clockwise seen from outside (the pipelines cull back faces).
-//! Colours are linear RGB; lighting happens in the shader.
+//! Colours are linear RGB; lighting and the sRGB encoding happen in the vertex shader.
 
 use glam::{Mat3, Mat4, Quat, Vec3};
 
