@@ -151,8 +151,22 @@ impl<'a> FrameView<'a> {
     }
 }
 
-/// Copies RGBA8 pixels to RGB8, dropping alpha: `src` is `4 n` bytes, `out` is `3 n`.
+/// Copies RGBA8 pixels to RGB8, dropping alpha: `src` is `4 n` bytes, `out` is `3 n`. With
+/// SSSE3 (detected at run time) 16 bytes in and 12 out a shuffle; this copy is on the
+/// simulation thread for every frame a run writes or records.
 fn strip_alpha(src: &[u8], out: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("ssse3") {
+        // SAFETY: SSSE3 is present (checked above).
+        let done = unsafe { strip_alpha_ssse3(src, out) };
+        strip_alpha_portable(&src[4 * done..], &mut out[3 * done..]);
+        return;
+    }
+    strip_alpha_portable(src, out);
+}
+
+/// [`strip_alpha`] without SIMD.
+fn strip_alpha_portable(src: &[u8], out: &mut [u8]) {
     // Four pixels at a time (16 bytes in, 12 out) lets the compiler keep to whole words.
     let mut o = out.chunks_exact_mut(12);
     let mut i = src.chunks_exact(16);
@@ -171,9 +185,55 @@ fn strip_alpha(src: &[u8], out: &mut [u8]) {
     }
 }
 
+/// Four pixels a shuffle while a whole 16-byte store still fits in `out` (each store writes
+/// four bytes past its twelve, which the next one overwrites); returns the pixels done.
+///
+/// # Safety
+/// The CPU must have SSSE3.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "ssse3")]
+unsafe fn strip_alpha_ssse3(src: &[u8], out: &mut [u8]) -> usize {
+    use std::arch::x86_64::{
+        __m128i, _mm_loadu_si128, _mm_setr_epi8, _mm_shuffle_epi8, _mm_storeu_si128,
+    };
+    let n = (src.len() / 4).min(out.len() / 3);
+    // Bytes 0-2, 4-6, 8-10, 12-14 to 0-11; the last four lanes are don't-cares (zeroed).
+    let pick = _mm_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+    let mut k = 0;
+    // Pixel k's block reads src[4k..4k + 16] and writes out[3k..3k + 16].
+    while k + 4 <= n && 3 * k + 16 <= out.len() {
+        // SAFETY: 4k + 16 <= 4n <= src.len() and 3k + 16 <= out.len(), checked above; the
+        // loads and stores are unaligned.
+        unsafe {
+            let v = _mm_loadu_si128(src.as_ptr().add(4 * k) as *const __m128i);
+            _mm_storeu_si128(
+                out.as_mut_ptr().add(3 * k) as *mut __m128i,
+                _mm_shuffle_epi8(v, pick),
+            );
+        }
+        k += 4;
+    }
+    k
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn strip_alpha_equals_the_portable_copy_at_every_length() {
+        for n in 0..40usize {
+            let src: Vec<u8> = (0..4 * n).map(|i| (i * 7 + 3) as u8).collect();
+            let mut fast = vec![0xAAu8; 3 * n];
+            let mut slow = vec![0x55u8; 3 * n];
+            strip_alpha(&src, &mut fast);
+            strip_alpha_portable(&src, &mut slow);
+            assert_eq!(fast, slow, "{n} pixels");
+            for (p, o) in src.chunks(4).zip(fast.chunks(3)) {
+                assert_eq!(&p[..3], o);
+            }
+        }
+    }
 
     fn k(w: u32, h: u32) -> Intrinsics {
         Intrinsics::from_hfov(w, h, 90.0)
