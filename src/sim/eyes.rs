@@ -150,21 +150,24 @@ impl<'g> Eyes<'g> {
         shirt_truth(world, &pose, &self.intrinsics)
     }
 
+    /// Labels the frame captured last with the ground truth of `world`, which must be the
+    /// world it was captured from (nothing stepped since).
+    pub fn label_last(&mut self, world: &World) {
+        let truth = self.label(world);
+        if let Some(p) = self.pending.back_mut() {
+            p.truth = truth;
+        }
+    }
+
     /// True when a new frame must wait for the oldest in flight to be read first.
     pub fn full(&self) -> bool {
         self.pending.iter().filter(|p| p.rendered).count() >= MAX_IN_FLIGHT
     }
 
-    /// Captures a frame at `step`, taken from odometry pose `odom`: records its label and
-    /// submits it when the run renders. Call [`Eyes::see_one`] first while [`Eyes::full`].
-    pub fn capture(
-        &mut self,
-        world: &World,
-        step: u64,
-        truth: Option<ShirtTruth>,
-        save: bool,
-        odom: Pose2,
-    ) -> Result<()> {
+    /// Captures a frame at `step`, taken from odometry pose `odom`: submits it when the run
+    /// renders. Its label follows with [`Eyes::label_last`], worked out while the GPU draws.
+    /// Call [`Eyes::see_one`] first while [`Eyes::full`].
+    pub fn capture(&mut self, world: &World, step: u64, save: bool, odom: Pose2) -> Result<()> {
         let rendered = match (self.gpu, self.camera.as_mut()) {
             (Some(gpu), Some(cam)) => {
                 cam.submit(gpu, world)?;
@@ -175,7 +178,7 @@ impl<'g> Eyes<'g> {
         self.pending.push_back(Pending {
             step,
             t: world.time,
-            truth,
+            truth: None,
             cam: world.mount_pose(&self.mount),
             odom,
             rendered,

@@ -352,19 +352,20 @@ impl<'a> Sim<'a> {
     fn capture(&mut self, step: u64) -> Result<()> {
         let index = self.captured;
         self.captured += 1;
-        let t0 = Instant::now();
-        let truth = self.eyes.label(&self.world);
         let save = self.sinks.iter().any(|s| s.wants_camera_frame(index));
         let overview = self.sinks.iter().any(|s| s.wants_overview_frame(index));
-        self.stages.add(Stage::Record, t0);
         while self.eyes.full() {
             self.see_next()?;
         }
         let t0 = Instant::now();
         // issue 16 (tracker): the frame carries the odometry pose at capture
         let odom = self.odometry.pose();
-        self.eyes.capture(&self.world, step, truth, save, odom)?;
+        self.eyes.capture(&self.world, step, save, odom)?;
         self.stages.add(Stage::Render, t0);
+        // The frame's ground truth, from the same world, while the GPU draws it.
+        let t0 = Instant::now();
+        self.eyes.label_last(&self.world);
+        self.stages.add(Stage::Record, t0);
         if overview && let Some((human, robot)) = &self.overview_tracks {
             let t0 = Instant::now();
             let frame = self
