@@ -314,7 +314,7 @@ impl Painter {
         view_proj: Option<Mat4>,
     ) {
         if let Some(eye) = eye {
-            self.order_nearest_first(gpu, eye);
+            self.order_nearest_first(gpu, eye, view_proj.as_ref());
         }
         self.scratch.clear();
         // Instance 0 draws the static mesh, lit; instance 1 the paths, unlit.
@@ -364,9 +364,11 @@ impl Painter {
     /// bounding boxes; ties in scene order), the floor last, and uploads the index buffer when
     /// the order changed. Hidden surfaces then fail the early depth test before they are
     /// shaded: on a software rasteriser, whose cost is the fragments it shades, a scene of
-    /// many obstacles costs less.
-    fn order_nearest_first(&mut self, gpu: &Gpu, eye: glam::Vec3) {
-        if self.parts.len() < 2 {
+    /// many obstacles costs less. With `view_proj`, obstacles whose bounding box lies wholly
+    /// outside the view are left out (they would be clipped whole: the image is the same, and
+    /// llvmpipe spends per-triangle set-up on every triangle it is given).
+    fn order_nearest_first(&mut self, gpu: &Gpu, eye: glam::Vec3, view_proj: Option<&Mat4>) {
+        if self.parts.is_empty() {
             return;
         }
         self.order_scratch.clear();
@@ -374,6 +376,7 @@ impl Painter {
             self.parts
                 .iter()
                 .enumerate()
+                .filter(|(_, p)| view_proj.is_none_or(|m| !mesh::box_outside_view(m, p.min, p.max)))
                 .map(|(i, p)| (p.distance_squared(eye), i as u32)),
         );
         self.order_scratch
@@ -403,6 +406,7 @@ impl Painter {
             0,
             bytemuck::cast_slice(&self.index_scratch),
         );
+        self.static_count = self.index_scratch.len() as u32;
     }
 
     /// Records the draws: each unit shape's instances in one call, the static world in one,

@@ -480,15 +480,22 @@ pub fn body_instances(
 /// wholly outside one plane of the clip volume of `m` (projection times view; wgpu's depth
 /// runs 0..w): nothing of it can be drawn.
 fn outside_view(m: &Mat4, x: f32, y: f32, r: f32, h: f32) -> bool {
+    box_outside_view(m, Vec3::new(x - r, y - r, 0.0), Vec3::new(x + r, y + r, h))
+}
+
+/// True when the box from `min` to `max` lies wholly outside the view of `m` (projection
+/// times view, wgpu clip space): all eight corners beyond one clip plane. A box that passes
+/// may still be out of view (a conservative test); one that fails cannot add a pixel.
+pub fn box_outside_view(m: &Mat4, min: Vec3, max: Vec3) -> bool {
     let corners = [
-        (x - r, y - r, 0.0),
-        (x + r, y - r, 0.0),
-        (x - r, y + r, 0.0),
-        (x + r, y + r, 0.0),
-        (x - r, y - r, h),
-        (x + r, y - r, h),
-        (x - r, y + r, h),
-        (x + r, y + r, h),
+        (min.x, min.y, min.z),
+        (max.x, min.y, min.z),
+        (min.x, max.y, min.z),
+        (max.x, max.y, min.z),
+        (min.x, min.y, max.z),
+        (max.x, min.y, max.z),
+        (min.x, max.y, max.z),
+        (max.x, max.y, max.z),
     ]
     .map(|(a, b, c)| *m * glam::Vec4::new(a, b, c, 1.0));
     let all = |f: &dyn Fn(&glam::Vec4) -> bool| corners.iter().all(f);
