@@ -537,6 +537,23 @@ pub fn ribbon(path: &[(f32, f32)], z: f32, color: Rgb, out: &mut Vec<Vertex>) {
 mod tests {
     use super::*;
 
+    #[test]
+    fn boxes_out_of_view_are_told_from_those_in_it() {
+        // A 90-degree frustum at the origin looking along +x (z up), near 0.1 m, far 50 m.
+        let view = Mat4::look_to_rh(Vec3::ZERO, Vec3::X, Vec3::Z);
+        let proj = Mat4::perspective_rh(std::f32::consts::FRAC_PI_2, 1.0, 0.1, 50.0);
+        let m = proj * view;
+        let unit = |c: Vec3| (c - Vec3::splat(0.5), c + Vec3::splat(0.5));
+        let out = |(a, b): (Vec3, Vec3)| box_outside_view(&m, a, b);
+        assert!(!out(unit(Vec3::new(5.0, 0.0, 0.0))), "ahead");
+        assert!(out(unit(Vec3::new(-5.0, 0.0, 0.0))), "behind");
+        assert!(out(unit(Vec3::new(2.0, 6.0, 0.0))), "far to the left");
+        assert!(out(unit(Vec3::new(80.0, 0.0, 0.0))), "past the far plane");
+        // Straddling the left edge and the camera's own position: not culled.
+        assert!(!out(unit(Vec3::new(3.0, 3.4, 0.0))), "on the edge");
+        assert!(!out((Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.0, 1.0))), "round the eye");
+    }
+
     /// Every triangle's winding agrees with its vertices' normals (outward, counter-clockwise).
     fn outward(m: &MeshData) -> bool {
         m.indices.chunks(3).all(|t| {
