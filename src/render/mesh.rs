@@ -551,7 +551,10 @@ mod tests {
         assert!(out(unit(Vec3::new(80.0, 0.0, 0.0))), "past the far plane");
         // Straddling the left edge and the camera's own position: not culled.
         assert!(!out(unit(Vec3::new(3.0, 3.4, 0.0))), "on the edge");
-        assert!(!out((Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.0, 1.0))), "round the eye");
+        assert!(
+            !out((Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.0, 1.0))),
+            "round the eye"
+        );
     }
 
     /// Every triangle's winding agrees with its vertices' normals (outward, counter-clockwise).
