@@ -539,9 +539,15 @@ mod tests {
 
     #[test]
     fn boxes_out_of_view_are_told_from_those_in_it() {
-        // A 90-degree frustum at the origin looking along +x (z up), near 0.1 m, far 50 m.
-        let view = Mat4::look_to_rh(Vec3::ZERO, Vec3::X, Vec3::Z);
-        let proj = Mat4::perspective_rh(std::f32::consts::FRAC_PI_2, 1.0, 0.1, 50.0);
+        // A 90-degree frustum at the origin looking along +x (z up), near 0.1 m, far 50 m,
+        // depth 0 to 1 as in wgpu.
+        let view = glam::camera::rh::view::look_to_mat4(Vec3::ZERO, Vec3::X, Vec3::Z);
+        let proj = glam::camera::rh::proj::directx::perspective(
+            std::f32::consts::FRAC_PI_2,
+            1.0,
+            0.1,
+            50.0,
+        );
         let m = proj * view;
         let unit = |c: Vec3| (c - Vec3::splat(0.5), c + Vec3::splat(0.5));
         let out = |(a, b): (Vec3, Vec3)| box_outside_view(&m, a, b);
