@@ -42,6 +42,19 @@ impl Return {
 /// `range_min`" (REP 117): something is right at the laser, so it is kept as a return at
 /// `range_min`; finite ranges under `range_min` are treated the same way.
 pub fn returns(scan: &LaserScan, laser: Pose2) -> Vec<Return> {
+    let mut local = Vec::new();
+    laser_points(scan, &mut local);
+    place(&local, laser)
+}
+
+/// A usable return in the laser's own frame: (ray index, x, y), m. A scan's are the same at
+/// every control tick until the next scan, so the follower works them out once a scan.
+pub type LaserPoint = (usize, f64, f64);
+
+/// The first half of [`returns`]: the usable rays of `scan` as points in the laser's frame,
+/// into `out` (cleared first).
+pub fn laser_points(scan: &LaserScan, out: &mut Vec<LaserPoint>) {
+    out.clear();
     let range_min = if scan.range_min.is_finite() {
         f64::from(scan.range_min).max(0.0)
     } else {
@@ -52,7 +65,7 @@ pub fn returns(scan: &LaserScan, laser: Pose2) -> Vec<Return> {
     } else {
         f64::from(scan.range_max)
     };
-    let mut out = Vec::with_capacity(scan.ranges.len());
+    out.reserve(scan.ranges.len());
     for (i, &r) in scan.ranges.iter().enumerate() {
         let r = f64::from(r);
         let r = if r.is_nan() || r == f64::INFINITY || r > range_max {
@@ -67,12 +80,21 @@ pub fn returns(scan: &LaserScan, laser: Pose2) -> Vec<Return> {
         if !a.is_finite() {
             continue;
         }
-        let (x, y) = laser.transform_point(r * a.cos(), r * a.sin());
+        out.push((i, r * a.cos(), r * a.sin()));
+    }
+}
+
+/// The second half of [`returns`]: laser-frame points placed with `laser`, the laser's pose
+/// in the robot's current frame.
+pub fn place(points: &[LaserPoint], laser: Pose2) -> Vec<Return> {
+    let mut out = Vec::with_capacity(points.len());
+    for &(index, lx, ly) in points {
+        let (x, y) = laser.transform_point(lx, ly);
         if !(x.is_finite() && y.is_finite()) {
             continue;
         }
         out.push(Return {
-            index: i,
+            index,
             range: (x - laser.x).hypot(y - laser.y),
             x,
             y,

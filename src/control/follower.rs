@@ -51,6 +51,8 @@ pub struct Follower {
     search_dir: f64,
     /// Stamp of the latest scan and the odometry pose when it was first seen.
     scan_ref: Option<(f64, Pose2)>,
+    /// That scan's usable rays in the laser frame, worked out when it is first seen.
+    scan_points: Vec<avoid::LaserPoint>,
     /// The dummy point being driven to (odometry frame) and the side it passes on.
     dummy: Option<((f64, f64), Side)>,
     /// The side of the last plan given up on and when: the next plans within
@@ -97,6 +99,7 @@ impl Follower {
             target: None,
             search_dir: 1.0,
             scan_ref: None,
+            scan_points: Vec::new(),
             dummy: None,
             gave_up: None,
             avoid_since: 0.0,
@@ -213,7 +216,10 @@ impl Follower {
         // then-robot frame expressed in the now-robot frame, composed with the mount
         let (x, y) = odom.inverse_transform_point(at.x, at.y);
         let moved = Pose2::new(x, y, wrap_angle(at.yaw - odom.yaw));
-        let returns = avoid::returns(scan, moved.compose(&scan.frame));
+        if new_scan {
+            avoid::laser_points(scan, &mut self.scan_points);
+        }
+        let returns = avoid::place(&self.scan_points, moved.compose(&scan.frame));
         if new_scan {
             let reach = self.def.safety.back_off_distance + steer::WATCH_BEYOND;
             self.front.push(scan.stamp, odom, &returns, reach);
