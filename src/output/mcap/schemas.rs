@@ -161,10 +161,18 @@ pub fn stamp(t: f64) -> Timestamp {
 
 /// A message's protobuf bytes.
 pub fn encode<M: Encode>(m: &M) -> Vec<u8> {
-    let mut buf = Vec::with_capacity(m.encoded_len().unwrap_or(256));
-    // Encoding into a Vec cannot run out of room.
-    let _ = m.encode(&mut buf);
+    let mut buf = Vec::new();
+    encode_into(m, &mut buf);
     buf
+}
+
+/// As [`encode`], into `buf` (cleared first), so that a caller can keep one buffer for its
+/// large messages.
+pub fn encode_into<M: Encode>(m: &M, buf: &mut Vec<u8>) {
+    buf.clear();
+    buf.reserve(m.encoded_len().unwrap_or(256));
+    // Encoding into a Vec cannot run out of room.
+    let _ = m.encode(buf);
 }
 
 fn vec3(v: DVec3) -> Vector3 {
@@ -322,12 +330,13 @@ pub fn depth_image(t: f64, frame: &Frame) -> Option<RawImage> {
     if frame.depth.is_empty() {
         return None;
     }
-    // Millimetres (a loop the compiler vectorises), then their little-endian bytes.
+    // Millimetres (a loop the compiler vectorises), then their little-endian bytes: on a
+    // little-endian machine the values' own memory, not a copy (150 kB a frame at 320x240).
     let mm = crate::output::frames::depth_to_mm(&frame.depth);
-    let data: Vec<u8> = if cfg!(target_endian = "little") {
-        bytemuck::cast_slice::<u16, u8>(&mm).to_vec()
+    let data = if cfg!(target_endian = "little") {
+        bytes::Bytes::from_owner(LeMillimetres(mm))
     } else {
-        mm.iter().flat_map(|v| v.to_le_bytes()).collect()
+        bytes::Bytes::from(mm.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>())
     };
     Some(RawImage {
         timestamp: Some(stamp(t)),
@@ -336,8 +345,17 @@ pub fn depth_image(t: f64, frame: &Frame) -> Option<RawImage> {
         height: frame.height(),
         encoding: "16UC1".into(),
         step: frame.width() * 2,
-        data: data.into(),
+        data,
     })
+}
+
+/// 16-bit values seen as their bytes in memory: little-endian ones where the machine is.
+struct LeMillimetres(Vec<u16>);
+
+impl AsRef<[u8]> for LeMillimetres {
+    fn as_ref(&self) -> &[u8] {
+        bytemuck::cast_slice(&self.0)
+    }
 }
 
 fn box_loop(t: f64, b: [f64; 4], c: Color) -> PointsAnnotation {

@@ -59,6 +59,8 @@ struct Open {
     out: ::mcap::Writer<BufWriter<File>>,
     channels: Vec<u16>,
     sequence: Vec<u32>,
+    /// The camera messages' encoding buffer, kept from frame to frame.
+    scratch: Vec<u8>,
 }
 
 impl Open {
@@ -95,6 +97,7 @@ impl Open {
             out,
             channels,
             sequence: vec![0; Topic::ALL.len()],
+            scratch: Vec::new(),
         })
     }
 
@@ -115,19 +118,16 @@ impl Open {
     fn frame(&mut self, t: f64, frame: &Frame) -> Result<()> {
         let ns = schemas::nanos(t);
         let png = encode_rgb(&frame.rgb, frame.width(), frame.height(), &self.path)?;
-        self.write(
-            Topic::Image,
-            ns,
-            &schemas::encode(&schemas::png_image(t, png)),
-        )?;
-        self.write(
-            Topic::Calibration,
-            ns,
-            &schemas::encode(&schemas::calibration(t, &frame.intrinsics)),
-        )?;
+        let mut buf = std::mem::take(&mut self.scratch);
+        schemas::encode_into(&schemas::png_image(t, png), &mut buf);
+        self.write(Topic::Image, ns, &buf)?;
+        schemas::encode_into(&schemas::calibration(t, &frame.intrinsics), &mut buf);
+        self.write(Topic::Calibration, ns, &buf)?;
         if let Some(depth) = schemas::depth_image(t, frame) {
-            self.write(Topic::Depth, ns, &schemas::encode(&depth))?;
+            schemas::encode_into(&depth, &mut buf);
+            self.write(Topic::Depth, ns, &buf)?;
         }
+        self.scratch = buf;
         Ok(())
     }
 
