@@ -1,6 +1,7 @@
 //! Issue 16's scenes, run with the camera: a crowd crossing between robot and target, a red
 //! look-alike crossing, a red look-alike walking beside the target and turning away, a
-//! corridor with people coming the other way. Each passes its `expect` (no contact, the right
+//! corridor with people coming the other way, an impassive walker closing in on the waiting
+//! robot (which backs off: without it the walker meets the robot). Each passes its `expect` (no contact, the right
 //! final distance, the detection never on anyone else), and the look-alike crossing fails
 //! without the tracker (the old pixel rule follows the look-alike): the check can fail.
 //! Also the person-id labels of `render --labels` against a rendered frame.
@@ -62,6 +63,21 @@ fn issue16_a_red_look_alike_beside_the_target_turning_away() {
 #[test]
 fn issue16_a_corridor_with_people_coming_the_other_way() {
     passes("corridor_oncoming");
+}
+
+#[test]
+fn issue16_a_walker_closing_in_gets_room_instead_of_a_contact() {
+    // An impassive bystander walks at the waiting robot faster than its usual back-off.
+    passes("closing_walker");
+    // Without backing off (back_speed 0 turns it off) the same walker meets the robot.
+    let mut s = scene("closing_walker");
+    s.follower.safety.back_speed = 0.0;
+    let m = gpu_common::run(&s, &RunOptions::default()).expect("run");
+    assert!(
+        m.collisions.bystanders > 0,
+        "the walker never reached a robot that stood its ground: {:?}",
+        m.collisions
+    );
 }
 
 #[test]

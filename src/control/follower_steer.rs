@@ -24,6 +24,18 @@ const TRACK_TURN: f64 = 0.035;
 
 /// Scan points are kept this far beyond the back-off distance, m.
 pub(super) const WATCH_BEYOND: f64 = 1.0;
+/// Scan points this near the tracked person's shirt (robot frame, m) are theirs: the watch
+/// for walkers leaves them to the rule for the person (their legs and body lie within a
+/// body's width of the shirt's surface).
+const PERSON_APART: f64 = 0.6;
+/// The watch for walkers runs while the last command drove forward no faster than this, m/s.
+const WALKER_WATCH_SPEED: f64 = 0.15;
+/// ... and turned no faster than this, rad/s.
+const WALKER_WATCH_TURN: f64 = 0.3;
+/// The fastest pace read as someone walking at the robot, m/s: a nearest point that jumps
+/// nearer faster than a run (the nearest thing ahead changing from one object to another)
+/// is not a walker.
+const MAX_WALKING_PACE: f64 = 3.0;
 /// Half the sector ahead watched for something walking at the robot, rad (90 degrees: the
 /// front half, front corners included, where a walker meets a standing robot).
 const WATCH_HALF_ANGLE: f64 = std::f64::consts::FRAC_PI_2;
@@ -56,17 +68,29 @@ impl FrontWatch {
         self.scans.push_back((stamp, points));
     }
 
-    /// The nearest point ahead (robot frame at `odom`) nearer than `within` m, when the
-    /// nearest thing in the sector ahead has come nearer at more than `speed` m/s over the
-    /// last two scan periods and nearer in the last one.
-    pub(super) fn approaching(&self, odom: Pose2, within: f64, speed: f64) -> Option<(f64, f64)> {
+    /// The nearest point ahead (robot frame at `odom`) nearer than `within` m, and how fast
+    /// it came nearer (m/s, over the last two scan periods), when the nearest thing in the
+    /// sector ahead has come nearer at more than `speed` m/s over those periods and nearer in
+    /// the last one.
+    /// Points within `apart` m of `person` (robot frame: the tracked person, who has a rule
+    /// of their own) are left out.
+    pub(super) fn approaching(
+        &self,
+        odom: Pose2,
+        within: f64,
+        speed: f64,
+        person: Option<((f64, f64), f64)>,
+    ) -> Option<((f64, f64), f64)> {
         if self.scans.len() < 3 {
             return None;
         }
+        let not_person =
+            |q: &(f64, f64)| person.is_none_or(|((x, y), apart)| (q.0 - x).hypot(q.1 - y) > apart);
         let nearest = |pts: &[(f64, f64)]| {
             pts.iter()
                 .map(|p| odom.inverse_transform_point(p.0, p.1))
                 .filter(|q| q.0 > 0.0 && q.1.atan2(q.0).abs() <= WATCH_HALF_ANGLE)
+                .filter(not_person)
                 .map(|q| (q.0.hypot(q.1), q))
                 .fold(None, |best: Option<(f64, (f64, f64))>, c| {
                     if best.is_none_or(|b| c.0 < b.0) {
@@ -83,9 +107,12 @@ impl FrontWatch {
         if d2 >= within || t2 <= t0 {
             return None;
         }
-        let d0 = nearest(first).map_or(f64::INFINITY, |n| n.0);
-        let d1 = nearest(middle).map_or(f64::INFINITY, |n| n.0);
-        (d0 - d2 > speed * (t2 - t0) && d1 > d2).then_some(q)
+        // Something that was not there two scans ago entered the watch (or came round a
+        // corner), it did not walk in: it has no pace to read.
+        let (d0, _) = nearest(first)?;
+        let (d1, _) = nearest(middle)?;
+        let closing = (d0 - d2) / (t2 - t0);
+        (closing > speed && closing <= MAX_WALKING_PACE && d1 > d2).then_some((q, closing))
     }
 }
 impl Follower {
@@ -276,6 +303,21 @@ impl Follower {
         let points: Vec<(f64, f64)> = all.iter().map(|r| (r.x, r.y)).collect();
         let person = self.target_here(odom).filter(|_| self.visible(t));
         let track: Vec<Pose2> = self.track.iter().copied().collect();
+        // As far as the watch keeps points: how near a walker may come depends on their pace.
+        // Only while the robot (nearly) stands or backs off straight: driving past a post or
+        // turning by it, the rays reach parts of it the earlier scans did not, and it reads as
+        // coming nearer.
+        let last = self.last_cmd.0;
+        let approaching = (last.v <= WALKER_WATCH_SPEED && last.w.abs() <= WALKER_WATCH_TURN)
+            .then(|| {
+                self.front.approaching(
+                    odom,
+                    self.def.safety.back_off_distance + WATCH_BEYOND,
+                    self.def.safety.yield_speed,
+                    person.map(|p| (p, PERSON_APART)),
+                )
+            })
+            .flatten();
         let situation = Situation {
             points: &points,
             person,
@@ -286,11 +328,7 @@ impl Follower {
             } else {
                 0.0
             },
-            approaching: self.front.approaching(
-                odom,
-                self.def.safety.back_off_distance,
-                self.def.safety.yield_speed,
-            ),
+            approaching,
         };
         let (mut out, action) = safety::guard(&self.def.safety, &self.fp, cmd, &situation);
         if let Action::BackOff { .. } | Action::Reverse = action {

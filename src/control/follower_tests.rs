@@ -800,7 +800,7 @@ fn the_front_watch_sees_what_walks_at_the_robot_and_not_what_stands() {
             .map(|i| (0.6 - 0.05 * k as f64, 0.1 * i as f64))
             .collect();
         w.push(0.1 * k as f64, odom, &returns_at(&wall), 1.55);
-        assert_eq!(w.approaching(odom, 0.55, 0.3), None, "scan {k}");
+        assert_eq!(w.approaching(odom, 0.55, 0.3, None), None, "scan {k}");
     }
     // Standing still, a person walks at the robot at 0.5 m/s: seen once three scans show
     // it, nearer than 0.55 m.
@@ -810,15 +810,17 @@ fn the_front_watch_sees_what_walks_at_the_robot_and_not_what_stands() {
     for k in 0..10 {
         let x = 0.8 - 0.05 * k as f64;
         w.push(0.1 * k as f64, odom, &returns_at(&[(x, 0.02)]), 1.55);
-        if let Some(p) = w.approaching(odom, 0.55, 0.3) {
-            seen = seen.or(Some((k, p)));
+        if let Some((p, closing)) = w.approaching(odom, 0.55, 0.3, None) {
+            seen = seen.or(Some((k, p, closing)));
         }
     }
-    let (k, p) = seen.expect("the walker is seen");
+    let (k, p, closing) = seen.expect("the walker is seen");
     assert!(
         k >= 2 && (p.0 - (0.8 - 0.05 * k as f64)).abs() < 1e-9,
         "{k} {p:?}"
     );
+    // its closing speed, from the nearest point's distance over two scan periods
+    assert!((closing - 0.5).abs() < 0.01, "{closing}");
     // A standing person with a centimetre of range noise is not walking.
     let mut w = FrontWatch::default();
     for k in 0..6 {
@@ -829,6 +831,6 @@ fn the_front_watch_sees_what_walks_at_the_robot_and_not_what_stands() {
             &returns_at(&[(0.4 + noise, 0.0)]),
             1.55,
         );
-        assert_eq!(w.approaching(odom, 0.55, 0.3), None, "scan {k}");
+        assert_eq!(w.approaching(odom, 0.55, 0.3, None), None, "scan {k}");
     }
 }

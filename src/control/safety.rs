@@ -99,6 +99,14 @@ pub fn clearance_to(fp: &Footprint, x: f64, y: f64) -> f64 {
     clearance_squared(fp, x, y).sqrt()
 }
 
+/// How much faster than a walker closing in the robot backs off from them, m/s.
+const WALKER_SPEED_MARGIN: f64 = 0.05;
+/// A walker closing in is backed off from this many seconds of their pace before they come
+/// within `back_off_distance`, s: the robot needs about that long to reverse up to their
+/// pace (its ramp), and a back-off that ends as soon as the gap is back over the distance
+/// hands the robot back to a strategy that may turn into their way.
+pub const WALKER_LEAD: f64 = 1.0;
+
 /// The square of [`clearance_to`], m² (the guard compares squares: no root per point).
 fn clearance_squared(fp: &Footprint, x: f64, y: f64) -> f64 {
     let dx = (fp.back - x).max(x - fp.front).max(0.0);
@@ -242,9 +250,10 @@ pub struct Situation<'a> {
     /// How fast the person walks toward the robot, m/s (their own motion, not the robot's;
     /// 0 when unknown).
     pub closing: f64,
-    /// The nearest scan point ahead (robot frame) of something that walks at the robot,
-    /// nearer than `back_off_distance`: a bystander closing in (issue 16).
-    pub approaching: Option<(f64, f64)>,
+    /// The nearest scan point ahead (robot frame) of something that walks at the robot, and
+    /// how fast it closes in (m/s): a bystander closing in (issue 16). It is backed off from
+    /// once nearer than `back_off_distance` plus [`WALKER_LEAD`] of its pace.
+    pub approaching: Option<((f64, f64), f64)>,
 }
 
 /// The command let through, and what was done to it.
@@ -259,9 +268,10 @@ pub fn guard(
     }
     // the tracked person too near, or anyone walking at the robot: room, if the way back is
     // known clear
-    let near = [(s.person, true), (s.approaching, false)];
-    for (p, turn) in near.into_iter().filter_map(|(p, t)| p.map(|p| (p, t))) {
-        if let Some(out) = back_off(def, fp, cmd, p, turn, s) {
+    let person = s.person.map(|p| (p, None));
+    let walker = s.approaching.map(|(p, closing)| (p, Some(closing)));
+    for (p, closing) in [person, walker].into_iter().flatten() {
+        if let Some(out) = back_off(def, fp, cmd, p, closing, s) {
             return out;
         }
     }
@@ -354,32 +364,44 @@ fn turn(def: &SafetyDef, fp: &Footprint, v: f64, w: f64, s: &Situation) -> f64 {
 }
 
 /// Reversing from a person at `p` (robot frame) who closes in, when the way behind is known
-/// clear: turning as the strategy asks (within 0.5 rad/s) when `turn`, else straight back
-/// (away from a bystander, whom no strategy faces, along the track that is known clear).
+/// clear. From the tracked person (`closing` None): when the strategy does not drive
+/// forward, at `back_speed`, turning as the strategy asks (within 0.5 rad/s). From a walker
+/// closing in at `closing` m/s (a bystander, whom no strategy faces): whatever the strategy
+/// asks (driving on would meet them), straight back along the track that is known clear, at
+/// `back_speed` or, when the walker comes faster, a little faster than they close in (up to
+/// the top speed), so that the gap holds while the known way behind lasts.
 fn back_off(
     def: &SafetyDef,
     fp: &Footprint,
     cmd: WheelCommand,
     p: (f64, f64),
-    turn: bool,
+    closing: Option<f64>,
     s: &Situation,
 ) -> Option<(WheelCommand, Action)> {
+    let turn = closing.is_none();
     let d = p.0.hypot(p.1);
+    let within = def.back_off_distance + closing.map_or(0.0, |c| WALKER_LEAD * c.max(0.0));
     if d.is_nan()
-        || d >= def.back_off_distance
+        || d >= within
         || p.0 <= 0.0
         || p.1.atan2(p.0).abs() > if turn { 60f64 } else { 90f64 }.to_radians()
     {
         return None;
     }
-    if def.back_speed <= 0.0 || cmd.v > 0.0 {
+    if def.back_speed <= 0.0 || (turn && cmd.v > 0.0) {
         return None;
     }
-    let v = -def.back_speed;
+    let speed = match closing {
+        Some(c) if c.is_finite() => def
+            .back_speed
+            .max((c + WALKER_SPEED_MARGIN).min(s.max_speed)),
+        _ => def.back_speed,
+    };
+    let v = -speed;
     let w = if turn { cmd.w.clamp(-0.5, 0.5) } else { 0.0 };
     // the way behind: the track, and whatever the laser does see there
-    let want = (def.back_off_distance - d) + 0.1;
-    let t_max = want / def.back_speed;
+    let want = (within - d) + 0.1;
+    let t_max = want / speed;
     let seen = free_length(s.points, v, w, fp, def.margin, t_max);
     let room = s.behind.min(seen) - def.margin;
     if room < 0.03 {

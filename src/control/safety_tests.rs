@@ -183,10 +183,25 @@ fn something_walking_at_the_robot_gets_room_when_the_way_back_is_known() {
     let pts = [(0.4, 0.05)];
     let mut s = situation(&pts);
     s.behind = 1.0;
-    s.approaching = Some((0.4, 0.05));
+    s.approaching = Some(((0.4, 0.05), 0.5));
     let (out, action) = guard(&def, &fp(), WheelCommand { v: 0.0, w: 0.0 }, &s);
     assert!(matches!(action, Action::BackOff { .. }), "{action:?}");
-    assert!(out.v < 0.0, "{out:?}");
+    // a little faster than the walker closes in, so that the gap holds
+    assert!((out.v + 0.55).abs() < 1e-12, "{out:?}");
+    assert_eq!(out.w, 0.0, "{out:?}");
+    // The strategy driving forward (round it, say) does not keep the robot in their way.
+    let ahead = WheelCommand { v: 0.3, w: -0.4 };
+    let (out, action) = guard(&def, &fp(), ahead, &s);
+    assert!(matches!(action, Action::BackOff { .. }), "{action:?}");
+    assert!((out.v + 0.55).abs() < 1e-12 && out.w == 0.0, "{out:?}");
+    // A slow walker: backed off from at `back_speed`; a fast one: at most the top speed.
+    s.approaching = Some(((0.4, 0.05), 0.1));
+    let (out, _) = guard(&def, &fp(), ahead, &s);
+    assert!((out.v + def.back_speed).abs() < 1e-12, "{out:?}");
+    s.approaching = Some(((0.4, 0.05), 3.0));
+    let (out, _) = guard(&def, &fp(), ahead, &s);
+    assert!((out.v + s.max_speed).abs() < 1e-12, "{out:?}");
+    s.approaching = Some(((0.4, 0.05), 0.5));
     // Nothing known behind: it stands.
     s.behind = 0.0;
     let (out, action) = guard(&def, &fp(), WheelCommand { v: 0.0, w: 0.0 }, &s);
