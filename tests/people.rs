@@ -1,9 +1,10 @@
 //! Issue 16's scenes, run with the camera: a crowd crossing between robot and target, a red
 //! look-alike crossing, a red look-alike walking beside the target and turning away, a
 //! corridor with people coming the other way, an impassive walker closing in on the waiting
-//! robot (which backs off: without it the walker meets the robot). Each passes its `expect` (no contact, the right
-//! final distance, the detection never on anyone else), and the look-alike crossing fails
-//! without the tracker (the old pixel rule follows the look-alike): the check can fail.
+//! robot. Each passes its `expect` (no contact, the right final distance, the detection never
+//! on anyone else); the look-alike crossing fails without the tracker (the old pixel rule
+//! follows the look-alike) and the walker meets a robot that does not back off: the checks
+//! can fail.
 //! Also the person-id labels of `render --labels` against a rendered frame.
 
 use std::path::Path;

@@ -221,8 +221,8 @@ impl Follower {
         }
         let returns = avoid::place(&self.scan_points, moved.compose(&scan.frame));
         if new_scan {
-            let reach = self.def.safety.back_off_distance + steer::WATCH_BEYOND;
-            self.front.push(scan.stamp, odom, &returns, reach);
+            self.front
+                .push(scan.stamp, odom, &returns, self.watch_reach());
         }
         returns
     }

@@ -23,7 +23,7 @@ const TRACK_SPACING: f64 = 0.02;
 const TRACK_TURN: f64 = 0.035;
 
 /// Scan points are kept this far beyond the back-off distance, m.
-pub(super) const WATCH_BEYOND: f64 = 1.0;
+const WATCH_BEYOND: f64 = 1.0;
 /// Scan points this near the tracked person's shirt (robot frame, m) are theirs: the watch
 /// for walkers leaves them to the rule for the person (their legs and body lie within a
 /// body's width of the shirt's surface).
@@ -72,6 +72,7 @@ impl FrontWatch {
     /// it came nearer (m/s, over the last two scan periods), when the nearest thing in the
     /// sector ahead has come nearer at more than `speed` m/s over those periods and nearer in
     /// the last one.
+    ///
     /// Points within `apart` m of `person` (robot frame: the tracked person, who has a rule
     /// of their own) are left out.
     pub(super) fn approaching(
@@ -116,6 +117,12 @@ impl FrontWatch {
     }
 }
 impl Follower {
+    /// How far from the laser the front watch keeps scan points, m: `back_off_distance` and
+    /// [`WATCH_BEYOND`] more, so that a walker is seen while still a second or two away.
+    pub(super) fn watch_reach(&self) -> f64 {
+        self.def.safety.back_off_distance + WATCH_BEYOND
+    }
+
     /// The return that blocks the robot's footprint swept straight ahead for `range` m past
     /// its front (the bare rectangle grown by the hard stop's margin): the paper's obstacle
     /// trigger, measured along the way the robot is going rather than all round a sector, so
@@ -312,7 +319,7 @@ impl Follower {
             .then(|| {
                 self.front.approaching(
                     odom,
-                    self.def.safety.back_off_distance + WATCH_BEYOND,
+                    self.watch_reach(),
                     self.def.safety.yield_speed,
                     person.map(|p| (p, PERSON_APART)),
                 )
