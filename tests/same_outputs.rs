@@ -5,7 +5,10 @@
 //! worked out per vertex (Gouraud shading), so the bodies' curved sides differ by a few levels
 //! of 255 and the detections on the target by small amounts. Since then, `crowd_crossing`
 //! alone (and the new `closing_walker`), for issue 16: a walker closing in on a standing robot
-//! is backed off from earlier and at their pace (`safety::WALKER_LEAD`).
+//! is backed off from earlier and at their pace (`safety::WALKER_LEAD`). Then, for issue 16's
+//! speed, people's parts drawn at a level of detail by depth and focal length
+//! (`render::mesh::PERSON_ERROR_PX`): 8 scenes whose people stand more than 2 m from the camera
+//! changed (every scene with an `expect` still passes, with its figures within a few mm).
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet

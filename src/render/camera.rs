@@ -113,9 +113,14 @@ impl Camera {
     pub fn submit(&mut self, gpu: &Gpu, world: &World) -> Result<()> {
         let eye = world.mount_pose(&self.def.mount).translation;
         let g = self.globals(world);
-        let view_proj = glam::Mat4::from_cols_array_2d(&g.view_proj);
+        let k = &self.target.intrinsics;
+        let view = super::mesh::PersonView {
+            view_proj: glam::Mat4::from_cols_array_2d(&g.view_proj),
+            view: glam::Mat4::from_cols_array_2d(&g.view),
+            focal_px: k.fx.max(k.fy) as f32,
+        };
         self.painter
-            .prepare_culled(gpu, world, Some(eye), None, Some(view_proj));
+            .prepare_culled(gpu, world, Some(eye), None, Some(&view));
         self.target
             .submit(gpu, &self.painter, &g, self.read_depth, world.time)
     }

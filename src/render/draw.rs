@@ -125,6 +125,8 @@ pub struct Painter {
     /// Instances the buffer holds.
     capacity: usize,
     scratch: Vec<Instance>,
+    /// The moving parts before grouping (reused by `mesh::body_instances`).
+    parts_scratch: Vec<(u8, Instance)>,
     counts: [u32; mesh::SHAPES],
     path_vb: Option<wgpu::Buffer>,
     path_count: u32,
@@ -276,6 +278,7 @@ impl Painter {
                 mapped_at_creation: false,
             }),
             scratch: Vec::with_capacity(capacity),
+            parts_scratch: Vec::with_capacity(capacity),
             capacity,
             counts: [0; mesh::SHAPES],
             path_vb: None,
@@ -302,19 +305,20 @@ impl Painter {
         self.prepare_culled(gpu, world, eye, paths, None);
     }
 
-    /// As [`Painter::prepare`]; with `view_proj` (the view's projection times view), people
-    /// wholly outside the view are left out (the image is the same: they would be clipped;
-    /// in a crowd most of the rasteriser's work is people behind or beside the camera).
+    /// As [`Painter::prepare`]; with `view` (the robot camera), obstacles and people wholly
+    /// outside the view are left out (the image is the same: they would be clipped; in a
+    /// crowd most of the rasteriser's work is people behind or beside the camera), and each
+    /// person's parts are drawn at their level of detail ([`mesh::PERSON_ERROR_PX`]).
     pub fn prepare_culled(
         &mut self,
         gpu: &Gpu,
         world: &World,
         eye: Option<glam::Vec3>,
         paths: Option<Paths<'_>>,
-        view_proj: Option<Mat4>,
+        view: Option<&mesh::PersonView>,
     ) {
         if let Some(eye) = eye {
-            self.order_nearest_first(gpu, eye, view_proj.as_ref());
+            self.order_nearest_first(gpu, eye, view.map(|v| &v.view_proj));
         }
         self.scratch.clear();
         // Instance 0 draws the static mesh, lit; instance 1 the paths, unlit.
@@ -325,7 +329,8 @@ impl Painter {
         mesh::body_instances(
             world,
             &self.look,
-            view_proj.as_ref().zip(eye),
+            view,
+            &mut self.parts_scratch,
             &mut self.scratch,
             &mut self.counts,
         );

@@ -298,47 +298,103 @@ pub enum Shape {
     Sphere,
 }
 
-/// People farther than this from the camera are drawn with the coarse shapes, m: at 5 m an
-/// 8-sided 0.25 m cylinder departs from a round one by at most 19 mm, under 0.3 pixel of the
-/// 320x240 camera, and its head's 4 rings by 2 mm (a crowd's triangles are most of a frame's
-/// rasterising on a software renderer: drawing every person at the near shapes' detail cost
-/// 200 people 7 ms a frame).
-pub const PERSON_LOD_DISTANCE: f32 = 5.0;
-/// Segments of the unit cylinder of the moving bodies (wheels, near people's legs and shirts):
-/// at 1 m from the camera a 0.25 m body departs from round by 4.8 mm, 0.36 pixel.
-const BODY_CYLINDER_SEGMENTS: usize = 16;
-/// Rings and segments of the unit sphere of the moving bodies (the caster, near heads): a
-/// 0.12 m head departs from round by 4.1 mm, 0.3 pixel at 1 m.
-const BODY_SPHERE: (usize, usize) = (6, 12);
-/// Segments of a far person's cylinders.
-const FAR_CYLINDER_SEGMENTS: usize = 8;
-/// Rings and segments of a far person's head.
-const FAR_SPHERE: (usize, usize) = (4, 8);
+/// How far a person's drawn outline may depart from round, in pixels at the robot camera's
+/// image centre: each part is drawn with the coarsest shape that stays within it (levels of
+/// detail by depth and focal length). At 0.3 px the default 320x240, 130-degree camera (74.6 px
+/// focal length) draws a 0.25 m body with 16 sides within 2.1 m, 12 to 4.7 m, 8 to 8.3 m and
+/// 6 past that, and a 0.12 m head with 6x12 faces within 2.3 m, 4x8 to 4.0 m, 3x6 to 8.7 m
+/// and 2x4 past that; a sharper camera draws finer shapes farther out. A crowd's triangles
+/// are most of a frame's work on a software renderer (about 0.25 us each on llvmpipe).
+pub const PERSON_ERROR_PX: f32 = 0.3;
+/// Levels of detail of a person's parts.
+pub const LEVELS: usize = 4;
+/// Segments of a person's cylinders at each level, finest first; the first is also the
+/// robot's wheels'.
+const CYLINDER_LEVELS: [usize; LEVELS] = [16, 12, 8, 6];
+/// Rings and segments of a person's head at each level, finest first; the first is also the
+/// robot's caster's.
+const SPHERE_LEVELS: [(usize, usize); LEVELS] = [(6, 12), (4, 8), (3, 6), (2, 4)];
 
-/// Instance groups, in draw order: cube, cylinder, sphere, then the coarse cylinder and
-/// sphere of far people.
-pub const SHAPES: usize = 5;
+/// Instance groups, in draw order: the cube, then each level's cylinder and sphere, finest
+/// first ([`shape_group`]).
+pub const SHAPES: usize = 1 + 2 * LEVELS;
 
-/// The unit shapes in one mesh, white, and each one's index range in it.
+/// The instance group of a part drawn as `shape` at level of detail `level` (the cube has one).
+pub fn shape_group(shape: Shape, level: usize) -> usize {
+    let level = level.min(LEVELS - 1);
+    match shape {
+        Shape::Cube => 0,
+        Shape::Cylinder => 1 + 2 * level,
+        Shape::Sphere => 2 + 2 * level,
+    }
+}
+
+/// The unit shapes in one mesh, white, and each group's index range in it.
 pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; SHAPES]) {
     let mut m = MeshData::default();
-    let mut range = |part: MeshData| {
+    let mut ranges: [std::ops::Range<u32>; SHAPES] = Default::default();
+    let mut add = |group: usize, part: MeshData| {
         let start = m.indices.len() as u32;
         m.append(&part);
-        start..m.indices.len() as u32
+        ranges[group] = start..m.indices.len() as u32;
     };
-    let cube = range(cuboid(Vec3::splat(0.5), [1.0; 3]));
-    let cyl = range(cylinder_of(
-        1.0,
-        -0.5,
-        0.5,
-        [1.0; 3],
-        BODY_CYLINDER_SEGMENTS,
-    ));
-    let sph = range(sphere_of(1.0, [1.0; 3], BODY_SPHERE.0, BODY_SPHERE.1));
-    let far_cyl = range(cylinder_of(1.0, -0.5, 0.5, [1.0; 3], FAR_CYLINDER_SEGMENTS));
-    let far_sph = range(sphere_of(1.0, [1.0; 3], FAR_SPHERE.0, FAR_SPHERE.1));
-    (m, [cube, cyl, sph, far_cyl, far_sph])
+    add(0, cuboid(Vec3::splat(0.5), [1.0; 3]));
+    for level in 0..LEVELS {
+        let n = CYLINDER_LEVELS[level];
+        add(
+            shape_group(Shape::Cylinder, level),
+            cylinder_of(1.0, -0.5, 0.5, [1.0; 3], n),
+        );
+        let (rings, segs) = SPHERE_LEVELS[level];
+        add(
+            shape_group(Shape::Sphere, level),
+            sphere_of(1.0, [1.0; 3], rings, segs),
+        );
+    }
+    (m, ranges)
+}
+
+/// How far a polygon of `n` sides departs from its circle, per unit radius.
+fn off_round(n: usize) -> f32 {
+    1.0 - (std::f32::consts::PI / n as f32).cos()
+}
+
+/// The coarsest level whose shape of `radius` (m) departs from round by at most `allowed` (m);
+/// `sides` gives a level's sides round.
+fn level_for(radius: f32, allowed: f32, sides: impl Fn(usize) -> usize) -> usize {
+    (1..LEVELS)
+        .take_while(|&k| radius * off_round(sides(k)) <= allowed)
+        .last()
+        .unwrap_or(0)
+}
+
+/// The robot camera as the people's shapes are chosen for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PersonView {
+    /// Projection times view (wgpu clip space): people wholly outside it are left out.
+    pub view_proj: Mat4,
+    /// World to view (x right, y up, z backward).
+    pub view: Mat4,
+    /// The larger of the two focal lengths, px.
+    pub focal_px: f32,
+}
+
+impl PersonView {
+    /// The levels of detail of the cylinders and of the head of a person whose middle is at
+    /// `at` (world frame), with body radius `body` and head radius `head` (m): at depth z one
+    /// pixel at the image centre spans z / f metres.
+    pub fn levels(&self, at: Vec3, body: f32, head: f32) -> (usize, usize) {
+        let depth = -self.view.transform_point3(at).z;
+        let allowed = PERSON_ERROR_PX * depth / self.focal_px;
+        // Behind the eye (or a NaN): the finest.
+        if !(depth > 0.0 && allowed > 0.0) {
+            return (0, 0);
+        }
+        (
+            level_for(body, allowed, |k| CYLINDER_LEVELS[k]),
+            level_for(head, allowed, |k| SPHERE_LEVELS[k].1),
+        )
+    }
 }
 
 /// Colours of the moving bodies, taken from the scene (people are drawn from their own
@@ -358,18 +414,22 @@ impl BodyLook {
     }
 }
 
-/// The moving bodies' instances this frame, grouped by shape in the order cube, cylinder,
-/// sphere, then the far people's coarse cylinder and sphere ([`SHAPES`]); `counts` gets how
-/// many of each.
+/// The moving bodies' instances this frame, grouped by shape ([`SHAPES`], [`shape_group`]);
+/// `counts` gets how many of each. `parts` is a scratch buffer (reused, cleared here). With
+/// `view` (the robot camera), people wholly outside its view are left out and each part gets
+/// its level of detail; without (the overview), every person is drawn at the finest.
 pub fn body_instances(
     world: &World,
     look: &BodyLook,
-    view: Option<(&Mat4, glam::Vec3)>,
+    view: Option<&PersonView>,
+    parts: &mut Vec<(u8, Instance)>,
     out: &mut Vec<Instance>,
     counts: &mut [u32; SHAPES],
 ) {
-    let view_proj = view.map(|v| v.0);
-    let eye = view.map(|v| v.1);
+    parts.clear();
+    let mut put = |group: usize, m: Mat4, color: Rgb| {
+        parts.push((group as u8, Instance::new(m, color, true)));
+    };
     let base = world.robot_base_pose();
     let base = Mat4::from_rotation_translation(base.rotation, base.translation);
     let [len, width, height] = world.robot.body_size.map(|v| v as f32);
@@ -379,101 +439,81 @@ pub fn body_instances(
     let ww = robot::WHEEL_WIDTH as f32;
     let cr = robot::CASTER_RADIUS as f32;
     let scaled = |t: Vec3, s: Vec3| Mat4::from_translation(t) * Mat4::from_scale(s);
-    let start = out.len();
-    // Cubes: the chassis, its underside CHASSIS_CLEARANCE above the floor.
-    out.push(Instance::new(
+    // The chassis, its underside CHASSIS_CLEARANCE above the floor.
+    put(
+        0,
         base * scaled(
             Vec3::new(0.0, 0.0, clear + height / 2.0),
             Vec3::new(len, width, height),
         ),
         look.robot,
-        true,
-    ));
-    counts[0] = (out.len() - start) as u32;
-    // Cylinders: wheels (the unit cylinder stands along z; tip it onto the axle, y), then the
-    // person's legs and shirt.
+    );
+    // The wheels (the unit cylinder stands along z; tip it onto the axle, y).
     let tip = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
     for side in [1.0f32, -1.0] {
         let m = base
             * Mat4::from_translation(Vec3::new(0.0, side * track / 2.0, r))
             * tip
             * Mat4::from_scale(Vec3::new(r, r, ww));
-        out.push(Instance::new(m, WHEEL_COLOR, true));
+        put(shape_group(Shape::Cylinder, 0), m, WHEEL_COLOR);
     }
-    // Every person: legs and shirt (cylinders) here, heads with the spheres below.
-    let people = || {
-        world.people.iter().filter_map(|h| {
-            let (x, y) = h.position(&world.physics);
-            if let Some(m) = view_proj
-                && outside_view(
-                    m,
-                    x as f32,
-                    y as f32,
-                    h.def.radius as f32,
-                    h.def.height as f32,
-                )
-            {
-                return None;
-            }
-            let at = Mat4::from_rotation_translation(
-                Quat::from_rotation_z(h.heading as f32),
-                Vec3::new(x as f32, y as f32, 0.0),
-            );
-            let far =
-                eye.is_some_and(|e| (e.x - x as f32).hypot(e.y - y as f32) > PERSON_LOD_DISTANCE);
-            Some((BodyParts::of(&h.def), &h.def, at, far))
-        })
-    };
-    let cylinders = |out: &mut Vec<Instance>, far: bool| {
-        for (parts, def, at, _) in people().filter(|p| p.3 == far) {
-            let upright = |(z0, z1): (f64, f64), radius: f64| {
-                let (z0, z1, radius) = (z0 as f32, z1 as f32, radius as f32);
-                at * scaled(
-                    Vec3::new(0.0, 0.0, (z0 + z1) / 2.0),
-                    Vec3::new(radius, radius, z1 - z0),
-                )
-            };
-            out.push(Instance::new(
-                upright(parts.legs, parts.legs_radius),
-                def.legs_color,
-                true,
-            ));
-            out.push(Instance::new(
-                upright(parts.shirt, parts.shirt_radius),
-                def.shirt_color,
-                true,
-            ));
-        }
-    };
-    let heads = |out: &mut Vec<Instance>, far: bool| {
-        for (parts, def, at, _) in people().filter(|p| p.3 == far) {
-            out.push(Instance::new(
-                at * scaled(
-                    Vec3::new(0.0, 0.0, parts.head_z as f32),
-                    Vec3::splat(parts.head_radius as f32),
-                ),
-                def.head_color,
-                true,
-            ));
-        }
-    };
-    cylinders(out, false);
-    counts[1] = (out.len() - start) as u32 - counts[0];
-    // Spheres: the rear caster, then the people's heads.
-    out.push(Instance::new(
+    // The rear caster.
+    put(
+        shape_group(Shape::Sphere, 0),
         base * scaled(Vec3::new(-len / 2.0 + cr + 0.02, 0.0, cr), Vec3::splat(cr)),
         WHEEL_COLOR,
-        true,
-    ));
-    heads(out, false);
-    counts[2] = (out.len() - start) as u32 - counts[0] - counts[1];
-    // The coarse shapes: far people's legs and shirts, then their heads.
-    let before = out.len();
-    cylinders(out, true);
-    counts[3] = (out.len() - before) as u32;
-    let before = out.len();
-    heads(out, true);
-    counts[4] = (out.len() - before) as u32;
+    );
+    // Every person in view: legs and shirt (cylinders), head (a sphere).
+    for h in &world.people {
+        let (x, y) = h.position(&world.physics);
+        let (def, body) = (&h.def, BodyParts::of(&h.def));
+        let (xf, yf) = (x as f32, y as f32);
+        let (radius, tall) = (def.radius as f32, def.height as f32);
+        if view.is_some_and(|v| outside_view(&v.view_proj, xf, yf, radius, tall)) {
+            continue;
+        }
+        let (cylinders, head) = view.map_or((0, 0), |v| {
+            let widest = body.shirt_radius.max(body.legs_radius) as f32;
+            v.levels(
+                Vec3::new(xf, yf, tall / 2.0),
+                widest,
+                body.head_radius as f32,
+            )
+        });
+        let at = Mat4::from_rotation_translation(
+            Quat::from_rotation_z(h.heading as f32),
+            Vec3::new(xf, yf, 0.0),
+        );
+        let upright = |(z0, z1): (f64, f64), radius: f64| {
+            let (z0, z1, radius) = (z0 as f32, z1 as f32, radius as f32);
+            at * scaled(
+                Vec3::new(0.0, 0.0, (z0 + z1) / 2.0),
+                Vec3::new(radius, radius, z1 - z0),
+            )
+        };
+        let cyl = shape_group(Shape::Cylinder, cylinders);
+        put(cyl, upright(body.legs, body.legs_radius), def.legs_color);
+        put(cyl, upright(body.shirt, body.shirt_radius), def.shirt_color);
+        put(
+            shape_group(Shape::Sphere, head),
+            at * scaled(
+                Vec3::new(0.0, 0.0, body.head_z as f32),
+                Vec3::splat(body.head_radius as f32),
+            ),
+            def.head_color,
+        );
+    }
+    // Group by group, each in the order put.
+    for (g, count) in counts.iter_mut().enumerate() {
+        let before = out.len();
+        out.extend(
+            parts
+                .iter()
+                .filter(|(group, _)| *group as usize == g)
+                .map(|(_, i)| *i),
+        );
+        *count = (out.len() - before) as u32;
+    }
 }
 
 /// True when the upright box round a person (axis at (x, y), radius `r`, height `h`) lies
@@ -618,6 +658,87 @@ mod tests {
         assert!(outward(&sphere(1.0, [1.0; 3])));
         let (m, r) = unit_shapes();
         assert!(outward(&m));
+        assert_eq!(r[SHAPES - 1].end as usize, m.indices.len());
+    }
+
+    #[test]
+    fn people_get_coarser_with_depth_and_finer_with_focal_length() {
+        let view = |f: f32| PersonView {
+            view_proj: Mat4::IDENTITY,
+            // An eye at the origin looking along +x, z up (x right, y up, z backward).
+            view: Mat4::from_cols(
+                glam::Vec4::new(0.0, 0.0, -1.0, 0.0),
+                glam::Vec4::new(-1.0, 0.0, 0.0, 0.0),
+                glam::Vec4::new(0.0, 1.0, 0.0, 0.0),
+                glam::Vec4::W,
+            ),
+            focal_px: f,
+        };
+        // The default camera: 320 px across 130 degrees; the default person's 0.25 m body and
+        // 0.12 m head, at the distances PERSON_ERROR_PX's documentation gives.
+        let f = 160.0 / 65f32.to_radians().tan();
+        let v = view(f);
+        let at = |d: f32| Vec3::new(d, 0.0, 0.9);
+        for (d, want) in [
+            (1.0, (0, 0)),
+            (2.0, (0, 0)),
+            (2.2, (1, 0)),
+            (2.4, (1, 1)),
+            (4.1, (1, 2)),
+            (4.8, (2, 2)),
+            (8.4, (3, 2)),
+            (8.8, (3, 3)),
+            (25.0, (3, 3)),
+        ] {
+            assert_eq!(v.levels(at(d), 0.25, 0.12), want, "at {d} m");
+        }
+        // Twice the focal length: the same levels twice as far; behind the eye, the finest.
+        let sharp = view(2.0 * f);
+        for d in [1.0, 2.2, 2.4, 4.1, 4.8, 8.4, 8.8] {
+            assert_eq!(
+                sharp.levels(at(2.0 * d), 0.25, 0.12),
+                v.levels(at(d), 0.25, 0.12),
+                "at {d} m"
+            );
+            assert_eq!(v.levels(at(-d), 0.25, 0.12), (0, 0));
+        }
+        // Every coarser level chosen keeps the outline within the budget at that depth.
+        for d in [1.0f32, 3.0, 6.0, 12.0] {
+            let (c, h) = v.levels(at(d), 0.25, 0.12);
+            let px = |r: f32, n: usize| r * off_round(n) * f / d;
+            // (the finest is drawn whatever it departs by: 0.36 px at 1 m)
+            assert!(
+                px(0.25, CYLINDER_LEVELS[c]) <= PERSON_ERROR_PX || c == 0,
+                "body at {d} m"
+            );
+            assert!(
+                px(0.12, SPHERE_LEVELS[h].1) <= PERSON_ERROR_PX || h == 0,
+                "head at {d} m"
+            );
+        }
+    }
+
+    #[test]
+    fn shape_groups_are_the_unit_shapes_ranges() {
+        let (m, r) = unit_shapes();
+        let mut seen = std::collections::BTreeSet::new();
+        for level in 0..LEVELS {
+            for shape in [Shape::Cylinder, Shape::Sphere] {
+                assert!(seen.insert(shape_group(shape, level)));
+            }
+        }
+        assert!(seen.insert(shape_group(Shape::Cube, 0)));
+        assert_eq!(seen.len(), SHAPES);
+        // Coarser levels have fewer triangles, and the ranges tile the mesh in group order.
+        let tris = |g: usize| r[g].len() / 3;
+        for level in 1..LEVELS {
+            for shape in [Shape::Cylinder, Shape::Sphere] {
+                assert!(tris(shape_group(shape, level)) < tris(shape_group(shape, level - 1)));
+            }
+        }
+        for g in 1..SHAPES {
+            assert_eq!(r[g].start, r[g - 1].end);
+        }
         assert_eq!(r[SHAPES - 1].end as usize, m.indices.len());
     }
 
