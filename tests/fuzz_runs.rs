@@ -7,7 +7,7 @@
 //!   scene has none), every events.jsonl line and metrics.json parse, and vision.csv rows are
 //!   whole;
 //! - the robot's base and the person's capsule never stand inside an obstacle's footprint
-//!   beyond 5 cm (the solver's and the character controller's tolerance); obstacles lower
+//!   beyond 5 cm (the solver's and the people's sweeps' tolerance); obstacles lower
 //!   than the robot's wheel radius, or than the person's bottom hemisphere, are climbed and
 //!   are not checked for that body;
 //! - a verdict is computed (every generated scene has an `expect` section).

@@ -8,7 +8,9 @@
 //! is backed off from earlier and at their pace (`safety::WALKER_LEAD`). Then, for issue 16's
 //! speed, people's parts drawn at a level of detail by depth and focal length
 //! (`render::mesh::PERSON_ERROR_PX`): 8 scenes whose people stand more than 2 m from the camera
-//! changed (every scene with an `expect` still passes, with its figures within a few mm).
+//! changed (every scene with an `expect` still passes, with its figures within a few mm);
+//! then the people's moves swept by a planar slide of shape casts instead of rapier's
+//! character controller (`corridor_oncoming` and `slalom_posts` changed; both pass).
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet

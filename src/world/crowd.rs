@@ -10,8 +10,8 @@
 //! defaults). Neighbours are found through a uniform grid of `cutoff`-sized cells, so a step
 //! costs about n times the few people near each, not n².
 //!
-//! The model only chooses velocities: the bodies then move with rapier's character controller
-//! ([`Human::walk`]), which stops them at walls, the robot and one another whatever the forces
+//! The model only chooses velocities: the bodies then move by swept shape casts
+//! ([`Human::walk`]), which stop them at walls, the robot and one another whatever the forces
 //! say. A walker that makes no progress for `stuck_after` seconds takes its next goal (on a
 //! cycle) or steps aside for a while, alternating sides, and never stands frozen for good.
 
@@ -26,12 +26,12 @@ use crate::scene::people::Heed;
 /// Height at which a person meets obstacles, m (the pedestrian model is planar).
 const WAIST: f64 = 0.5;
 /// Clearances are looked for up to this far, m: a walker with this much room all round moves
-/// without the character controller's sweeps (nothing is near enough to meet in a step).
+/// without the sweeps (nothing is near enough to meet in a step).
 pub const CLEAR_CAP: f64 = 1.2;
 /// People closer than this (surface to surface, m) hold back their approach to each other.
 const TOUCH_GAP: f64 = 0.03;
 /// People nearer than this many (within a step's reach) are kept apart by the model; past it
-/// a walker's move is swept by the character controller.
+/// a walker's move is swept.
 const NEAR_KEPT: usize = 8;
 /// Margin on the reach within which two people may meet in a step, m.
 const NEAR_MARGIN: f64 = 0.05;
@@ -273,7 +273,7 @@ impl Crowd {
             let mut out = Pushed::default();
             let mut crowded = false;
             // `clear` is the room to obstacles and the robot only: people are kept apart by
-            // the model, not by the character controller's sweeps.
+            // the model, not by the sweeps.
             let mut clear = CLEAR_CAP;
             let cutoff2 = def.cutoff * def.cutoff;
             if n > 1 {
@@ -400,7 +400,7 @@ impl Crowd {
                 }
             }
             out.force = f;
-            // More people near than kept: the character controller sweeps the moves.
+            // More people near than kept: the moves are swept.
             out.clear = if crowded { 0.0 } else { clear };
             self.pushed.push(out);
         }

@@ -1,11 +1,11 @@
-//! A person: a kinematic capsule moved by rapier's kinematic character controller, so that it
-//! slides along walls, the robot and other people and passes through none of them. What the
+//! A person: a kinematic capsule whose moves are swept against walls, the robot and other
+//! people (shape casts, [`slide`]), so that it slides along them and passes through none of
+//! them. What the
 //! person wants (its [`Intent`]) comes from its motion here; how it walks, pushed by others,
 //! from the pedestrian model (`world::crowd`).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rapier3d::control::{CharacterLength, KinematicCharacterController};
 use rapier3d::parry::shape::Capsule;
 use rapier3d::prelude::*;
 
@@ -14,7 +14,7 @@ use crate::geom::wrap_angle;
 use crate::scene::{HumanDef, MotionDef, RandomWalkDef, WaypointDef};
 
 /// Height of the capsule's bottom above the floor, m: a small gap keeps the floor out of the
-/// character controller's sweeps.
+/// sweeps.
 pub const FOOT_CLEARANCE: f64 = 0.02;
 
 /// How the person is drawn: legs, shirt and head, as heights above the floor (m). The shirt
@@ -100,8 +100,7 @@ pub enum Intent {
     Exact(f64, f64),
 }
 
-/// Room beyond a step's length under which a walker's move is swept by the character
-/// controller, m.
+/// Room beyond a step's length under which a walker's move is swept ([`slide`]), m.
 const FREE_MARGIN: f64 = 0.05;
 
 /// How close to a waypoint counts as reached, m: a person pushed aside by others never hits
@@ -134,7 +133,6 @@ pub struct Human {
     /// Half extents of the floor, m: a random walk turns back before the edge.
     floor_half: [f64; 2],
     shape: Capsule,
-    controller: KinematicCharacterController,
     motion: Motion,
     clock: f64,
     /// Seconds walked with too little progress (see `PedestrianDef::stuck_after`).
@@ -167,9 +165,9 @@ impl Human {
         let collider = physics.insert_collider(
             ColliderBuilder::capsule_z(half, def.radius as Real)
                 // Contacts with the robot only: a kinematic body against a fixed obstacle is
-                // never resolved by the solver (the character controller keeps people off
+                // never resolved by the solver (the sweeps of `slide` keep people off
                 // walls), so those pairs would be narrow-phase work for nothing. The
-                // controller's own queries, the laser and the camera's truth still see people.
+                // sweeps' own queries, the laser and the camera's truth still see people.
                 .collision_groups(InteractionGroups::new(
                     GROUP_HUMAN,
                     GROUP_ROBOT,
@@ -178,14 +176,6 @@ impl Human {
                 .user_data(UD_PERSON0 + id as u128),
             Some(body),
         );
-        let controller = KinematicCharacterController {
-            up: Vector::Z,
-            offset: CharacterLength::Absolute(0.01),
-            slide: true,
-            snap_to_ground: None,
-            autostep: None,
-            ..KinematicCharacterController::default()
-        };
         let path = |w: &Vec<WaypointDef>, cycle| Motion::Path {
             waypoints: w.clone(),
             next: 0,
@@ -249,7 +239,6 @@ impl Human {
             wanted: (0.0, 0.0),
             floor_half: [floor_size[0] / 2.0, floor_size[1] / 2.0],
             shape,
-            controller,
             motion,
             clock: 0.0,
             stuck: 0.0,
@@ -439,15 +428,8 @@ impl Human {
         let moved = {
             let qp = body_queries(physics, self.collider);
             let pos = *physics.bodies[self.body].position();
-            let m = self.controller.move_shape(
-                dt as Real,
-                &qp,
-                &self.shape,
-                &pos,
-                Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0),
-                |_| {},
-            );
-            (pos, m.translation)
+            let wish = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
+            (pos, slide(&qp, &self.shape, &pos, wish))
         };
         let (pos, mut t) = moved;
         t.z = 0.0;
@@ -460,6 +442,57 @@ impl Human {
             b.set_next_kinematic_translation(pos.translation + t);
         }
     }
+}
+
+/// Casts a move makes at most: along the wish, then along what each surface met leaves of it.
+const SLIDE_CASTS: usize = 4;
+/// The gap a moving body keeps to what it meets, m.
+const SKIN: Real = 0.01;
+/// Moves shorter than this are not cast, m.
+const SLIDE_MIN: Real = 1e-5;
+
+/// How far a body at `start` gets of the horizontal move `wish`: cast along the move, stop
+/// [`SKIN`] short of the first surface met, and go on along that surface (the part of the
+/// move into it taken away), up to [`SLIDE_CASTS`] casts. Planar: people walk on a flat floor
+/// and the obstacles stand upright, so the floor and slopes (rapier's character controller
+/// handles both, at several times the cost) never come into it.
+fn slide(qp: &QueryPipeline<'_>, shape: &Capsule, start: &Pose, wish: Vector) -> Vector {
+    let mut moved = Vector::ZERO;
+    let mut left = Vector::new(wish.x, wish.y, 0.0);
+    for _ in 0..SLIDE_CASTS {
+        let len = left.length();
+        if len <= SLIDE_MIN {
+            break;
+        }
+        let dir = left / len;
+        let at = Pose::from_translation(moved) * *start;
+        let options = rapier3d::parry::query::ShapeCastOptions {
+            target_distance: SKIN,
+            stop_at_penetration: false,
+            max_time_of_impact: len,
+            compute_impact_geometry_on_penetration: true,
+        };
+        let Some((_, hit)) = qp.cast_shape(&at, dir, shape, options) else {
+            moved += left;
+            break;
+        };
+        let go = dir * hit.time_of_impact;
+        moved += go;
+        left -= go;
+        // The surface's normal, out of what was met (world frame), flattened: the part of
+        // what is left that runs into it is taken away.
+        let n = Vector::new(hit.normal1.x, hit.normal1.y, 0.0);
+        let n_len = n.length();
+        if n_len <= SLIDE_MIN {
+            break;
+        }
+        let n = n / n_len;
+        let into = left.dot(n);
+        if into < 0.0 {
+            left -= n * into;
+        }
+    }
+    moved
 }
 
 /// Shape queries for a walking person: obstacles, the robot and the other people (never the
@@ -546,4 +579,61 @@ fn steer_clear(
         }
     }
     wrap_angle(heading + std::f64::consts::PI)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A world with one wall: the face x = 1, from y = -5 to 5, 2 m tall.
+    fn wall() -> PhysicsWorld {
+        let mut physics = PhysicsWorld::default();
+        physics.insert_collider(
+            ColliderBuilder::cuboid(0.5, 5.0, 1.0)
+                .translation(Vector::new(1.5, 0.0, 1.0))
+                .collision_groups(InteractionGroups::new(
+                    GROUP_OBSTACLE,
+                    Group::ALL,
+                    InteractionTestMode::And,
+                )),
+            None,
+        );
+        physics.detect_collisions(&(), &());
+        physics
+    }
+
+    fn slide_from(x: Real, wish: Vector) -> Vector {
+        let physics = wall();
+        let qp = queries_of(&physics, GROUP_OBSTACLE);
+        let shape = Capsule::new_z(0.6, 0.25);
+        let start = Pose::from_translation(Vector::new(x, 0.0, 0.87));
+        slide(&qp, &shape, &start, wish)
+    }
+
+    #[test]
+    fn a_move_with_room_is_taken_whole() {
+        let wish = Vector::new(0.1, 0.05, 0.0);
+        let moved = slide_from(0.0, wish);
+        assert!((moved - wish).length() < 1e-6, "{moved:?}");
+    }
+
+    #[test]
+    fn a_move_into_a_wall_stops_short_of_it_and_goes_on_along_it() {
+        // The body's surface 0.05 m from the wall, walking 0.1 m in and 0.1 m along.
+        let moved = slide_from(0.70, Vector::new(0.1, 0.1, 0.0));
+        let surface = 0.70 + moved.x + 0.25;
+        assert!(surface <= 1.0 - SKIN + 1e-4, "surface at {surface}");
+        assert!(surface >= 1.0 - SKIN - 1e-3, "stopped early, at {surface}");
+        // Along the wall it keeps what the cut leaves: more than the half walked before the
+        // wall, never more than the whole.
+        assert!(moved.y > 0.05 && moved.y <= 0.1 + 1e-6, "{moved:?}");
+        assert_eq!(moved.z, 0.0);
+    }
+
+    #[test]
+    fn a_move_straight_at_a_wall_touching_it_goes_nowhere() {
+        let start = 1.0 - 0.25 - SKIN;
+        let moved = slide_from(start, Vector::new(0.05, 0.0, 0.0));
+        assert!(moved.length() < 1e-3, "{moved:?}");
+    }
 }

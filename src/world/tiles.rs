@@ -1,6 +1,6 @@
 //! Large obstacles as compounds of small pieces (issue 14).
 //!
-//! rapier's character controller and parry's contact queries run in f32 and lose the contact
+//! parry's shape casts (the people's sweeps) and contact queries run in f32 and lose the contact
 //! with a long box or wall: measured with the person walking into a box face (1 m box: stops
 //! at the face; 10 m: 2 cm deep; 100 m: 4 cm; 1 km: 11 cm; 10 km: 0.7 m), a wall of 5 km or
 //! longer lets the person walk straight through, and a wall of 1e20 m panics inside parry's
