@@ -74,6 +74,27 @@ pub fn encode_gray16(values: &[u16], w: u32, h: u32, path: &Path) -> Result<Vec<
 /// Depth in metres to 16-bit millimetres: 0 where there is no depth (inf, NaN, <= 0),
 /// saturated at 65535 (65.535 m).
 pub fn depth_to_mm(depth: &[f32]) -> Vec<u16> {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { depth_to_mm_avx2(depth) };
+    }
+    depth_to_mm_portable(depth)
+}
+
+/// [`depth_to_mm`] as the baseline target compiles it (SSE2 on x86-64: four at a time).
+fn depth_to_mm_portable(depth: &[f32]) -> Vec<u16> {
+    depth.iter().map(|&d| mm_of(d)).collect()
+}
+
+/// The same loop compiled for AVX2 (eight at a time): the same IEEE operations, so the same
+/// values; a recording converts every frame's depth on the writer thread.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn depth_to_mm_avx2(depth: &[f32]) -> Vec<u16> {
     depth.iter().map(|&d| mm_of(d)).collect()
 }
 
@@ -243,6 +264,25 @@ mod tests {
             depth_to_mm(&[f32::INFINITY, 1.2345, 70.0, -1.0, f32::NAN]),
             vec![0, 1235, 65535, 0, 0]
         );
+    }
+
+    /// The AVX2 loop gives what the portable one gives, specials and every length's tail included.
+    #[test]
+    fn millimetres_the_same_either_way() {
+        let mut values: Vec<f32> =
+            vec![f32::INFINITY, f32::NEG_INFINITY, f32::NAN, -1.0, -0.0, 0.0];
+        values.extend((0..5000).map(|i| i as f32 * 0.013_7 + 0.000_5));
+        values.extend([0.0625, 65.5345, 65.536, 1e30, f32::MIN_POSITIVE, 1e-7]);
+        for n in (0..40).chain([values.len()]) {
+            let part = &values[..n];
+            let portable = depth_to_mm_portable(part);
+            assert_eq!(depth_to_mm(part), portable, "{n} values");
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 is present.
+                assert_eq!(unsafe { depth_to_mm_avx2(part) }, portable, "{n} values");
+            }
+        }
     }
 
     /// The add-a-half rounding equals libm's round for every f32 from 0 to 70 m (every
