@@ -1,8 +1,7 @@
 //! A person: a kinematic capsule whose moves are swept against walls, the robot and other
-//! people (shape casts, [`slide`]), so that it slides along them and passes through none of
-//! them. What the
-//! person wants (its [`Intent`]) comes from its motion here; how it walks, pushed by others,
-//! from the pedestrian model (`world::crowd`).
+//! people (planar shape casts, `slide`), so that it slides along them and passes through none
+//! of them. What the person wants (its [`Intent`]) comes from its motion here; how it walks,
+//! pushed by others, from the pedestrian model (`world::crowd`).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
