@@ -82,7 +82,9 @@ pub fn depth_to_mm(depth: &[f32]) -> Vec<u16> {
     depth_to_mm_portable(depth)
 }
 
-/// [`depth_to_mm`] as the baseline target compiles it (SSE2 on x86-64: four at a time).
+/// [`depth_to_mm`] as the baseline target compiles it (SSE2 on x86-64: four at a time);
+/// always inlined, so that [`depth_to_mm_avx2`] compiles the same loop for AVX2.
+#[inline(always)]
 fn depth_to_mm_portable(depth: &[f32]) -> Vec<u16> {
     depth.iter().map(|&d| mm_of(d)).collect()
 }
@@ -95,7 +97,7 @@ fn depth_to_mm_portable(depth: &[f32]) -> Vec<u16> {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn depth_to_mm_avx2(depth: &[f32]) -> Vec<u16> {
-    depth.iter().map(|&d| mm_of(d)).collect()
+    depth_to_mm_portable(depth)
 }
 
 /// One depth in metres as [`depth_to_mm`] gives it, rounded half away from zero. An `f32`

@@ -424,14 +424,15 @@ impl Human {
             self.moved = (vx, vy);
             return;
         }
-        let moved = {
-            let qp = body_queries(physics, self.collider);
-            let pos = *physics.bodies[self.body].position();
-            let wish = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
-            (pos, slide(&qp, &self.shape, &pos, wish))
-        };
-        let (pos, mut t) = moved;
-        t.z = 0.0;
+        let pos = *physics.bodies[self.body].position();
+        let wish = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
+        // Horizontal: the slide never moves the body up or down.
+        let t = slide(
+            &body_queries(physics, self.collider),
+            &self.shape,
+            &pos,
+            wish,
+        );
         let step = (t.x as f64).hypot(t.y as f64);
         self.walked += step;
         self.moved = (t.x as f64 / dt, t.y as f64 / dt);
