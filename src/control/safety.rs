@@ -152,22 +152,66 @@ pub fn first_contact(
         .max((w * t_max).abs() / 1f64.to_radians())
         .ceil() as usize)
         .clamp(1, 400);
-    for k in 1..=steps {
-        let t = t_max * k as f64 / steps as f64;
-        let q = arc_pose(v, w, t);
-        // The arc pose lies within its arc length of the axle, and the footprint within its
-        // reach of the pose: points farther than both and the limit cannot be touched yet.
-        let bound = v.abs() * t + fp.reach() + limit + 1e-9;
-        let hit = near.iter().take_while(|p| p.0 <= bound).any(|p| {
+    // Each point is tried at the samples in order, but a point found `c` clear of the
+    // footprint cannot come within the limit sooner than (c - limit) / `speed` later: no
+    // point of the rectangle moves faster than `speed`. Those samples are skipped; the
+    // first sample at which any point touches is the same as trying every point at every
+    // sample, for a fraction of the cost when the points stand well off the arc.
+    let speed = v.abs() + w.abs() * fp.reach();
+    let per_second = steps as f64 / t_max;
+    // the first sample at which a point touches, over the points tried so far
+    let mut first = steps + 1;
+    let bound_at =
+        |k: usize| v.abs() * (t_max * k as f64 / steps as f64) + fp.reach() + limit + 1e-9;
+    for p in &near {
+        // Nearest first: a point out of range at every sample before the first contact
+        // found, and every point after it, cannot make it sooner.
+        if p.0 > bound_at(first - 1) {
+            break;
+        }
+        // A point beyond the footprint's reach is first in range at about this sample (a
+        // sample early, so that rounding never starts it late).
+        let mut k = if v != 0.0 {
+            let ahead = (p.0 - fp.reach() - limit) / v.abs();
+            ((ahead * per_second).floor() - 1.0).max(1.0) as usize
+        } else {
+            1
+        };
+        while k < first {
+            let t = t_max * k as f64 / steps as f64;
+            // The arc pose lies within its arc length of the axle, and the footprint within
+            // its reach of the pose: points farther than both and the limit cannot be
+            // touched yet.
+            if p.0 > bound_at(k) {
+                if v == 0.0 {
+                    break;
+                }
+                k += 1;
+                continue;
+            }
+            let q = arc_pose(v, w, t);
             let (x, y) = q.inverse_transform_point(p.1, p.2);
             let c2 = clearance_squared(fp, x, y);
-            c2 <= 0.0 || c2 < limit2
-        });
-        if hit {
-            return Some(t);
+            if c2 <= 0.0 || c2 < limit2 {
+                first = k;
+                break;
+            }
+            if speed <= 0.0 {
+                // standing still: what is clear now stays clear
+                break;
+            }
+            // A nanometre under the bound covers the rounding of the clearance; the floor
+            // may land on a sample that is still safe, never past one that is not.
+            let lead = (c2.sqrt() - limit - 1e-9) / speed;
+            let next = (k as f64 + lead * per_second).floor();
+            k = if next > k as f64 {
+                next.min(first as f64) as usize
+            } else {
+                k + 1
+            };
         }
     }
-    None
+    (first <= steps).then(|| t_max * first as f64 / steps as f64)
 }
 
 /// The free length ahead along (v, w) for up to `t_max` s, m: `v * t` at the first contact,

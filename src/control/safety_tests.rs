@@ -208,3 +208,101 @@ fn something_walking_at_the_robot_gets_room_when_the_way_back_is_known() {
     assert!(!matches!(action, Action::BackOff { .. }), "{action:?}");
     assert!(out.v >= 0.0, "{out:?}");
 }
+
+/// Every sample of the arc against every point, nearest first: the sweep as it was before
+/// the skipping, kept to check that the skipping finds the same first contact.
+fn first_contact_every_sample(
+    points: &[(f64, f64)],
+    v: f64,
+    w: f64,
+    fp: &Footprint,
+    margin: f64,
+    t_max: f64,
+) -> Option<f64> {
+    let margin = margin.max(0.0);
+    let travel = v.abs() * t_max;
+    let reach = fp.reach() + margin + travel;
+    let mut near: Vec<(f64, f64, f64)> = points
+        .iter()
+        .filter(|p| p.0 * p.0 + p.1 * p.1 <= reach * reach)
+        .map(|p| (p.0.hypot(p.1), p.0, p.1))
+        .collect();
+    near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    let now = near
+        .iter()
+        .map(|p| clearance_squared(fp, p.1, p.2))
+        .fold(f64::INFINITY, f64::min)
+        .sqrt();
+    let limit = (margin.min(now) - 1e-3).max(0.0);
+    let steps = ((travel / 0.01)
+        .max((w * t_max).abs() / 1f64.to_radians())
+        .ceil() as usize)
+        .clamp(1, 400);
+    (1..=steps)
+        .map(|k| t_max * k as f64 / steps as f64)
+        .find(|&t| {
+            let q = arc_pose(v, w, t);
+            let bound = v.abs() * t + fp.reach() + limit + 1e-9;
+            near.iter().take_while(|p| p.0 <= bound).any(|p| {
+                let (x, y) = q.inverse_transform_point(p.1, p.2);
+                let c2 = clearance_squared(fp, x, y);
+                c2 <= 0.0 || c2 < limit * limit
+            })
+        })
+}
+
+/// The sweep that skips samples a point cannot touch finds, to the bit, the contact that
+/// trying every point at every sample finds: scans of scattered points, posts and walls
+/// alongside, arcs forward, back, turning in place and standing, margins from none to 0.3 m.
+#[test]
+fn skipping_samples_finds_the_same_first_contact() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(17);
+    let fp = fp();
+    let (mut hits, mut misses) = (0, 0);
+    for case in 0..3000 {
+        let n = rng.random_range(0..60);
+        let spread = rng.random_range(0.3..4.0);
+        let mut pts: Vec<(f64, f64)> = (0..n)
+            .map(|_| {
+                (
+                    rng.random_range(-spread..spread),
+                    rng.random_range(-spread..spread),
+                )
+            })
+            .collect();
+        if case % 3 == 0 {
+            // a wall alongside, a few centimetres to a few decimetres off
+            let off = fp.half_width + rng.random_range(0.0..0.3);
+            pts.extend((0..40).map(|i| (-1.0 + 0.05 * i as f64, off)));
+        }
+        let v = match case % 5 {
+            0 => 0.0,
+            1 => -rng.random_range(0.0..0.6),
+            _ => rng.random_range(0.0..1.2),
+        };
+        let w = match case % 4 {
+            0 => 0.0,
+            _ => rng.random_range(-1.5..1.5),
+        };
+        let margin = [0.0, 0.05, 0.15, 0.3][case % 4];
+        let t_max = rng.random_range(0.1..3.0);
+        let got = first_contact(&pts, v, w, &fp, margin, t_max);
+        let want = first_contact_every_sample(&pts, v, w, &fp, margin, t_max);
+        assert_eq!(
+            got.map(f64::to_bits),
+            want.map(f64::to_bits),
+            "case {case}: v {v}, w {w}, margin {margin}, t_max {t_max}: {got:?} against {want:?}"
+        );
+        if got.is_some() {
+            hits += 1;
+        } else {
+            misses += 1;
+        }
+    }
+    // both outcomes are well represented
+    assert!(
+        hits > 500 && misses > 500,
+        "{hits} contacts, {misses} clear"
+    );
+}
