@@ -161,6 +161,7 @@ pub fn first_contact(
     let per_second = steps as f64 / t_max;
     // the first sample at which a point touches, over the points tried so far
     let mut first = steps + 1;
+    let mut poses: Vec<Option<(f64, f64, f64, f64)>> = vec![None; steps + 1];
     let bound_at =
         |k: usize| v.abs() * (t_max * k as f64 / steps as f64) + fp.reach() + limit + 1e-9;
     for p in &near {
@@ -189,8 +190,16 @@ pub fn first_contact(
                 k += 1;
                 continue;
             }
-            let q = arc_pose(v, w, t);
-            let (x, y) = q.inverse_transform_point(p.1, p.2);
+            // The sample's pose and the sine and cosine of its heading, each worked out
+            // once however many points are tried there (the same arithmetic as
+            // `Pose2::inverse_transform_point`, so the same bits).
+            let (qx, qy, sin, cos) = *poses[k].get_or_insert_with(|| {
+                let q = arc_pose(v, w, t);
+                let (s, c) = q.yaw.sin_cos();
+                (q.x, q.y, s, c)
+            });
+            let (dx, dy) = (p.1 - qx, p.2 - qy);
+            let (x, y) = (cos * dx + sin * dy, -sin * dx + cos * dy);
             let c2 = clearance_squared(fp, x, y);
             if c2 <= 0.0 || c2 < limit2 {
                 first = k;
