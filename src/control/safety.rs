@@ -114,22 +114,23 @@ fn clearance_squared(fp: &Footprint, x: f64, y: f64) -> f64 {
     dx * dx + dy * dy
 }
 
-/// The first time in (0, `t_max`] at which the footprint, driven at (v, w), comes nearer one
-/// of `points` (robot frame) than `margin`, or, when something is already nearer than that
-/// (a wall alongside), nearer than it is now: a robot may drive along a wall a few
-/// centimetres off, not into it. A point inside the footprint is always a contact. `None`:
-/// clear all the way. The arc is sampled every centimetre and every degree.
-pub fn first_contact(
+/// What a sweep tries: the scan points within its reach as (distance from the axle, x, y),
+/// nearest first; the clearance under which a point touches; the number of samples.
+struct Sweep {
+    near: Vec<(f64, f64, f64)>,
+    limit: f64,
+    steps: usize,
+}
+
+/// The [`Sweep`] of the arc (v, w) driven for `t_max` s (finite, positive): the limit is `margin`,
+/// or less than the clearance now when something is already nearer; a sample every
+/// centimetre and every degree, 1 to 400 of them.
+fn sweep_of(
     points: &[(f64, f64)],
-    v: f64,
-    w: f64,
+    (v, w, t_max): (f64, f64, f64),
     fp: &Footprint,
     margin: f64,
-    t_max: f64,
-) -> Option<f64> {
-    if !(v.is_finite() && w.is_finite() && t_max.is_finite()) || t_max <= 0.0 {
-        return None;
-    }
+) -> Sweep {
     let margin = margin.max(0.0);
     let travel = v.abs() * t_max;
     let reach = fp.reach() + margin + travel;
@@ -147,11 +148,31 @@ pub fn first_contact(
         .sqrt();
     // a millimetre of slack, so that sampling a wall alongside does not read as closing in
     let limit = (margin.min(now) - 1e-3).max(0.0);
-    let limit2 = limit * limit;
     let steps = ((travel / 0.01)
         .max((w * t_max).abs() / 1f64.to_radians())
         .ceil() as usize)
         .clamp(1, 400);
+    Sweep { near, limit, steps }
+}
+
+/// The first time in (0, `t_max`] at which the footprint, driven at (v, w), comes nearer one
+/// of `points` (robot frame) than `margin`, or, when something is already nearer than that
+/// (a wall alongside), nearer than it is now: a robot may drive along a wall a few
+/// centimetres off, not into it. A point inside the footprint is always a contact. `None`:
+/// clear all the way. The arc is sampled every centimetre and every degree.
+pub fn first_contact(
+    points: &[(f64, f64)],
+    v: f64,
+    w: f64,
+    fp: &Footprint,
+    margin: f64,
+    t_max: f64,
+) -> Option<f64> {
+    if !(v.is_finite() && w.is_finite() && t_max.is_finite()) || t_max <= 0.0 {
+        return None;
+    }
+    let Sweep { near, limit, steps } = sweep_of(points, (v, w, t_max), fp, margin);
+    let limit2 = limit * limit;
     // Each point is tried at the samples in order, but a point found `c` clear of the
     // footprint cannot come within the limit sooner than (c - limit) / `speed` later: no
     // point of the rectangle moves faster than `speed`. Those samples are skipped; the

@@ -209,35 +209,16 @@ fn something_walking_at_the_robot_gets_room_when_the_way_back_is_known() {
     assert!(out.v >= 0.0, "{out:?}");
 }
 
-/// Every sample of the arc against every point, nearest first: the sweep as it was before
-/// the skipping, kept to check that the skipping finds the same first contact.
+/// Every sample of the arc against every point (the same points, limit and samples): the
+/// sweep as it was before the skipping, kept to check that the skipping finds the same first
+/// contact.
 fn first_contact_every_sample(
-    points: &[(f64, f64)],
-    v: f64,
-    w: f64,
+    sweep: &Sweep,
+    (v, w, t_max): (f64, f64, f64),
     fp: &Footprint,
-    margin: f64,
-    t_max: f64,
 ) -> Option<f64> {
-    let margin = margin.max(0.0);
-    let travel = v.abs() * t_max;
-    let reach = fp.reach() + margin + travel;
-    let mut near: Vec<(f64, f64, f64)> = points
-        .iter()
-        .filter(|p| p.0 * p.0 + p.1 * p.1 <= reach * reach)
-        .map(|p| (p.0.hypot(p.1), p.0, p.1))
-        .collect();
-    near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-    let now = near
-        .iter()
-        .map(|p| clearance_squared(fp, p.1, p.2))
-        .fold(f64::INFINITY, f64::min)
-        .sqrt();
-    let limit = (margin.min(now) - 1e-3).max(0.0);
-    let steps = ((travel / 0.01)
-        .max((w * t_max).abs() / 1f64.to_radians())
-        .ceil() as usize)
-        .clamp(1, 400);
+    let Sweep { near, limit, steps } = sweep;
+    let (limit, steps) = (*limit, *steps);
     (1..=steps)
         .map(|k| t_max * k as f64 / steps as f64)
         .find(|&t| {
@@ -288,7 +269,8 @@ fn skipping_samples_finds_the_same_first_contact() {
         let margin = [0.0, 0.05, 0.15, 0.3][case % 4];
         let t_max = rng.random_range(0.1..3.0);
         let got = first_contact(&pts, v, w, &fp, margin, t_max);
-        let want = first_contact_every_sample(&pts, v, w, &fp, margin, t_max);
+        let sweep = sweep_of(&pts, (v, w, t_max), &fp, margin);
+        let want = first_contact_every_sample(&sweep, (v, w, t_max), &fp);
         assert_eq!(
             got.map(f64::to_bits),
             want.map(f64::to_bits),
