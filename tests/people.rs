@@ -11,7 +11,7 @@ use std::path::Path;
 
 use followbot::app::at_pose::{Which, render_at_pose_with};
 use followbot::geom::Pose2;
-use followbot::scene::{SceneDef, load_file};
+use followbot::scene::{SceneDef, VisionSource, load_file};
 use followbot::sim::RunOptions;
 #[path = "common/gpu.rs"]
 mod gpu_common;
@@ -64,6 +64,25 @@ fn issue16_a_red_look_alike_beside_the_target_turning_away() {
 #[test]
 fn issue16_a_corridor_with_people_coming_the_other_way() {
     passes("corridor_oncoming");
+}
+
+/// The crowd-density sweep's case that ended too near the person (5 bystanders, seed 8: 0.62 m
+/// before): going round a bystander by a dummy point placed beside the standing target took the
+/// robot into their personal space. Now an obstacle past where the robot stops is not gone
+/// round, and going round ends once the person is within the follow distance.
+#[test]
+fn issue16_going_round_a_bystander_ends_at_the_follow_distance() {
+    let mut s = scene("crowd_crossing");
+    s.crowd.as_mut().expect("the scene's crowd entry").count = 5;
+    s.sim.seed = 8;
+    s.vision.source = VisionSource::Oracle;
+    let m = gpu_common::run(&s, &RunOptions::default()).expect("run");
+    let d = m.final_distance.expect("a final distance");
+    assert!((0.8..=2.0).contains(&d), "final distance {d:.2} m");
+    let v = m.verdict.as_ref().expect("the scene has expect");
+    assert_eq!(v.outcome.name(), "pass", "{:?}", v.failed);
+    let c = m.collisions;
+    assert_eq!((c.obstacles, c.human, c.bystanders), (0, 0, 0));
 }
 
 #[test]

@@ -90,6 +90,9 @@ pub enum AvoidEnd {
         /// The dummy point, odometry frame, m.
         at: (f64, f64),
     },
+    /// Going round by a dummy point, the target came within the follow distance (in view):
+    /// nothing is left to drive for.
+    NearTarget,
     /// The dummy point was given up on after `after` seconds (`avoid_timeout`).
     GaveUp {
         /// The dummy point, odometry frame, m.
@@ -144,6 +147,7 @@ impl Cause {
             Cause::AvoidEnded { end, .. } => match end {
                 AvoidEnd::NoDummyPoint => "avoid_no_dummy_point",
                 AvoidEnd::Reached { .. } => "avoid_reached_dummy_point",
+                AvoidEnd::NearTarget => "avoid_within_follow_distance",
                 AvoidEnd::GaveUp { .. } => "avoid_gave_up",
                 AvoidEnd::NoSteerGoal => "steer_no_goal",
                 AvoidEnd::WithinFollowDistance => "steer_within_follow_distance",
@@ -218,7 +222,7 @@ impl fmt::Display for Cause {
                         "gave up on the dummy point ({x:.2}, {y:.2}) after {after:.1} s"
                     )?,
                     AvoidEnd::NoSteerGoal => f.write_str("no goal to steer for")?,
-                    AvoidEnd::WithinFollowDistance => {
+                    AvoidEnd::WithinFollowDistance | AvoidEnd::NearTarget => {
                         f.write_str("the target is within the follow distance")?
                     }
                     AvoidEnd::SteeredToLastSeen => f.write_str("reached the last-seen position")?,

@@ -292,8 +292,11 @@ impl Follower {
         };
         if cmd.v > 0.0 {
             let obstacles = avoid::without_person(all, Some(p), self.def.person_radius);
-            // issue 17: the trigger is the swept path ahead, not the sector
-            if let Some(i) = self.in_the_way(&obstacles, self.def.obstacle_range) {
+            // issue 17: the trigger is the swept path ahead, not the sector; and only as
+            // far as the robot is going to drive: past the place where it stops short of
+            // the person, an obstacle is not in its way.
+            let range = self.def.obstacle_range.min(d - self.def.follow_distance);
+            if let Some(i) = self.in_the_way(&obstacles, range) {
                 if self.steers() {
                     self.start_steer(t, &obstacles[i]);
                 } else {
@@ -360,6 +363,17 @@ impl Follower {
         let here = odom.inverse_transform_point(dx, dy);
         if polar(here).0 <= self.def.arrive_radius {
             self.leave_avoid(t, AvoidEnd::Reached { at: (dx, dy) });
+            return None;
+        }
+        // A dummy point placed near the target would take the robot into their personal
+        // space: once the target (in view) is within the follow distance, follow again
+        // (which stands), as the steering strategies do.
+        if self.visible(t)
+            && self
+                .target_here(odom)
+                .is_some_and(|p| polar(p).0 <= self.def.follow_distance)
+        {
+            self.leave_avoid(t, AvoidEnd::NearTarget);
             return None;
         }
         if t - self.avoid_since > self.def.avoid_timeout {
