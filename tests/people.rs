@@ -68,8 +68,8 @@ fn issue16_a_corridor_with_people_coming_the_other_way() {
 
 /// The crowd-density sweep's case that ended too near the person (5 bystanders, seed 8: 0.62 m
 /// before): going round a bystander by a dummy point placed beside the standing target took the
-/// robot into their personal space. Now an obstacle past where the robot stops is not gone
-/// round, and going round ends once the person is within the follow distance.
+/// robot into their personal space. Now going round ends once the person, in view, is within
+/// the follow distance.
 #[test]
 fn issue16_going_round_a_bystander_ends_at_the_follow_distance() {
     let mut s = scene("crowd_crossing");

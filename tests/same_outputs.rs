@@ -10,11 +10,9 @@
 //! (`render::mesh::PERSON_ERROR_PX`): 8 scenes whose people stand more than 2 m from the camera
 //! changed (every scene with an `expect` still passes, with its figures within a few mm);
 //! then the people's moves swept by a planar slide of shape casts instead of rapier's
-//! character controller (`corridor_oncoming` and `slalom_posts` changed; both pass). Then the
-//! follower's two rules for going round (issue 16): an obstacle past where the robot stops
-//! short of the person is not in its way, and going round by a dummy point ends once the
-//! person, in view, is within the follow distance (`corridor_turn`, `crowd_crossing` and
-//! `maze` changed; all pass).
+//! character controller (`corridor_oncoming` and `slalom_posts` changed; both pass). Then, for
+//! issue 16, going round by a dummy point ends once the person, in view, is within the follow
+//! distance (`crowd_crossing` changed; it passes, ending 1.02 m from the person against 0.84).
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet

@@ -292,11 +292,8 @@ impl Follower {
         };
         if cmd.v > 0.0 {
             let obstacles = avoid::without_person(all, Some(p), self.def.person_radius);
-            // issue 17: the trigger is the swept path ahead, not the sector; and only as
-            // far as the robot is going to drive: past the place where it stops short of
-            // the person, an obstacle is not in its way.
-            let range = self.def.obstacle_range.min(d - self.def.follow_distance);
-            if let Some(i) = self.in_the_way(&obstacles, range) {
+            // issue 17: the trigger is the swept path ahead, not the sector
+            if let Some(i) = self.in_the_way(&obstacles, self.def.obstacle_range) {
                 if self.steers() {
                     self.start_steer(t, &obstacles[i]);
                 } else {

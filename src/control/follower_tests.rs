@@ -469,13 +469,10 @@ fn the_persons_own_returns_never_trigger_avoid() {
     let cmd = f.update(&obs(0.1, HOME, Some(&body), Some(0.1), Some(&d)));
     assert_eq!((f.state(), cmd.v), (State::Follow, 0.0));
     // a short follow distance: the robot drives on with the person inside obstacle range
-    // (seen at the body's centre, 0.3 m beyond the follow distance: their near side lies
-    // within the way the robot still has to drive)
     let short = |def: &mut FollowerDef| {
         def.follow_distance = 0.4;
         def.obstacle_range = 0.39;
     };
-    let d = det(0.7, 0.0);
     let mut f = follower_with(short);
     f.update(&obs(0.0, HOME, None, Some(0.0), Some(&d)));
     let cmd = f.update(&obs(0.1, HOME, Some(&body), Some(0.1), Some(&d)));
@@ -836,28 +833,6 @@ fn the_front_watch_sees_what_walks_at_the_robot_and_not_what_stands() {
         );
         assert_eq!(w.approaching(odom, 0.55, 0.3, None), None, "scan {k}");
     }
-}
-
-/// The robot stops short of the person at the follow distance: an obstacle past that place
-/// is not in its way, and is not gone round. The same obstacle with the person farther off is.
-#[test]
-fn an_obstacle_past_where_the_robot_stops_is_not_gone_round() {
-    let mut f = follower();
-    let d = det(1.2, 0.0);
-    f.update(&obs(0.0, HOME, None, Some(0.0), Some(&d)));
-    // the box face of `face`, 0.55 m ahead: about 0.3 m past the front, while the robot
-    // has 0.2 m to drive before it stands 1 m from the person
-    let cmd = f.update(&obs(
-        0.1,
-        HOME,
-        Some(&face(-0.15, 0.15)),
-        Some(0.0),
-        Some(&d),
-    ));
-    assert_eq!(f.state(), State::Follow, "{:?}", transitions(&mut f));
-    assert!(cmd.v > 0.0, "{cmd:?}");
-    let mut f = follower();
-    avoiding(&mut f, (3.0, 0.0), &face(-0.15, 0.15));
 }
 
 /// Going round by a dummy point, the robot follows again (and stands) once the person, in

@@ -643,9 +643,7 @@ pub struct FollowerDef {
     /// Distance kept to the person, m. Default 1.0 (the paper's).
     pub follow_distance: f64,
     /// Laser returns nearer than this are obstacles, m. Default 0.5 (the paper's); must stay
-    /// under `follow_distance`, or the person is taken for an obstacle. Following, the range
-    /// is cut to the way left before the robot stops short of the person (their distance
-    /// less `follow_distance`): an obstacle past that place is not in the robot's way.
+    /// under `follow_distance`, or the person is taken for an obstacle.
     pub obstacle_range: f64,
     /// Half-width of the sector ahead watched for obstacles, degrees. Default 45. Since
     /// issue 17 the trigger is the swept path ahead (`obstacle_range` past the front, the
