@@ -183,8 +183,9 @@ pub fn first_contact(
     // the first sample at which a point touches, over the points tried so far
     let mut first = steps + 1;
     let mut poses: Vec<Option<(f64, f64, f64, f64)>> = vec![None; steps + 1];
-    let bound_at =
-        |k: usize| v.abs() * (t_max * k as f64 / steps as f64) + fp.reach() + limit + 1e-9;
+    // the time of sample k, and how far from the axle a point may be and still be touched then
+    let time_of = |k: usize| t_max * k as f64 / steps as f64;
+    let bound_at = |k: usize| v.abs() * time_of(k) + fp.reach() + limit + 1e-9;
     for p in &near {
         // Nearest first: a point out of range at every sample before the first contact
         // found, and every point after it, cannot make it sooner.
@@ -200,7 +201,6 @@ pub fn first_contact(
             1
         };
         while k < first {
-            let t = t_max * k as f64 / steps as f64;
             // The arc pose lies within its arc length of the axle, and the footprint within
             // its reach of the pose: points farther than both and the limit cannot be
             // touched yet.
@@ -215,7 +215,7 @@ pub fn first_contact(
             // once however many points are tried there (the same arithmetic as
             // `Pose2::inverse_transform_point`, so the same bits).
             let (qx, qy, sin, cos) = *poses[k].get_or_insert_with(|| {
-                let q = arc_pose(v, w, t);
+                let q = arc_pose(v, w, time_of(k));
                 let (s, c) = q.yaw.sin_cos();
                 (q.x, q.y, s, c)
             });
@@ -241,7 +241,7 @@ pub fn first_contact(
             };
         }
     }
-    (first <= steps).then(|| t_max * first as f64 / steps as f64)
+    (first <= steps).then(|| time_of(first))
 }
 
 /// The free length ahead along (v, w) for up to `t_max` s, m: `v * t` at the first contact,
