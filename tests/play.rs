@@ -5,44 +5,76 @@
 //! installs them); without them these tests fail and say what is missing.
 #![cfg(feature = "play")]
 
-use std::path::{Path, PathBuf};
+use std::io::{BufRead, BufReader};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// A virtual X server on a display of its own, killed when dropped.
+/// A virtual X server on a display of its own, stopped when dropped.
 struct Xvfb {
     child: Child,
     display: String,
 }
 
 impl Xvfb {
-    fn start(n: u32) -> Xvfb {
-        // A display number per test and process, so that parallel tests and runs do not meet.
-        let num = 100 + (std::process::id() % 400) * 2 + n;
-        let display = format!(":{num}");
-        let child = Command::new("Xvfb")
-            .args([&display, "-screen", "0", "1600x900x24", "-nolisten", "tcp"])
-            .stdout(Stdio::null())
+    /// Starts Xvfb and waits until it takes connections. Xvfb picks a free display itself and
+    /// writes its number to the descriptor given by `-displayfd` (here its stdout) only once it
+    /// is ready: its socket file appears earlier, while it is still setting up, and a client
+    /// that connects then can be refused (it happened in CI on a loaded machine).
+    fn start() -> Xvfb {
+        let mut child = Command::new("Xvfb")
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1600x900x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .args(["-noreset"])
+            .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()
             .unwrap_or_else(|e| {
                 panic!("cannot start Xvfb ({e}): apt-get install xvfb xauth xdotool")
             });
-        let socket = PathBuf::from(format!("/tmp/.X11-unix/X{num}"));
-        let t0 = Instant::now();
-        while !socket.exists() {
-            assert!(
-                t0.elapsed() < Duration::from_secs(10),
-                "Xvfb {display} did not come up in 10 s"
-            );
-            std::thread::sleep(Duration::from_millis(50));
+        let stdout = child.stdout.take().expect("Xvfb's stdout is piped");
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let mut line = String::new();
+            let read = BufReader::new(stdout).read_line(&mut line);
+            let _ = tx.send(read.map(|_| line));
+        });
+        let line = match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(Ok(line)) => line,
+            Ok(Err(e)) => panic!("reading Xvfb's display number: {e}"),
+            Err(_) => panic!("Xvfb did not say it was ready in 60 s"),
+        };
+        let num: u32 = line
+            .trim()
+            .parse()
+            .unwrap_or_else(|_| panic!("Xvfb exited or wrote no display number: {line:?}"));
+        Xvfb {
+            child,
+            display: format!(":{num}"),
         }
-        Xvfb { child, display }
     }
 }
 
 impl Drop for Xvfb {
     fn drop(&mut self) {
+        // SIGTERM first, so that Xvfb removes its socket and lock file; SIGKILL leaves them.
+        let _ = Command::new("kill")
+            .arg(self.child.id().to_string())
+            .status();
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(5) {
+            if let Ok(Some(_)) = self.child.try_wait() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
@@ -97,7 +129,7 @@ fn at(rows: &[[f64; 5]], t: f64) -> [f64; 5] {
 
 #[test]
 fn scripted_session_moves_follows_shoots_and_replays() {
-    let x = Xvfb::start(0);
+    let x = Xvfb::start();
     let dir = tempfile::tempdir().expect("temp dir");
     let d = dir.path();
     std::fs::write(d.join("scene.ron"), SCENE).expect("scene");
@@ -203,8 +235,8 @@ fn xdotool(display: &str, args: &[&str]) -> String {
             .output()
             .unwrap_or_else(|e| panic!("cannot run xdotool ({e}): apt-get install xdotool"))
     };
-    // Xvfb's socket appears before the server takes connections: on a loaded machine the
-    // first connection can be refused ("Can't open display"); try again for a few seconds.
+    // Xvfb::start waits until the server takes connections; should one still be refused
+    // ("Can't open display") on a loaded machine, try again for a few seconds.
     let mut out = run();
     for _ in 0..10 {
         if out.status.success() || !String::from_utf8_lossy(&out.stderr).contains("open display") {
@@ -219,7 +251,7 @@ fn xdotool(display: &str, args: &[&str]) -> String {
 
 #[test]
 fn a_key_sent_to_the_window_drives_the_person() {
-    let x = Xvfb::start(1);
+    let x = Xvfb::start();
     let dir = tempfile::tempdir().expect("temp dir");
     let d = dir.path();
     std::fs::write(d.join("scene.ron"), SCENE).expect("scene");
@@ -285,7 +317,7 @@ fn a_key_sent_to_the_window_drives_the_person() {
 
 #[test]
 fn a_saved_scene_is_reloaded_and_a_broken_edit_is_kept_out() {
-    let x = Xvfb::start(2);
+    let x = Xvfb::start();
     let dir = tempfile::tempdir().expect("temp dir");
     let d = dir.path();
     let scene = SCENE.replace(
