@@ -303,3 +303,25 @@ fn the_obstacle_grid_answers_as_the_query_pipeline_does() {
     }
     assert!(found > 1000 && none > 1000, "{found} found, {none} none");
 }
+
+/// Who moved into whom (SEAN's split of contacts): a robot turning in place sweeps its
+/// corners into a person who edges toward its flank. The chassis' centre hardly moves, but
+/// its corner does, at about 0.3 m from the centre times the turn rate: the touch is the
+/// robot's. (Judged by the centre's speed, the person's 0.15 m/s would make it theirs.)
+#[test]
+fn a_robot_turning_in_place_into_a_person_is_the_robots_contact() {
+    let text = r#"(name: "turn_into", sim: (duration: 4.0),
+        vision: (source: Oracle), world: (floor: (size: (30.0, 30.0))),
+        controller: Script([(duration: 4.0, v: 0.0, w: 2.5)]),
+        robot: (start: (x: 0.0, y: 0.0, yaw_deg: 0.0)),
+        human: (start: (x: 0.0, y: 0.58, yaw_deg: -90.0), speed: 0.05, heed: Impassive,
+                motion: Path([(x: 0.0, y: -3.0)])))"#;
+    let sim = walk(text, |_| {});
+    let c = sim.world.contacts;
+    assert!(
+        c.human >= 1,
+        "the turning chassis never met the person: {c:?}"
+    );
+    assert_eq!(c.robot_on_person, c.human, "{c:?}");
+    assert_eq!(c.person_on_robot, 0, "{c:?}");
+}

@@ -234,3 +234,34 @@ fn a_failed_run_is_recorded_and_the_sweep_goes_on() {
         "{row}"
     );
 }
+
+/// Every sweep shipped in `sweeps/` loads, and every one of its runs makes a valid scene
+/// carrying its seed (a renamed field or a scene edit that breaks a shipped sweep fails here,
+/// not in a user's first minute with it).
+#[test]
+fn every_shipped_sweep_builds_all_its_scenes() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("sweeps/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 4, "{files:?}");
+    for file in &files {
+        let sweep = Sweep::load(file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let runs = sweep.plan.runs();
+        assert!(!runs.is_empty(), "{}: no runs", file.display());
+        assert_eq!(runs.len(), sweep.plan.len(), "{}", file.display());
+        let mut ids: Vec<&str> = runs.iter().map(|r| r.id.as_str()).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), runs.len(), "{}: run ids repeat", file.display());
+        for run in &runs {
+            let scene = sweep
+                .scene_for(&run.index, run.seed)
+                .unwrap_or_else(|e| panic!("{} run {}: {e}", file.display(), run.id));
+            assert_eq!(scene.sim.seed, run.seed, "{}", file.display());
+        }
+    }
+}

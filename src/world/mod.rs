@@ -105,6 +105,9 @@ pub struct World {
     pub new_contacts: Vec<ColliderKind>,
     touching: Vec<ColliderHandle>,
     scratch: Vec<ColliderHandle>,
+    /// The chassis' velocity (linear, angular) and centre of mass before the last rapier
+    /// step: a touch's closing speed is the robot's before the contact slowed it.
+    chassis_before: (Vector, Vector, Vector),
 }
 
 impl World {
@@ -192,6 +195,8 @@ impl World {
             h.walk(&mut self.physics, dt);
         }
         // world.step(dt): rapier
+        let b = &self.physics.bodies[self.robot.chassis];
+        self.chassis_before = (b.linvel(), b.angvel(), b.center_of_mass());
         self.physics.integration_parameters.dt = dt as Real;
         self.physics.step();
         self.time += dt;
@@ -314,18 +319,61 @@ impl World {
         self.refresh_queries();
     }
 
-    /// Who moved into whom at a touch between the robot and person `id`: true when the
-    /// robot's speed toward the person is at least the person's toward the robot.
-    fn robot_moved_into(&self, id: u32) -> bool {
+    /// Who moved into whom at a touch between the robot and person `id` (their collider
+    /// `other`): true when the robot's speed toward the person is at least the person's
+    /// (wanted) speed toward the robot, both along the contact's normal. The robot's is the
+    /// chassis' rigid motion before the step (the contact has slowed it since) at the contact
+    /// point, so that a chassis turning in place sweeps its corner into a person at the
+    /// corner's speed, not at its centre's (about none).
+    fn robot_moved_into(&self, id: u32, other: ColliderHandle) -> bool {
         let Some(h) = self.people.iter().find(|h| h.id == id) else {
             return true;
         };
-        let r = self.robot_disc();
-        let (px, py) = h.position(&self.physics);
-        let (dx, dy) = (px - r.x, py - r.y);
-        let d = dx.hypot(dy).max(1e-9);
-        let robot_toward = (r.vx * dx + r.vy * dy) / d;
-        let person_toward = -(h.wanted.0 * dx + h.wanted.1 * dy) / d;
+        let colliders = &self.physics.colliders;
+        // The robot part nearest the person, the contact point on it and the normal.
+        let mut best: Option<(Real, Vector, Vector)> = None;
+        if let Some(b) = colliders.get(other) {
+            for &part in &self.robot.colliders {
+                let Some(a) = colliders.get(part) else {
+                    continue;
+                };
+                let found = rapier3d::parry::query::contact(
+                    a.position(),
+                    a.shape(),
+                    b.position(),
+                    b.shape(),
+                    touch::RELEASE_DISTANCE,
+                );
+                if let Ok(Some(c)) = found
+                    && best.is_none_or(|(d, ..)| c.dist < d)
+                {
+                    best = Some((c.dist, c.point1, c.normal1));
+                }
+            }
+        }
+        let (robot_v, e) = match best {
+            Some((_, point, n)) if n.x.hypot(n.y) > 1e-6 => {
+                let k = 1.0 / n.x.hypot(n.y);
+                let (lin, ang, com) = self.chassis_before;
+                let v = lin + ang.cross(point - com);
+                (
+                    (v.x as f64, v.y as f64),
+                    ((n.x * k) as f64, (n.y * k) as f64),
+                )
+            }
+            // No contact found (or a normal straight up): the centres' line, and the
+            // chassis' speed before the step.
+            _ => {
+                let r = self.robot_disc();
+                let (px, py) = h.position(&self.physics);
+                let (dx, dy) = (px - r.x, py - r.y);
+                let d = dx.hypot(dy).max(1e-9);
+                let lin = self.chassis_before.0;
+                ((lin.x as f64, lin.y as f64), (dx / d, dy / d))
+            }
+        };
+        let robot_toward = robot_v.0 * e.0 + robot_v.1 * e.1;
+        let person_toward = -(h.wanted.0 * e.0 + h.wanted.1 * e.1);
         robot_toward >= person_toward
     }
 
@@ -370,7 +418,7 @@ impl World {
                 _ => continue,
             }
             if let Some(id) = self.person_of(other) {
-                if self.robot_moved_into(id) {
+                if self.robot_moved_into(id, other) {
                     self.contacts.robot_on_person += 1;
                 } else {
                     self.contacts.person_on_robot += 1;
