@@ -86,6 +86,26 @@ fn issue16_going_round_a_bystander_ends_at_the_follow_distance() {
 }
 
 #[test]
+fn issue16_a_robot_turning_among_people_keeps_its_corners_off_them() {
+    // VFH+ with the camera among 20 bystanders (seed 4): at t = 16.8 s the robot, nearly
+    // standing, turned its rear corner onto a bystander beside it (a contact 0.28 s ahead,
+    // past the turn check's old quarter second, each tick). It fails without the longer
+    // turn check.
+    let mut s = scene("crowd_crossing");
+    s.crowd.as_mut().expect("the scene's crowd entry").count = 20;
+    s.sim.seed = 4;
+    s.vision.source = VisionSource::Camera;
+    s.follower.avoidance = followbot::scene::AvoidanceDef::Vfh(Default::default());
+    let m = gpu_common::run(&s, &RunOptions::default()).expect("run");
+    let c = m.collisions;
+    assert_eq!(
+        (c.obstacles, c.human, c.bystanders),
+        (0, 0, 0),
+        "contacts: {c:?}"
+    );
+}
+
+#[test]
 fn issue16_a_walker_closing_in_gets_room_instead_of_a_contact() {
     // An impassive bystander walks at the waiting robot faster than its usual back-off.
     passes("closing_walker");

@@ -74,6 +74,8 @@ pub struct Follower {
     steer_blind: bool,
     // issue 16: the last scans' points near the robot, to tell what walks at it
     front: steer::FrontWatch,
+    // issue 16: what the laser saw beside the robot and no longer sees (turning in place)
+    unseen: steer::Unseen,
 }
 
 impl Follower {
@@ -113,6 +115,7 @@ impl Follower {
             person_vel: None,
             steer_blind: false,
             front: steer::FrontWatch::default(),
+            unseen: steer::Unseen::default(),
         }
     }
 
@@ -223,6 +226,13 @@ impl Follower {
         if new_scan {
             self.front
                 .push(scan.stamp, odom, &returns, self.watch_reach());
+            let view = (
+                f64::from(scan.angle_min),
+                f64::from(scan.angle_max),
+                f64::from(scan.range_max),
+            );
+            self.unseen
+                .push(scan.stamp, odom, scan.frame, view, &returns);
         }
         returns
     }

@@ -40,6 +40,77 @@ const MAX_WALKING_PACE: f64 = 3.0;
 /// front half, front corners included, where a walker meets a standing robot).
 const WATCH_HALF_ANGLE: f64 = std::f64::consts::FRAC_PI_2;
 
+/// How long points that went out of the laser's view are remembered, s.
+const UNSEEN_SECONDS: f64 = 1.0;
+/// Points are remembered this near the robot's centre, m: as far as a turn's corners or the
+/// next short move reach.
+const UNSEEN_REACH: f64 = 0.8;
+
+/// Scan points near the robot that have gone out of the laser's view since (issue 16). The
+/// URG-04LX sees 240 degrees: a robot turning in place turns its flank and then its rear
+/// toward what it saw beside it a moment ago, and a bystander beside it then stands in the
+/// blind sector, where the sweep of the chassis' rear corners would find nothing. Each scan's
+/// points (odometry frame) are kept until a later scan has the place in its field of view
+/// (that scan then shows whatever is still there) or for [`UNSEEN_SECONDS`]; so every place
+/// is remembered from the last scan that saw it, once.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Unseen {
+    scans: std::collections::VecDeque<(f64, Vec<(f64, f64)>)>,
+}
+
+impl Unseen {
+    /// Takes scan `stamp` (its `returns` in the robot frame at `odom`, the laser at `mount`
+    /// on the robot, seeing from `angle_min` to `angle_max` rad out to `range_max` m): drops
+    /// what this scan sees from the older scans, and the scans older than
+    /// [`UNSEEN_SECONDS`].
+    pub(super) fn push(
+        &mut self,
+        stamp: f64,
+        odom: Pose2,
+        mount: Pose2,
+        (angle_min, angle_max, range_max): (f64, f64, f64),
+        returns: &[Return],
+    ) {
+        let laser = odom.compose(&mount);
+        let in_view = |p: &(f64, f64)| {
+            let (x, y) = laser.inverse_transform_point(p.0, p.1);
+            let a = y.atan2(x);
+            x.hypot(y) <= range_max && a >= angle_min && a <= angle_max
+        };
+        for (_, points) in &mut self.scans {
+            points.retain(|p| !in_view(p));
+        }
+        let mut points = match self.scans.front() {
+            Some((t, _)) if *t < stamp - UNSEEN_SECONDS => {
+                self.scans.pop_front().map(|s| s.1).unwrap_or_default()
+            }
+            _ => Vec::new(),
+        };
+        self.scans.retain(|(t, _)| *t >= stamp - UNSEEN_SECONDS);
+        points.clear();
+        points.extend(
+            returns
+                .iter()
+                .filter(|r| r.x.hypot(r.y) <= UNSEEN_REACH)
+                .map(|r| odom.transform_point(r.x, r.y)),
+        );
+        self.scans.push_back((stamp, points));
+    }
+
+    /// The remembered points that the latest scan did not see, in the robot frame at `odom`,
+    /// appended to `out`.
+    pub(super) fn extend_into(&self, odom: Pose2, out: &mut Vec<(f64, f64)>) {
+        let older = self.scans.len().saturating_sub(1);
+        for (_, points) in self.scans.iter().take(older) {
+            out.extend(
+                points
+                    .iter()
+                    .map(|p| odom.inverse_transform_point(p.0, p.1)),
+            );
+        }
+    }
+}
+
 /// The last three scans' points near the robot, in the odometry frame (so that the robot's
 /// own motion cancels out when they are compared): what came nearer in front over two scan
 /// periods, faster than a walking pace, walks at the robot (issue 16: a bystander closing in
@@ -307,7 +378,9 @@ impl Follower {
             }
             self.track.push_back(odom);
         }
-        let points: Vec<(f64, f64)> = all.iter().map(|r| (r.x, r.y)).collect();
+        let mut points: Vec<(f64, f64)> = all.iter().map(|r| (r.x, r.y)).collect();
+        // and what the laser saw near the robot that is out of its view now
+        self.unseen.extend_into(odom, &mut points);
         let person = self.target_here(odom).filter(|_| self.visible(t));
         let track: Vec<Pose2> = self.track.iter().copied().collect();
         // As far as the watch keeps points: how near a walker may come depends on their pace.

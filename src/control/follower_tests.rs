@@ -858,3 +858,65 @@ fn avoid_ends_when_the_target_comes_within_the_follow_distance() {
         }
     );
 }
+
+/// A return at robot-frame `(x, y)` seen from a laser at (0.17, 0).
+fn ret(x: f64, y: f64) -> Return {
+    let (lx, ly) = (x - 0.17, y);
+    Return {
+        index: 0,
+        range: lx.hypot(ly),
+        x,
+        y,
+        bearing: y.atan2(x),
+    }
+}
+
+#[test]
+fn what_left_the_lasers_view_is_remembered_until_seen_again() {
+    let mount = Pose2::new(0.17, 0.0, 0.0);
+    let view = (-2.0923, 2.0923, 5.0);
+    let mut unseen = steer::Unseen::default();
+    // Beside the robot (119 degrees from the laser: just in view) and ahead.
+    let first = Pose2::new(0.0, 0.0, 0.0);
+    unseen.push(0.0, first, mount, view, &[ret(0.0, 0.3), ret(0.5, 0.0)]);
+    let mut out = Vec::new();
+    unseen.extend_into(first, &mut out);
+    assert!(
+        out.is_empty(),
+        "the newest scan is the follower's own: {out:?}"
+    );
+    // Turned 60 degrees clockwise: the point beside is behind the field of view now, the one
+    // ahead is still in it (the new scan sees it, or sees that it is gone).
+    let turned = Pose2::new(0.0, 0.0, -60f64.to_radians());
+    let (ax, ay) = turned.inverse_transform_point(0.5, 0.0);
+    unseen.push(0.1, turned, mount, view, &[ret(ax, ay)]);
+    out.clear();
+    unseen.extend_into(turned, &mut out);
+    assert_eq!(out.len(), 1, "{out:?}");
+    let (bx, by) = turned.inverse_transform_point(0.0, 0.3);
+    assert!(
+        (out[0].0 - bx).abs() < 1e-9 && (out[0].1 - by).abs() < 1e-9,
+        "{out:?}"
+    );
+    // Too far from the robot to matter: not kept.
+    unseen.push(0.2, turned, mount, view, &[ret(ax, ay), ret(-0.9, 0.3)]);
+    out.clear();
+    unseen.extend_into(turned, &mut out);
+    assert_eq!(out.len(), 1, "{out:?}");
+    // Turned back: the place beside is in view again, and forgotten.
+    unseen.push(0.3, first, mount, view, &[ret(0.5, 0.0)]);
+    out.clear();
+    unseen.extend_into(first, &mut out);
+    assert!(out.is_empty(), "{out:?}");
+    // Seen beside again, then out of view: kept a second, not longer.
+    unseen.push(0.4, first, mount, view, &[ret(0.0, 0.3)]);
+    let mut later = unseen.clone();
+    unseen.push(1.3, turned, mount, view, &[]);
+    out.clear();
+    unseen.extend_into(turned, &mut out);
+    assert_eq!(out.len(), 1, "{out:?}");
+    later.push(1.5, turned, mount, view, &[]);
+    out.clear();
+    later.extend_into(turned, &mut out);
+    assert!(out.is_empty(), "{out:?}");
+}

@@ -423,14 +423,21 @@ pub fn guard(
     (cmd, Action::Clear)
 }
 
+/// The share of the horizon a turn in place is swept for ([`turn`]). A quarter (0.25 s) was
+/// too short: among moving people a robot nearly standing went on turning toward a contact
+/// that each tick found 0.28 s ahead, and brought its rear corner onto a bystander as the
+/// turn ran down (issue 16; VFH+ with the camera, 20 people, seed 4).
+const TURN_HORIZON_SHARE: f64 = 0.5;
+
 /// The turn rate let through at forward speed `v`: with the robot (nearly) standing, a turn
-/// whose swept rectangle comes within the margin of a point within a quarter of the horizon
-/// is withheld (a turn in place does not follow the arc exactly: the caster drags the axle).
+/// whose swept rectangle comes within the margin of a point within [`TURN_HORIZON_SHARE`] of
+/// the horizon is withheld (a turn in place does not follow the arc exactly: the caster
+/// drags the axle).
 fn turn(def: &SafetyDef, fp: &Footprint, v: f64, w: f64, s: &Situation) -> f64 {
     if v > 0.05 || w == 0.0 {
         return w;
     }
-    let t = (0.25 * def.horizon).max(0.1);
+    let t = (TURN_HORIZON_SHARE * def.horizon).max(0.1);
     match first_contact(s.points, v, w, fp, def.margin, t) {
         Some(_) => 0.0,
         None => w,
