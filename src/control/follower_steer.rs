@@ -42,9 +42,11 @@ const WATCH_HALF_ANGLE: f64 = std::f64::consts::FRAC_PI_2;
 
 /// How long points that went out of the laser's view are remembered, s.
 const UNSEEN_SECONDS: f64 = 1.0;
-/// Points are remembered this near the robot's centre, m: as far as a turn's corners or the
-/// next short move reach.
-const UNSEEN_REACH: f64 = 0.8;
+/// Points are remembered this near the robot's centre, m: past the corners (0.3 m from the
+/// centre) by more than the margin, as far as a turn in place reaches. 0.8 m gave the same
+/// crowd sweeps and raised the control stage's median at 50 people by 15 to 20 % (0.5 m: 5
+/// to 7 %, one sitting).
+const UNSEEN_REACH: f64 = 0.5;
 
 /// Scan points near the robot that have gone out of the laser's view since (issue 16). The
 /// URG-04LX sees 240 degrees: a robot turning in place turns its flank and then its rear
