@@ -70,12 +70,18 @@ fn issue16_a_corridor_with_people_coming_the_other_way() {
 /// before): going round a bystander by a dummy point placed beside the standing target took the
 /// robot into their personal space. Now going round ends once the person, in view, is within
 /// the follow distance.
+/// `crowd_crossing` with a seeded crowd of `count` (as `sweeps/crowd_density.ron` makes it).
+fn crowd_crossing(count: u32, seed: u64, vision: VisionSource) -> SceneDef {
+    let mut s = scene("crowd_crossing");
+    s.crowd.as_mut().expect("the scene's crowd entry").count = count;
+    s.sim.seed = seed;
+    s.vision.source = vision;
+    s
+}
+
 #[test]
 fn issue16_going_round_a_bystander_ends_at_the_follow_distance() {
-    let mut s = scene("crowd_crossing");
-    s.crowd.as_mut().expect("the scene's crowd entry").count = 5;
-    s.sim.seed = 8;
-    s.vision.source = VisionSource::Oracle;
+    let s = crowd_crossing(5, 8, VisionSource::Oracle);
     let m = gpu_common::run(&s, &RunOptions::default()).expect("run");
     let d = m.final_distance.expect("a final distance");
     assert!((0.8..=2.0).contains(&d), "final distance {d:.2} m");
@@ -91,10 +97,7 @@ fn issue16_a_robot_turning_among_people_keeps_its_corners_off_them() {
     // standing, turned its rear corner onto a bystander beside it (a contact 0.28 s ahead,
     // past the turn check's old quarter second, each tick). It fails without the longer
     // turn check.
-    let mut s = scene("crowd_crossing");
-    s.crowd.as_mut().expect("the scene's crowd entry").count = 20;
-    s.sim.seed = 4;
-    s.vision.source = VisionSource::Camera;
+    let mut s = crowd_crossing(20, 4, VisionSource::Camera);
     s.follower.avoidance = followbot::scene::AvoidanceDef::Vfh(Default::default());
     let m = gpu_common::run(&s, &RunOptions::default()).expect("run");
     let c = m.collisions;
