@@ -67,17 +67,47 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
     Some(shirt_truth_of(world, world.human()?, cam, k))
 }
 
-/// What blocks the camera's view: obstacles and people (the one looked at excluded).
-fn occluders(world: &World, except: Option<ColliderHandle>) -> QueryPipeline<'_> {
+/// Slack round the region of [`shirt_truth_of`]'s rays, m: rounding never leaves out a shape
+/// that one of them meets.
+const REGION_SLACK: Real = 0.01;
+
+/// The filter of what blocks the camera's view: obstacles and people (the one looked at
+/// excluded).
+fn occluder_filter(except: Option<ColliderHandle>) -> QueryFilter<'static> {
     let filter = QueryFilter::default().groups(InteractionGroups::new(
         Group::ALL,
         GROUP_OBSTACLE | GROUP_HUMAN,
         InteractionTestMode::And,
     ));
-    world.query_pipeline(match except {
+    match except {
         Some(c) => filter.exclude_collider(c),
         None => filter,
-    })
+    }
+}
+
+/// What blocks the camera's view: obstacles and people (the one looked at excluded).
+fn occluders(world: &World, except: Option<ColliderHandle>) -> QueryPipeline<'_> {
+    world.query_pipeline(occluder_filter(except))
+}
+
+/// The occluders (as [`occluders`] filters them, `except` left out) whose bounding boxes meet
+/// `region`.
+fn occluders_meeting<'a>(
+    world: &'a World,
+    except: ColliderHandle,
+    region: &Aabb,
+) -> Vec<&'a Collider> {
+    let filter = occluder_filter(Some(except));
+    let bodies = &world.physics.bodies;
+    world
+        .physics
+        .colliders
+        .iter()
+        .filter(|(h, c)| {
+            c.is_enabled() && filter.test(bodies, *h, c) && c.compute_aabb().intersects(region)
+        })
+        .map(|(_, c)| c)
+        .collect()
 }
 
 /// As [`shirt_truth`], for any person: obstacles and the other people hide it.
@@ -87,7 +117,25 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
     let r = parts.shirt_radius;
     let (z0, z1) = parts.shirt;
     let eye = cam.translation;
-    let qp = occluders(world, Some(human.collider));
+    // Every sample's ray runs from the eye to a point of the shirt: only the occluders whose
+    // boxes meet the box round the eye and the shirt can block one (checked against each of
+    // them, the answer is the query pipeline's: a ray is blocked when some shape is hit short
+    // of the shirt), and at a camera frame there are few of them against every obstacle and
+    // person the pipeline's tree holds.
+    let region = Aabb::new(
+        Vector::new(
+            eye.x.min((hx - r) as Real),
+            eye.y.min((hy - r) as Real),
+            eye.z.min(z0 as Real),
+        ),
+        Vector::new(
+            eye.x.max((hx + r) as Real),
+            eye.y.max((hy + r) as Real),
+            eye.z.max(z1 as Real),
+        ),
+    )
+    .loosened(REGION_SLACK);
+    let candidates = occluders_meeting(world, human.collider, &region);
 
     let da = std::f64::consts::TAU / AROUND as f64;
     let dz = (z1 - z0) / UP as f64;
@@ -130,7 +178,10 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
             }
             facing_area += w;
             let ray = Ray::new(eye, (p - eye) / dist as Real);
-            let blocked = qp.cast_ray(&ray, (dist - 1e-3) as Real, true).is_some();
+            let max = (dist - 1e-3) as Real;
+            let blocked = candidates
+                .iter()
+                .any(|c| c.shape().cast_ray(c.position(), &ray, max, true).is_some());
             if blocked {
                 continue;
             }
