@@ -79,16 +79,19 @@ impl Unseen {
             let a = y.atan2(x);
             x.hypot(y) <= range_max && a >= angle_min && a <= angle_max
         };
-        for (_, points) in &mut self.scans {
-            points.retain(|p| !in_view(p));
+        // the expired scans go first (the last one's buffer is reused), then what this scan
+        // sees goes from the rest
+        let mut points = Vec::new();
+        while self
+            .scans
+            .front()
+            .is_some_and(|(t, _)| *t < stamp - UNSEEN_SECONDS)
+        {
+            points = self.scans.pop_front().map(|s| s.1).unwrap_or_default();
         }
-        let mut points = match self.scans.front() {
-            Some((t, _)) if *t < stamp - UNSEEN_SECONDS => {
-                self.scans.pop_front().map(|s| s.1).unwrap_or_default()
-            }
-            _ => Vec::new(),
-        };
-        self.scans.retain(|(t, _)| *t >= stamp - UNSEEN_SECONDS);
+        for (_, kept) in &mut self.scans {
+            kept.retain(|p| !in_view(p));
+        }
         points.clear();
         points.extend(
             returns

@@ -71,43 +71,17 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
 /// that one of them meets.
 const REGION_SLACK: Real = 0.01;
 
-/// The filter of what blocks the camera's view: obstacles and people (the one looked at
-/// excluded).
-fn occluder_filter(except: Option<ColliderHandle>) -> QueryFilter<'static> {
+/// What blocks the camera's view: obstacles and people (the one looked at excluded).
+fn occluders(world: &World, except: Option<ColliderHandle>) -> QueryPipeline<'_> {
     let filter = QueryFilter::default().groups(InteractionGroups::new(
         Group::ALL,
         GROUP_OBSTACLE | GROUP_HUMAN,
         InteractionTestMode::And,
     ));
-    match except {
+    world.query_pipeline(match except {
         Some(c) => filter.exclude_collider(c),
         None => filter,
-    }
-}
-
-/// What blocks the camera's view: obstacles and people (the one looked at excluded).
-fn occluders(world: &World, except: Option<ColliderHandle>) -> QueryPipeline<'_> {
-    world.query_pipeline(occluder_filter(except))
-}
-
-/// The occluders (as [`occluders`] filters them, `except` left out) whose bounding boxes meet
-/// `region`.
-fn occluders_meeting<'a>(
-    world: &'a World,
-    except: ColliderHandle,
-    region: &Aabb,
-) -> Vec<&'a Collider> {
-    let filter = occluder_filter(Some(except));
-    let bodies = &world.physics.bodies;
-    world
-        .physics
-        .colliders
-        .iter()
-        .filter(|(h, c)| {
-            c.is_enabled() && filter.test(bodies, *h, c) && c.compute_aabb().intersects(region)
-        })
-        .map(|(_, c)| c)
-        .collect()
+    })
 }
 
 /// As [`shirt_truth`], for any person: obstacles and the other people hide it.
@@ -118,10 +92,9 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
     let (z0, z1) = parts.shirt;
     let eye = cam.translation;
     // Every sample's ray runs from the eye to a point of the shirt: only the occluders whose
-    // boxes meet the box round the eye and the shirt can block one (checked against each of
-    // them, the answer is the query pipeline's: a ray is blocked when some shape is hit short
-    // of the shirt), and at a camera frame there are few of them against every obstacle and
-    // person the pipeline's tree holds.
+    // boxes in the pipeline's tree meet the box round the eye and the shirt can block one.
+    // They are found once per frame; each ray then tries their shapes as the pipeline's ray
+    // cast would (blocked when one is hit short of the shirt), not the whole tree.
     let region = Aabb::new(
         Vector::new(
             eye.x.min((hx - r) as Real),
@@ -135,7 +108,11 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
         ),
     )
     .loosened(REGION_SLACK);
-    let candidates = occluders_meeting(world, human.collider, &region);
+    let qp = occluders(world, Some(human.collider));
+    let candidates: Vec<&Collider> = qp
+        .intersect_aabb_conservative(region)
+        .map(|(_, c)| c)
+        .collect();
 
     let da = std::f64::consts::TAU / AROUND as f64;
     let dz = (z1 - z0) / UP as f64;
