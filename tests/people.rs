@@ -123,6 +123,74 @@ fn issue16_a_walker_closing_in_gets_room_instead_of_a_contact() {
     );
 }
 
+/// Pixels the people of `s` change in the robot camera's image at `pose` (against the same
+/// scene without them) and the pixels its labels give someone: (both, either, per id).
+fn drawn_and_labelled(
+    s: &SceneDef,
+    pose: Pose2,
+) -> (usize, usize, std::collections::BTreeMap<u16, usize>) {
+    let mut empty = s.clone();
+    empty.human = None;
+    empty.people.clear();
+    let gpu = gpu_common::gpu();
+    let with = render_at_pose_with(s, pose, Which::Robot, gpu, true).expect("render");
+    let without = render_at_pose_with(&empty, pose, Which::Robot, gpu, false).expect("render");
+    let labels = with.labels.as_ref().expect("labels");
+    let (a, b) = (&with.frame.rgb, &without.frame.rgb);
+    let (mut both, mut either) = (0usize, 0usize);
+    let mut ids = std::collections::BTreeMap::new();
+    for (i, &id) in labels.iter().enumerate() {
+        let drawn = (0..3).any(|c| a[3 * i + c] != b[3 * i + c]);
+        let labelled = id != 0;
+        both += usize::from(drawn && labelled);
+        either += usize::from(drawn || labelled);
+        *ids.entry(id).or_insert(0) += 1;
+    }
+    (both, either, ids)
+}
+
+#[test]
+fn issue16_far_people_are_drawn_exactly_where_their_labels_say() {
+    // Past ROUND_BELOW_PX people are ray-cast, not meshed: their pixels are the pixels the
+    // labels (exact geometry) give them, behind a box and behind each other. Drawn as meshes
+    // (the coarsest polygons) 5 of these 333 pixels differ.
+    let far = r#"
+        obstacles: [Box(center: (4.2, 0.75), size: (0.3, 0.3, 1.0), yaw_deg: 0.0)],
+        human: (start: (x: 6.0, y: 0.45, yaw_deg: 0.0)),
+        people: [
+            (id: 7, start: (x: 5.0, y: 0.05, yaw_deg: 0.0), shirt_color: (0.1, 0.3, 0.7)),
+            (id: 8, start: (x: 7.5, y: -0.6, yaw_deg: 0.0), shirt_color: (0.2, 0.6, 0.2)),"#;
+    let text = format!("(name: \"far\", {far} ])");
+    let s = followbot::scene::load_str(&text, Path::new("far.ron")).expect("scene");
+    let (both, either, ids) = drawn_and_labelled(&s, Pose2::new(0.0, 0.0, 0.0));
+    assert!(
+        either - both <= 1,
+        "{} of {either} pixels drawn or labelled are not both",
+        either - both
+    );
+    for id in [1u16, 7, 8] {
+        assert!(
+            ids.get(&id).copied().unwrap_or(0) > 40,
+            "person {id} in view: {ids:?}"
+        );
+    }
+    // A near person, drawn as a mesh, in front of a far one drawn round: each hides the
+    // right one (edges of the mesh's polygons aside).
+    let near = "(id: 9, start: (x: 2.0, y: 0.2, yaw_deg: 0.0), shirt_color: (0.6, 0.6, 0.2))";
+    let text = format!("(name: \"mixed\", {far} {near} ])");
+    let s = followbot::scene::load_str(&text, Path::new("mixed.ron")).expect("scene");
+    let (both, either, ids) = drawn_and_labelled(&s, Pose2::new(0.0, 0.0, 0.0));
+    let iou = both as f64 / either.max(1) as f64;
+    assert!(
+        iou > 0.99,
+        "labels and drawn people overlap by {iou:.4} only"
+    );
+    assert!(
+        ids.get(&9).copied().unwrap_or(0) > 1000,
+        "the near person: {ids:?}"
+    );
+}
+
 #[test]
 fn issue16_person_labels_match_the_rendered_people() {
     // Two people in view of the robot's camera, one partly behind the other.

@@ -13,6 +13,11 @@
 //! character controller (`corridor_oncoming` and `slalom_posts` changed; both pass). Then, for
 //! issue 16, going round by a dummy point ends once the person, in view, is within the follow
 //! distance (`crowd_crossing` changed; it passes, ending 1.02 m from the person against 0.84).
+//! Then, for issue 16's speed, people narrower than `render::mesh::ROUND_BELOW_PX` ray-cast
+//! exactly instead of meshed (`corridor_turn`'s detections, and `head_on` and `lost_corner`
+//! whole, changed: each still passes, `lost_corner`'s mean distance 3.779 -> 3.785 m, the
+//! others' suite figures the same to the millimetre); every `metrics.schema.json` written
+//! again with the contact split's definitions of that issue.
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet

@@ -7,6 +7,8 @@
 // Every face of the floor and the obstacles has one normal, so its colour is constant and
 // comes out as per-pixel lighting gives it; only the bodies' curved sides (16-sided
 // cylinders, 6x12 spheres) differ, by a few levels of 255 between a face's edges.
+//
+// Far people are the exception (`vs_round` and `fs_round_*` below): ray-cast per pixel.
 
 struct Globals {
     view_proj: mat4x4<f32>,
@@ -16,6 +18,8 @@ struct Globals {
     light_dir: vec4<f32>,
     // x: ambient, y: diffuse.
     shade: vec4<f32>,
+    // The eye, world frame (w unused).
+    eye: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> g: Globals;
@@ -86,4 +90,152 @@ fn fs_rgbd(in: VOut) -> RgbdOut {
 @fragment
 fn fs_rgb(in: VOut) -> @location(0) vec4<f32> {
     return shaded(in);
+}
+
+// Far people's parts, drawn exactly (`render::mesh::ROUND_BELOW_PX`): each upright cylinder or
+// sphere is drawn as the back faces of its bounding box, and every fragment casts the ray from
+// the eye through it against the true shape (a miss is discarded; a hit is lit per pixel and
+// writes its own depth). Six triangles a part instead of a mesh's tens: on a software
+// rasteriser a far person's cost is its triangles' set-up, not its few pixels (issue 16). A
+// near person stays a mesh: writing depth from the shader forgoes the early depth test, so
+// each pixel of the box costs a full shading. Back faces, not front ones, so that an eye
+// inside a box still sees the shape and every ray through the box is shaded once.
+
+struct RoundIn {
+    // The unit cube's vertex, [-0.5, 0.5]^3.
+    @location(0) pos: vec3<f32>,
+    // xyz: the shape's centre; w: its radius, m.
+    @location(3) center: vec4<f32>,
+    // x: half height (a cylinder's; a sphere's is its radius); y: 1 for a sphere, 0 for an
+    // upright cylinder.
+    @location(4) params: vec4<f32>,
+    // Linear RGB.
+    @location(5) color: vec4<f32>,
+};
+
+struct RoundOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) center: vec4<f32>,
+    @location(2) @interpolate(flat) params: vec4<f32>,
+    @location(3) @interpolate(flat) color: vec3<f32>,
+};
+
+@vertex
+fn vs_round(v: RoundIn) -> RoundOut {
+    let half = vec3<f32>(v.center.w, v.center.w, v.params.x);
+    let world = v.center.xyz + 2.0 * v.pos * half;
+    var out: RoundOut;
+    out.clip = g.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.center = v.center;
+    out.params = v.params;
+    out.color = v.color.rgb;
+    return out;
+}
+
+struct Surface {
+    // The hit point, world frame, and its outward unit normal.
+    p: vec3<f32>,
+    n: vec3<f32>,
+    // False where the ray misses the shape.
+    hit: bool,
+};
+
+// The first point where the ray from the eye through `in.world` meets the shape.
+fn round_surface(in: RoundOut) -> Surface {
+    let o = g.eye.xyz;
+    let d = in.world - o;
+    let c = in.center.xyz;
+    let r = in.center.w;
+    var s: Surface;
+    s.hit = false;
+    var t = -1.0;
+    if in.params.y > 0.5 {
+        let q = o - c;
+        let a = dot(d, d);
+        let b = dot(q, d);
+        let k = dot(q, q) - r * r;
+        let disc = b * b - a * k;
+        if disc >= 0.0 {
+            t = (-b - sqrt(disc)) / a;
+            s.n = (q + t * d) / r;
+        }
+    } else {
+        let hh = in.params.x;
+        let q = o.xy - c.xy;
+        let a = dot(d.xy, d.xy);
+        let b = dot(q, d.xy);
+        let k = dot(q, q) - r * r;
+        let disc = b * b - a * k;
+        if disc >= 0.0 {
+            // Where the ray enters the infinite cylinder (an eye outside its circle).
+            let ts = (-b - sqrt(disc)) / a;
+            let z = o.z + ts * d.z - c.z;
+            if k > 0.0 && abs(z) <= hh {
+                t = ts;
+                s.n = vec3<f32>((q + ts * d.xy) / r, 0.0);
+            } else {
+                // Otherwise only the cap on the eye's side can be met first.
+                let up = o.z > c.z;
+                let tc = (c.z + select(-hh, hh, up) - o.z) / d.z;
+                let pc = q + tc * d.xy;
+                if dot(pc, pc) <= r * r {
+                    t = tc;
+                    s.n = vec3<f32>(0.0, 0.0, select(-1.0, 1.0, up));
+                }
+            }
+        }
+    }
+    if t > 0.0 {
+        s.hit = true;
+        s.p = o + t * d;
+    }
+    return s;
+}
+
+fn round_color(in: RoundOut, s: Surface) -> vec4<f32> {
+    let lambert = max(dot(s.n, g.light_dir.xyz), 0.0);
+    return vec4<f32>(encode_srgb(in.color * (g.shade.x + g.shade.y * lambert)), 1.0);
+}
+
+fn round_depth(p: vec3<f32>) -> f32 {
+    let clip = g.view_proj * vec4<f32>(p, 1.0);
+    return clip.z / clip.w;
+}
+
+struct RoundRgbdOut {
+    @builtin(frag_depth) z: f32,
+    @location(0) color: vec4<f32>,
+    @location(1) depth: u32,
+};
+
+@fragment
+fn fs_round_rgbd(in: RoundOut) -> RoundRgbdOut {
+    let s = round_surface(in);
+    if !s.hit {
+        discard;
+    }
+    var out: RoundRgbdOut;
+    out.z = round_depth(s.p);
+    out.color = round_color(in, s);
+    out.depth = bitcast<u32>(-(g.view * vec4<f32>(s.p, 1.0)).z);
+    return out;
+}
+
+struct RoundRgbOut {
+    @builtin(frag_depth) z: f32,
+    @location(0) color: vec4<f32>,
+};
+
+@fragment
+fn fs_round_rgb(in: RoundOut) -> RoundRgbOut {
+    let s = round_surface(in);
+    if !s.hit {
+        discard;
+    }
+    var out: RoundRgbOut;
+    out.z = round_depth(s.p);
+    out.color = round_color(in, s);
+    return out;
 }

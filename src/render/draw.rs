@@ -44,6 +44,11 @@ fn instance_capacity(scene: &SceneDef) -> usize {
     INSTANCE_CAPACITY + 3 * people
 }
 
+/// Round parts a scene's frames may need: three per person (legs, shirt, head), at least one.
+fn round_capacity(scene: &SceneDef) -> usize {
+    (instance_capacity(scene) - INSTANCE_CAPACITY).max(1)
+}
+
 /// The uniform block of the shader.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -56,17 +61,21 @@ pub struct Globals {
     pub light_dir: [f32; 4],
     /// Ambient, diffuse, unused, unused.
     pub shade: [f32; 4],
+    /// The eye, world frame (w unused): far people's shapes are ray-cast from it.
+    pub eye: [f32; 4],
 }
 
 impl Globals {
     /// The uniforms for a view and projection.
     pub fn new(view: Mat4, proj: Mat4) -> Globals {
         let l = glam::Vec3::from(LIGHT_DIR).normalize();
+        let eye = view.inverse().transform_point3(glam::Vec3::ZERO);
         Globals {
             view_proj: (proj * view).to_cols_array_2d(),
             view: view.to_cols_array_2d(),
             light_dir: [l.x, l.y, l.z, 0.0],
             shade: [AMBIENT, DIFFUSE, 0.0, 0.0],
+            eye: [eye.x, eye.y, eye.z, 0.0],
         }
     }
 }
@@ -106,6 +115,12 @@ pub type Paths<'a> = (&'a [(f32, f32)], &'a [(f32, f32)]);
 pub struct Painter {
     rgbd: wgpu::RenderPipeline,
     rgb: wgpu::RenderPipeline,
+    round_rgbd: wgpu::RenderPipeline,
+    round_rgb: wgpu::RenderPipeline,
+    /// Far people's parts this frame ([`mesh::Round`]), and how many the buffer holds.
+    rounds: wgpu::Buffer,
+    round_capacity: usize,
+    round_scratch: Vec<mesh::Round>,
     layout: wgpu::BindGroupLayout,
     static_vb: wgpu::Buffer,
     static_ib: wgpu::Buffer,
@@ -132,6 +147,25 @@ pub struct Painter {
     path_count: u32,
     path_scratch: Vec<Vertex>,
     look: BodyLook,
+}
+
+/// The round-shape pipeline's buffers: the unit cube's positions, then [`mesh::Round`]s.
+fn round_layouts() -> [wgpu::VertexBufferLayout<'static>; 2] {
+    const V: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
+    const I: [wgpu::VertexAttribute; 3] =
+        wgpu::vertex_attr_array![3 => Float32x4, 4 => Float32x4, 5 => Float32x4];
+    [
+        wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &V,
+        },
+        wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<mesh::Round>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &I,
+        },
+    ]
 }
 
 fn vertex_layouts() -> [wgpu::VertexBufferLayout<'static>; 2] {
@@ -183,21 +217,27 @@ impl Painter {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let buffers = vertex_layouts();
+        let (meshes, rounds) = (vertex_layouts(), round_layouts());
+        // The round shapes draw their boxes' back faces (see the shader).
         let pipeline = |fs: &str, targets: &[Option<wgpu::ColorTargetState>]| {
+            let (vs, buffers, cull) = if fs.starts_with("fs_round") {
+                ("vs_round", &rounds, wgpu::Face::Front)
+            } else {
+                ("vs_main", &meshes, wgpu::Face::Back)
+            };
             d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(fs),
                 layout: Some(&pl),
                 vertex: wgpu::VertexState {
                     module: &module,
-                    entry_point: Some("vs_main"),
+                    entry_point: Some(vs),
                     compilation_options: Default::default(),
                     buffers: &[Some(buffers[0].clone()), Some(buffers[1].clone())],
                 },
                 primitive: wgpu::PrimitiveState {
                     topology: wgpu::PrimitiveTopology::TriangleList,
                     front_face: wgpu::FrontFace::Ccw,
-                    cull_mode: Some(wgpu::Face::Back),
+                    cull_mode: Some(cull),
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -229,8 +269,10 @@ impl Painter {
             blend: None,
             write_mask: wgpu::ColorWrites::ALL,
         });
-        let rgbd = pipeline("fs_rgbd", &[color.clone(), bits]);
-        let rgb = pipeline("fs_rgb", &[color]);
+        let rgbd = pipeline("fs_rgbd", &[color.clone(), bits.clone()]);
+        let round_rgbd = pipeline("fs_round_rgbd", &[color.clone(), bits]);
+        let rgb = pipeline("fs_rgb", std::slice::from_ref(&color));
+        let round_rgb = pipeline("fs_round_rgb", &[color]);
 
         let buf = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
             d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -242,7 +284,18 @@ impl Painter {
         let stat = mesh::static_scene(scene);
         let (shapes, shape_ranges) = mesh::unit_shapes();
         let capacity = instance_capacity(scene);
+        let round_capacity = round_capacity(scene);
         let painter = Painter {
+            rounds: d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("round parts"),
+                size: (round_capacity * std::mem::size_of::<mesh::Round>()) as u64,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            round_capacity,
+            round_scratch: Vec::with_capacity(round_capacity),
+            round_rgbd,
+            round_rgb,
             static_vb: buf(
                 "static vertices",
                 bytemuck::cast_slice(&stat.mesh.vertices),
@@ -308,7 +361,8 @@ impl Painter {
     /// As [`Painter::prepare`]; with `view` (the robot camera), obstacles and people wholly
     /// outside the view are left out (the image is the same: they would be clipped; in a
     /// crowd most of the rasteriser's work is people behind or beside the camera), and each
-    /// person's parts are drawn at their level of detail ([`mesh::PERSON_ERROR_PX`]).
+    /// person's parts are drawn at their level of detail ([`mesh::PERSON_ERROR_PX`]), a far
+    /// person's ray-cast ([`mesh::ROUND_BELOW_PX`]).
     pub fn prepare_culled(
         &mut self,
         gpu: &Gpu,
@@ -333,10 +387,16 @@ impl Painter {
             &mut self.parts_scratch,
             &mut self.scratch,
             &mut self.counts,
+            &mut self.round_scratch,
         );
         self.scratch.truncate(self.capacity);
         gpu.queue
             .write_buffer(&self.instances, 0, bytemuck::cast_slice(&self.scratch));
+        self.round_scratch.truncate(self.round_capacity);
+        if !self.round_scratch.is_empty() {
+            gpu.queue
+                .write_buffer(&self.rounds, 0, bytemuck::cast_slice(&self.round_scratch));
+        }
 
         self.path_count = 0;
         if let Some((human, robot)) = paths {
@@ -414,8 +474,8 @@ impl Painter {
         self.static_count = self.index_scratch.len() as u32;
     }
 
-    /// Records the draws: each unit shape's instances in one call, the static world in one,
-    /// the paths in one. Nearest first: the robot's and the person's bodies fill much of the
+    /// Records the draws: each unit shape's instances in one call, the far people's round
+    /// parts in one, the static world in one, the paths in one. Nearest first: the robot's and the person's bodies fill much of the
     /// robot camera's view, and what they hide then fails the early depth test unshaded.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, with_depth: bool) {
         pass.set_pipeline(if with_depth { &self.rgbd } else { &self.rgb });
@@ -429,6 +489,21 @@ impl Painter {
                 pass.draw_indexed(range.clone(), 0, first..end);
             }
             first += n;
+        }
+        if !self.round_scratch.is_empty() {
+            pass.set_pipeline(if with_depth {
+                &self.round_rgbd
+            } else {
+                &self.round_rgb
+            });
+            pass.set_vertex_buffer(1, self.rounds.slice(..));
+            pass.draw_indexed(
+                self.shape_ranges[0].clone(),
+                0,
+                0..self.round_scratch.len() as u32,
+            );
+            pass.set_pipeline(if with_depth { &self.rgbd } else { &self.rgb });
+            pass.set_vertex_buffer(1, self.instances.slice(..));
         }
         pass.set_vertex_buffer(0, self.static_vb.slice(..));
         pass.set_index_buffer(self.static_ib.slice(..), wgpu::IndexFormat::Uint32);

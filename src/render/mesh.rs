@@ -3,7 +3,8 @@
 //! person, and ribbons for the overview's paths.
 //!
 //! Every triangle winds counter-clockwise seen from outside (the pipelines cull back faces).
-//! Colours are linear RGB; lighting and the sRGB encoding happen in the vertex shader.
+//! Colours are linear RGB; lighting and the sRGB encoding happen in the vertex shader. Far
+//! people are no mesh but [`Round`] parts, ray-cast per pixel by the shader.
 
 use glam::{Mat3, Mat4, Quat, Vec3};
 
@@ -60,6 +61,41 @@ impl Instance {
             model: m.to_cols_array_2d(),
             normal: [c(n.x_axis), c(n.y_axis), c(n.z_axis)],
             tint: [color[0], color[1], color[2], if lit { 1.0 } else { 0.0 }],
+        }
+    }
+}
+
+/// One of a person's round parts, an upright cylinder or a sphere, drawn exactly: the shader's
+/// `vs_round` draws the back faces of its bounding box and each fragment ray-casts the shape.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Round {
+    /// Centre (world frame, m) and radius (m).
+    pub center: [f32; 4],
+    /// Half height (m; a sphere's is its radius), 1 for a sphere or 0 for a cylinder, unused,
+    /// unused.
+    pub params: [f32; 4],
+    /// Linear RGB, and 1 (unused).
+    pub color: [f32; 4],
+}
+
+impl Round {
+    /// An upright cylinder on (x, y) from z0 to z1 (m) of radius `r` (m).
+    pub fn cylinder(x: f32, y: f32, (z0, z1): (f64, f64), r: f64, color: Rgb) -> Round {
+        let (z0, z1) = (z0 as f32, z1 as f32);
+        Round {
+            center: [x, y, (z0 + z1) / 2.0, r as f32],
+            params: [(z1 - z0) / 2.0, 0.0, 0.0, 0.0],
+            color: [color[0], color[1], color[2], 1.0],
+        }
+    }
+
+    /// A sphere of radius `r` (m) centred on `c`.
+    pub fn sphere(c: Vec3, r: f32, color: Rgb) -> Round {
+        Round {
+            center: [c.x, c.y, c.z, r],
+            params: [r, 1.0, 0.0, 0.0],
+            color: [color[0], color[1], color[2], 1.0],
         }
     }
 }
@@ -298,14 +334,24 @@ pub enum Shape {
     Sphere,
 }
 
-/// How far a person's drawn outline may depart from round, in pixels at the robot camera's
-/// image centre: each part is drawn with the coarsest shape that stays within it (levels of
-/// detail by depth and focal length). At 0.3 px the default 320x240, 130-degree camera (74.6 px
-/// focal length) draws a 0.25 m body with 16 sides within 2.1 m, 12 to 4.7 m, 8 to 8.3 m and
-/// 6 past that, and a 0.12 m head with 6x12 faces within 2.3 m, 4x8 to 4.0 m, 3x6 to 8.7 m
-/// and 2x4 past that; a sharper camera draws finer shapes farther out. A crowd's triangles
-/// are most of a frame's work on a software renderer (about 0.25 us each on llvmpipe).
+/// How far a meshed person's drawn outline may depart from round, in pixels at the robot
+/// camera's image centre: each part is drawn with the coarsest shape that stays within it
+/// (levels of detail by depth and focal length). At 0.3 px the default 320x240, 130-degree
+/// camera (74.6 px focal length) would draw a 0.25 m body with 16 sides within 2.1 m, 12 to
+/// 4.7 m, 8 to 8.3 m and 6 past that, and a 0.12 m head with 6x12 faces within 2.3 m, 4x8 to
+/// 4.0 m, 3x6 to 8.7 m and 2x4 past that; a sharper camera draws finer shapes farther out.
+/// Past [`ROUND_BELOW_PX`] (3.7 m for that body and camera) people are ray-cast instead, so
+/// the coarser levels serve only wide people's heads. A crowd's triangles are most of a
+/// frame's work on a software renderer (about 0.25 us each on llvmpipe).
 pub const PERSON_ERROR_PX: f32 = 0.3;
+/// People narrower than this many pixels (their body's diameter at the middle of their height,
+/// at the image centre's scale) are drawn exactly by ray casting ([`Round`]: six triangles a
+/// part) instead of as meshes: on llvmpipe a far person's mesh costs more in per-triangle
+/// set-up than the ray cast costs in its few pixels, a near one's less (the cast writes its
+/// own depth, so every pixel of its box is shaded). For the default camera and a 0.25 m body:
+/// from 3.7 m. With 50 people on the bench floor a frame costs about a quarter less (`cargo
+/// bench --bench crowd_render`); 6 and 16 px measured the same within the host's noise.
+pub const ROUND_BELOW_PX: f32 = 10.0;
 /// Levels of detail of a person's parts.
 pub const LEVELS: usize = 4;
 /// Segments of a person's cylinders at each level, finest first; the first is also the
@@ -380,6 +426,13 @@ pub struct PersonView {
 }
 
 impl PersonView {
+    /// True when a person whose middle is at `at` (world frame) with radius `radius` (m) is
+    /// narrower than [`ROUND_BELOW_PX`] at the image centre: its parts are ray-cast.
+    pub fn drawn_round(&self, at: Vec3, radius: f32) -> bool {
+        let depth = -self.view.transform_point3(at).z;
+        depth > 0.0 && 2.0 * radius * self.focal_px < ROUND_BELOW_PX * depth
+    }
+
     /// The levels of detail of the cylinders and of the head of a person whose middle is at
     /// `at` (world frame), with body radius `body` and head radius `head` (m): at depth z one
     /// pixel at the image centre spans z / f metres.
@@ -416,8 +469,9 @@ impl BodyLook {
 
 /// The moving bodies' instances this frame, grouped by shape ([`SHAPES`], [`shape_group`]);
 /// `counts` gets how many of each. `parts` is a scratch buffer (reused, cleared here). With
-/// `view` (the robot camera), people wholly outside its view are left out and each part gets
-/// its level of detail; without (the overview), every person is drawn at the finest.
+/// `view` (the robot camera), people wholly outside its view are left out, far ones go to
+/// `rounds` (cleared here) to be ray-cast ([`ROUND_BELOW_PX`]) and each near one's parts get
+/// their level of detail; without (the overview), every person is meshed at the finest.
 pub fn body_instances(
     world: &World,
     look: &BodyLook,
@@ -425,6 +479,7 @@ pub fn body_instances(
     parts: &mut Vec<(u8, Instance)>,
     out: &mut Vec<Instance>,
     counts: &mut [u32; SHAPES],
+    rounds: &mut Vec<Round>,
 ) {
     parts.clear();
     let mut put = |group: usize, m: Mat4, color: Rgb| {
@@ -463,13 +518,38 @@ pub fn body_instances(
         base * scaled(Vec3::new(-len / 2.0 + cr + 0.02, 0.0, cr), Vec3::splat(cr)),
         WHEEL_COLOR,
     );
-    // Every person in view: legs and shirt (cylinders), head (a sphere).
+    // Every person in view: legs and shirt (cylinders), head (a sphere); a far one's parts
+    // ray-cast exactly ([`Round`]), a near one's as meshes at their level of detail.
+    rounds.clear();
     for h in &world.people {
         let (x, y) = h.position(&world.physics);
         let (def, body) = (&h.def, BodyParts::of(&h.def));
         let (xf, yf) = (x as f32, y as f32);
         let (radius, tall) = (def.radius as f32, def.height as f32);
         if view.is_some_and(|v| outside_view(&v.view_proj, xf, yf, radius, tall)) {
+            continue;
+        }
+        let middle = Vec3::new(xf, yf, tall / 2.0);
+        if view.is_some_and(|v| v.drawn_round(middle, radius)) {
+            rounds.push(Round::cylinder(
+                xf,
+                yf,
+                body.legs,
+                body.legs_radius,
+                def.legs_color,
+            ));
+            rounds.push(Round::cylinder(
+                xf,
+                yf,
+                body.shirt,
+                body.shirt_radius,
+                def.shirt_color,
+            ));
+            rounds.push(Round::sphere(
+                Vec3::new(xf, yf, body.head_z as f32),
+                body.head_radius as f32,
+                def.head_color,
+            ));
             continue;
         }
         let (cylinders, head) = view.map_or((0, 0), |v| {
