@@ -17,6 +17,9 @@
 
 use rapier3d::prelude::*;
 
+#[path = "crowd_lanes.rs"]
+mod lanes;
+
 use super::GROUP_ROBOT;
 use super::human::{Human, Intent, queries_of};
 use super::statics::ObstacleGrid;
@@ -270,6 +273,7 @@ impl Crowd {
             let p = self.positions[i];
             let v = velocities[i];
             let mut f = (0.0, 0.0);
+            let mut batch = lanes::Batch::default();
             let mut out = Pushed::default();
             let mut crowded = false;
             // `clear` is the room to obstacles and the robot only: people are kept apart by
@@ -305,12 +309,13 @@ impl Crowd {
                                     crowded = true;
                                 }
                             }
-                            let g = social(def, p, v, q, velocities[j], 1.0);
-                            f.0 += g.0;
-                            f.1 += g.1;
+                            if batch.push(q, velocities[j]) {
+                                lanes::add_pushes(def, p, v, &mut batch, &mut f);
+                            }
                         }
                     }
                 }
+                lanes::add_pushes(def, p, v, &mut batch, &mut f);
             }
             // The robot, as a person would be, scaled by how much this person heeds it.
             let (scale, reach) = match h.def.heed {
@@ -517,20 +522,23 @@ pub fn social(
     )
 }
 
+/// The coefficients of [`atan2`]'s polynomial in z^2 (times z), lowest first.
+const ATAN2_POLY: [f64; 8] = [
+    0.999_999_332_9,
+    -0.333_298_560_5,
+    0.199_465_359_9,
+    -0.139_085_335_1,
+    0.096_420_044_1,
+    -0.055_909_886_1,
+    0.021_861_228_8,
+    -0.004_054_058_0,
+];
+
 /// atan2(y, x) within 5e-8 rad (Abramowitz and Stegun 4.4.49's polynomial for atan on
 /// [0, 1], folded to the four quadrants): a third of the libm call's cost, in the model's
 /// innermost loop. Signed zeros give what `f64::atan2` gives.
 pub fn atan2(y: f64, x: f64) -> f64 {
-    const A: [f64; 8] = [
-        0.999_999_332_9,
-        -0.333_298_560_5,
-        0.199_465_359_9,
-        -0.139_085_335_1,
-        0.096_420_044_1,
-        -0.055_909_886_1,
-        0.021_861_228_8,
-        -0.004_054_058_0,
-    ];
+    const A: [f64; 8] = ATAN2_POLY;
     let (ax, ay) = (x.abs(), y.abs());
     let (num, den) = if ay > ax { (ax, ay) } else { (ay, ax) };
     if den == 0.0 {

@@ -56,3 +56,58 @@ fn atan2_matches_libm_within_its_bound_in_every_quadrant() {
         assert!((atan2(y, x) - f64::atan2(y, x)).abs() < 1e-12, "{y} {x}");
     }
 }
+
+#[test]
+fn the_pushes_four_at_a_time_are_the_one_at_a_time_pushes_to_the_bit() {
+    use rand::{Rng, SeedableRng};
+    let def = PedestrianDef::default();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let mut checked = 0;
+    for round in 0..3000 {
+        let p = (rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+        let v = (rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5));
+        let n = rng.random_range(0..12);
+        let mut others: Vec<((f64, f64), (f64, f64))> = (0..n)
+            .map(|_| {
+                let q = (
+                    p.0 + rng.random_range(-3.5..3.5),
+                    p.1 + rng.random_range(-3.5..3.5),
+                );
+                (
+                    q,
+                    (rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5)),
+                )
+            })
+            .collect();
+        // The edge cases: someone at the same spot, and one whose interaction vanishes.
+        if round % 7 == 0 {
+            others.push((p, (0.3, 0.1)));
+        }
+        if round % 11 == 0 {
+            let q = (p.0 + 0.5, p.1);
+            let k = 1.0 / def.lambda;
+            others.push((q, (v.0 + k, v.1)));
+        }
+        let mut one = (0.0, 0.0);
+        for &(q, w) in &others {
+            let g = social(&def, p, v, q, w, 1.0);
+            one.0 += g.0;
+            one.1 += g.1;
+        }
+        let mut four = (0.0, 0.0);
+        let mut batch = lanes::Batch::default();
+        for &(q, w) in &others {
+            if batch.push(q, w) {
+                lanes::add_pushes(&def, p, v, &mut batch, &mut four);
+            }
+        }
+        lanes::add_pushes(&def, p, v, &mut batch, &mut four);
+        assert_eq!(
+            (one.0.to_bits(), one.1.to_bits()),
+            (four.0.to_bits(), four.1.to_bits()),
+            "round {round}: {one:?} against {four:?}"
+        );
+        checked += others.len();
+    }
+    assert!(checked > 15_000, "{checked} neighbours checked");
+}
