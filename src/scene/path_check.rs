@@ -1,6 +1,6 @@
 //! A person's `Path` must not lead through an obstacle (issue 14): the person's axis walking
 //! straight from one waypoint to the next (from the start to the first) may not cross an
-//! obstacle's footprint. The person is a kinematic capsule that slides along what it meets,
+//! obstacle's footprint. The person is a capsule that slides along what it meets,
 //! so passing close by, or brushing an obstacle with the body, is fine; but a leg that goes
 //! through one stalls the person against it for the rest of the run.
 

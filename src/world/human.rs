@@ -1,6 +1,8 @@
-//! A person: a kinematic capsule whose moves are swept against walls, the robot and other
-//! people (planar shape casts, `slide`), so that it slides along them and passes through none
-//! of them. What the person wants (its [`Intent`]) comes from its motion here; how it walks,
+//! A person: a capsule collider of no rigid body (rapier's step spends nothing on people's
+//! bodies; the robot meets one as it meets a wall) whose moves are swept against walls, the
+//! robot and other people (planar shape casts, `slide`), so that it slides along them and
+//! passes through none of them. The world sets every person's new position at once, before
+//! rapier's step. What the person wants (its [`Intent`]) comes from its motion here; how it walks,
 //! pushed by others, from the pedestrian model (`world::crowd`).
 
 use rand::{Rng, SeedableRng};
@@ -109,10 +111,13 @@ pub const ARRIVE: f64 = 0.15;
 /// The person's rapier handles and walking state.
 #[derive(Debug, Clone)]
 pub struct Human {
-    /// The kinematic body.
-    pub body: RigidBodyHandle,
-    /// The capsule collider.
+    /// The capsule collider: a collider of no rigid body, moved by the model (rapier's step
+    /// does no body work for people; the robot meets them as it meets a wall).
     pub collider: ColliderHandle,
+    /// Where the capsule goes at the coming physics step ([`Human::walk`] sets it, the world
+    /// moves every person at once before rapier's step, so that each walker's sweeps see the
+    /// others where the step began).
+    pub next: Option<Vector>,
     /// The scene's description of the person (its id and role resolved).
     pub def: HumanDef,
     /// The person's id (labels, logs, metrics).
@@ -158,14 +163,16 @@ impl Human {
         let half = (def.height / 2.0 - def.radius) as Real;
         let shape = Capsule::new_z(half, def.radius as Real);
         let z = FOOT_CLEARANCE + def.height / 2.0;
-        let body = physics.insert_body(RigidBodyBuilder::kinematic_position_based().translation(
-            Vector::new(def.start.x as Real, def.start.y as Real, z as Real),
-        ));
         let collider = physics.insert_collider(
             ColliderBuilder::capsule_z(half, def.radius as Real)
-                // Contacts with the robot only: a kinematic body against a fixed obstacle is
-                // never resolved by the solver (the sweeps of `slide` keep people off
-                // walls), so those pairs would be narrow-phase work for nothing. The
+                .translation(Vector::new(
+                    def.start.x as Real,
+                    def.start.y as Real,
+                    z as Real,
+                ))
+                // Contacts with the robot only: a collider of no body against a fixed
+                // obstacle is never resolved by the solver (the sweeps of `slide` keep
+                // people off walls), so those pairs would be narrow-phase work for nothing. The
                 // sweeps' own queries, the laser and the camera's truth still see people.
                 .collision_groups(InteractionGroups::new(
                     GROUP_HUMAN,
@@ -173,7 +180,7 @@ impl Human {
                     InteractionTestMode::And,
                 ))
                 .user_data(UD_PERSON0 + id as u128),
-            Some(body),
+            None,
         );
         let path = |w: &Vec<WaypointDef>, cycle| Motion::Path {
             waypoints: w.clone(),
@@ -227,8 +234,8 @@ impl Human {
             _ => (0.0, 0.0),
         };
         Human {
-            body,
             collider,
+            next: None,
             def: def.clone(),
             id,
             heading: def.start.yaw_deg.to_radians(),
@@ -249,7 +256,7 @@ impl Human {
 
     /// Position of the person's axis on the floor, m.
     pub fn position(&self, physics: &PhysicsWorld) -> (f64, f64) {
-        let t = physics.bodies[self.body].translation();
+        let t = physics.colliders[self.collider].translation();
         (t.x as f64, t.y as f64)
     }
 
@@ -401,7 +408,7 @@ impl Human {
     /// Moves the capsule at `self.velocity` for the coming physics step: it slides along
     /// obstacles, the robot and other people, and goes through none of them; `velocity`
     /// becomes the velocity walked.
-    pub fn walk(&mut self, physics: &mut PhysicsWorld, dt: f64) {
+    pub fn walk(&mut self, physics: &PhysicsWorld, dt: f64) {
         let (vx, vy) = self.velocity;
         self.wanted = self.velocity;
         if vx == 0.0 && vy == 0.0 {
@@ -415,16 +422,15 @@ impl Human {
         // planned: the sweeps below find nothing and cost most of a crowd's step.
         let step = (vx * vx + vy * vy).sqrt() * dt;
         if self.clear > step + FREE_MARGIN
-            && let Some(b) = physics.bodies.get_mut(self.body)
+            && let Some(c) = physics.colliders.get(self.collider)
         {
             let t = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
-            let p = b.translation();
-            b.set_next_kinematic_translation(p + t);
+            self.next = Some(c.translation() + t);
             self.walked += step;
             self.moved = (vx, vy);
             return;
         }
-        let pos = *physics.bodies[self.body].position();
+        let pos = *physics.colliders[self.collider].position();
         let wish = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
         // Horizontal: the slide never moves the body up or down.
         let t = slide(
@@ -438,9 +444,7 @@ impl Human {
         self.moved = (t.x as f64 / dt, t.y as f64 / dt);
         // What the body met slows the walker: the model goes on from the velocity walked.
         self.velocity = self.moved;
-        if let Some(b) = physics.bodies.get_mut(self.body) {
-            b.set_next_kinematic_translation(pos.translation + t);
-        }
+        self.next = Some(pos.translation + t);
     }
 }
 

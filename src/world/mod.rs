@@ -190,9 +190,16 @@ impl World {
                 dt,
             );
         }
-        // human.walk(dt): the kinematic capsules move for the next step
+        // human.walk(dt): the capsules' moves for the next step, then all at once
         for h in &mut self.people {
-            h.walk(&mut self.physics, dt);
+            h.walk(&self.physics, dt);
+        }
+        for h in &mut self.people {
+            if let Some(t) = h.next.take()
+                && let Some(c) = self.physics.colliders.get_mut(h.collider)
+            {
+                c.set_translation(t);
+            }
         }
         // world.step(dt): rapier
         let b = &self.physics.bodies[self.robot.chassis];
@@ -213,16 +220,23 @@ impl World {
             (Err("robot left wheel"), self.robot.left_wheel),
             (Err("robot right wheel"), self.robot.right_wheel),
         ];
-        let people = self.people.iter().map(|h| (Ok(h.id), h.body));
-        for (name, h) in robot.into_iter().chain(people) {
-            let Some(b) = self.physics.bodies.get(h) else {
-                continue;
-            };
+        let bodies = robot.into_iter().filter_map(|(name, h)| {
+            let b = self.physics.bodies.get(h)?;
             let p = b.position();
             let finite = p.translation.is_finite()
                 && p.rotation.is_finite()
                 && b.linvel().is_finite()
                 && b.angvel().is_finite();
+            Some((name, finite, p.translation, b.linvel()))
+        });
+        // People are colliders of no body: their position and the velocity they walked.
+        let people = self.people.iter().filter_map(|h| {
+            let t = self.physics.colliders.get(h.collider)?.translation();
+            let v = Vector::new(h.velocity.0 as Real, h.velocity.1 as Real, 0.0);
+            let finite = t.is_finite() && h.velocity.0.is_finite() && h.velocity.1.is_finite();
+            Some((Ok(h.id), finite, t, v))
+        });
+        for (name, finite, at, v) in bodies.chain(people) {
             if !finite {
                 let name = match name {
                     Ok(id) => format!("person {id}"),
@@ -231,10 +245,7 @@ impl World {
                 return Err(crate::Error::Physics(format!(
                     "{name} has a non-finite state at t = {:.3} s (step {}): position {:?}, \
                      velocity {:?}; the run is stopped",
-                    self.time,
-                    self.steps,
-                    p.translation,
-                    b.linvel()
+                    self.time, self.steps, at, v
                 )));
             }
         }
