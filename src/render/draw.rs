@@ -477,8 +477,9 @@ impl Painter {
     /// Records the draws: each unit shape's instances in one call, the static world in one,
     /// the paths in one, and last the far people's round parts in one (a second pipeline:
     /// changing pipelines once a frame instead of twice took a frame with one far person from
-    /// about 0.61 to 0.49 ms on llvmpipe, `cargo bench --bench crowd_render`). Nearest first: the robot's and the person's bodies fill much of the
-    /// robot camera's view, and what they hide then fails the early depth test unshaded.
+    /// about 0.61 to 0.49 ms on llvmpipe, `cargo bench --bench crowd_render`). Nearest first:
+    /// the robot's and the person's bodies fill much of the robot camera's view, and what they
+    /// hide then fails the early depth test unshaded.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, with_depth: bool) {
         pass.set_pipeline(if with_depth { &self.rgbd } else { &self.rgb });
         pass.set_vertex_buffer(1, self.instances.slice(..));

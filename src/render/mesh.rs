@@ -429,15 +429,20 @@ impl PersonView {
     /// True when a person whose middle is at `at` (world frame) with radius `radius` (m) is
     /// narrower than [`ROUND_BELOW_PX`] at the image centre: its parts are ray-cast.
     pub fn drawn_round(&self, at: Vec3, radius: f32) -> bool {
-        let depth = -self.view.transform_point3(at).z;
+        let depth = self.depth(at);
         depth > 0.0 && 2.0 * radius * self.focal_px < ROUND_BELOW_PX * depth
+    }
+
+    /// Depth of `at` (world frame) along the optical axis, m (negative behind the eye).
+    fn depth(&self, at: Vec3) -> f32 {
+        -self.view.transform_point3(at).z
     }
 
     /// The levels of detail of the cylinders and of the head of a person whose middle is at
     /// `at` (world frame), with body radius `body` and head radius `head` (m): at depth z one
     /// pixel at the image centre spans z / f metres.
     pub fn levels(&self, at: Vec3, body: f32, head: f32) -> (usize, usize) {
-        let depth = -self.view.transform_point3(at).z;
+        let depth = self.depth(at);
         let allowed = PERSON_ERROR_PX * depth / self.focal_px;
         // Behind the eye (or a NaN): the finest.
         if !(depth > 0.0 && allowed > 0.0) {

@@ -130,6 +130,7 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
         new_contacts: Vec::new(),
         touching: Vec::new(),
         scratch: Vec::new(),
+        moves: Vec::new(),
         chassis_before: (Vector::ZERO, Vector::ZERO, Vector::ZERO),
     };
     // Rapier's query structures are empty until updated: without this, a scan taken before

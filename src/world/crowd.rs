@@ -476,7 +476,8 @@ fn watch_progress(h: &mut Human, def: &PedestrianDef, dir: (f64, f64), speed: f6
 }
 
 /// The push on a walker at `p` with velocity `v` from one at `q` with velocity `w`
-/// (Moussaïd et al. 2009), m/s². `reach` stretches its range (a scared person's robot).
+/// (Moussaïd et al. 2009), m/s². `reach` stretches its range (a scared person's robot). One
+/// lane of [`lanes::pushes`], which the model uses four neighbours at a time.
 pub fn social(
     def: &PedestrianDef,
     p: (f64, f64),
@@ -485,84 +486,54 @@ pub fn social(
     w: (f64, f64),
     reach: f64,
 ) -> (f64, f64) {
-    let (ex, ey) = (q.0 - p.0, q.1 - p.1);
-    let d = (ex * ex + ey * ey).sqrt();
-    if d < 1e-9 {
-        return (0.0, 0.0);
-    }
-    let e = (ex / d, ey / d);
-    // The interaction vector: relative velocity (scaled) plus the direction to the other.
-    let dv = (
-        def.lambda * (v.0 - w.0) + e.0,
-        def.lambda * (v.1 - w.1) + e.1,
-    );
-    let dn = (dv.0 * dv.0 + dv.1 * dv.1).sqrt();
-    if dn < 1e-9 {
-        return (0.0, 0.0);
-    }
-    let b = def.gamma * dn * reach;
-    // Past 14 ranges the push is under a millionth of its weight: not worth the angle.
-    if d > NEGLIGIBLE_RANGES * b {
-        return (0.0, 0.0);
-    }
-    let t = (dv.0 / dn, dv.1 / dn);
-    // The angle from the interaction direction to the other person; zero counts as positive,
-    // so two walkers head-on both step to their right and pass.
-    let theta = atan2(t.0 * e.1 - t.1 * e.0, t.0 * e.0 + t.1 * e.1);
-    // exp(-d/B) times each angular fall-off, as one exponential each.
-    let fall = -d / b;
-    let brake = -(fall - (def.n_prime * b * theta).powi(2)).exp();
-    let sign = if theta < 0.0 { -1.0 } else { 1.0 };
-    let evade = -sign * (fall - (def.n * b * theta).powi(2)).exp();
-    // The normal to the left of t.
-    let nl = (-t.1, t.0);
-    (
-        def.social_factor * (brake * t.0 + evade * nl.0),
-        def.social_factor * (brake * t.1 + evade * nl.1),
-    )
+    let mut b = lanes::Batch::default();
+    b.push(q, w);
+    let (gx, gy, live) = lanes::pushes(def, p, v, &mut b, reach);
+    if live[0] { (gx[0], gy[0]) } else { (0.0, 0.0) }
 }
-
-/// The coefficients of [`atan2`]'s polynomial in z^2 (times z), lowest first.
-const ATAN2_POLY: [f64; 8] = [
-    0.999_999_332_9,
-    -0.333_298_560_5,
-    0.199_465_359_9,
-    -0.139_085_335_1,
-    0.096_420_044_1,
-    -0.055_909_886_1,
-    0.021_861_228_8,
-    -0.004_054_058_0,
-];
 
 /// atan2(y, x) within 5e-8 rad (Abramowitz and Stegun 4.4.49's polynomial for atan on
 /// [0, 1], folded to the four quadrants): a third of the libm call's cost, in the model's
-/// innermost loop. Signed zeros give what `f64::atan2` gives.
+/// innermost loop. Signed zeros give what `f64::atan2` gives. Branch-free (selects), so that
+/// [`lanes`] keeps it in vector registers.
+#[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
-    const A: [f64; 8] = ATAN2_POLY;
+    const A: [f64; 8] = [
+        0.999_999_332_9,
+        -0.333_298_560_5,
+        0.199_465_359_9,
+        -0.139_085_335_1,
+        0.096_420_044_1,
+        -0.055_909_886_1,
+        0.021_861_228_8,
+        -0.004_054_058_0,
+    ];
     let (ax, ay) = (x.abs(), y.abs());
-    let (num, den) = if ay > ax { (ax, ay) } else { (ay, ax) };
-    if den == 0.0 {
-        return if x.is_sign_negative() {
-            std::f64::consts::PI.copysign(y)
-        } else {
-            0.0f64.copysign(y)
-        };
-    }
-    let z = num / den;
+    let swap = ay > ax;
+    let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+    // Both zero: on the axis, as libm has it.
+    let zero = den == 0.0;
+    let z = num / if zero { 1.0 } else { den };
     let z2 = z * z;
     let mut p = A[7];
     for &a in A[..7].iter().rev() {
         p = p * z2 + a;
     }
     let mut r = p * z;
-    if ay > ax {
-        r = std::f64::consts::FRAC_PI_2 - r;
-    }
-    if x < 0.0 {
-        r = std::f64::consts::PI - r;
-    }
+    r = if swap {
+        std::f64::consts::FRAC_PI_2 - r
+    } else {
+        r
+    };
+    r = if x < 0.0 { std::f64::consts::PI - r } else { r };
     // The sign of y, a negative zero's included, as libm has it (atan2(-0, -1) = -pi).
-    if y.is_sign_negative() { -r } else { r }
+    r = if y.is_sign_negative() { -r } else { r };
+    let on_axis = if x.is_sign_negative() {
+        std::f64::consts::PI.copysign(y)
+    } else {
+        0.0f64.copysign(y)
+    };
+    if zero { on_axis } else { r }
 }
 
 #[cfg(test)]

@@ -1,10 +1,10 @@
-//! The people's pushes on one walker, [`LANES`] neighbours at a time: the operations of
-//! [`super::social`] done lane by lane (each an IEEE operation, so every lane gives the bits the
-//! one-at-a-time function gives), the branches turned into selects so that the compiler keeps
-//! the lanes in vector registers, and the two exponentials left to libm one lane at a time
-//! (its `exp` is what the model has always used). With AVX2 the lanes are four f64 registers.
+//! The people's pushes on one walker (the social force of Moussaïd et al. 2009), [`LANES`]
+//! neighbours at a time: each lane's operations are IEEE operations, so a lane gives the bits
+//! a one-at-a-time evaluation gives; the branches are selects, so that the compiler keeps the
+//! lanes in vector registers, and the two exponentials are libm's, one lane at a time. With
+//! AVX2 the lanes are four f64 registers. [`super::social`] is one lane of it.
 
-use super::{ATAN2_POLY, NEGLIGIBLE_RANGES};
+use super::{NEGLIGIBLE_RANGES, atan2};
 use crate::scene::PedestrianDef;
 
 /// Neighbours worked out at once.
@@ -38,6 +38,10 @@ impl Batch {
     }
 }
 
+/// Each lane's push (x, y, m/s²), and whether it pushes at all (a lane that does not is
+/// (0, 0)). Lanes past the batch's length are not to be read.
+pub type Pushes = ([f64; LANES], [f64; LANES], [bool; LANES]);
+
 /// Adds the pushes of the batch's neighbours on the walker at `p` with velocity `v` to `f`, in
 /// the batch's order, as `f += social(def, p, v, q, w, 1.0)` for each would; empties it.
 pub fn add_pushes(
@@ -47,40 +51,59 @@ pub fn add_pushes(
     b: &mut Batch,
     f: &mut (f64, f64),
 ) {
+    let (gx, gy, live) = pushes(def, p, v, b, 1.0);
+    for k in 0..b.len {
+        if live[k] {
+            f.0 += gx[k];
+            f.1 += gy[k];
+        }
+    }
+    b.len = 0;
+}
+
+/// The push of each of the batch's neighbours on the walker at `p` with velocity `v`, the
+/// range stretched by `reach` (Moussaïd et al. 2009; [`super::social`] is one lane of it).
+pub fn pushes(
+    def: &PedestrianDef,
+    p: (f64, f64),
+    v: (f64, f64),
+    b: &mut Batch,
+    reach: f64,
+) -> Pushes {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2 (checked just above).
-            unsafe { add_pushes_avx2(def, p, v, b, f) };
-            return;
+            return unsafe { pushes_avx2(def, p, v, b, reach) };
         }
     }
-    add_pushes_lanes(def, p, v, b, f);
+    pushes_lanes(def, p, v, b, reach)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn add_pushes_avx2(
+unsafe fn pushes_avx2(
     def: &PedestrianDef,
     p: (f64, f64),
     v: (f64, f64),
     b: &mut Batch,
-    f: &mut (f64, f64),
-) {
-    add_pushes_lanes(def, p, v, b, f);
+    reach: f64,
+) -> Pushes {
+    pushes_lanes(def, p, v, b, reach)
 }
 
 #[inline(always)]
-fn add_pushes_lanes(
+fn pushes_lanes(
     def: &PedestrianDef,
     p: (f64, f64),
     v: (f64, f64),
     b: &mut Batch,
-    f: &mut (f64, f64),
-) {
+    reach: f64,
+) -> Pushes {
     let n = b.len;
+    let mut out: Pushes = ([0.0; LANES], [0.0; LANES], [false; LANES]);
     if n == 0 {
-        return;
+        return out;
     }
     // Unused lanes repeat the first: their results are dropped.
     for k in n..LANES {
@@ -89,22 +112,22 @@ fn add_pushes_lanes(
         b.wx[k] = b.wx[0];
         b.wy[k] = b.wy[0];
     }
-    let mut live = [false; LANES];
-    let (mut tx, mut ty, mut fall, mut brake_arg, mut evade_arg, mut sign) = (
-        [0.0; LANES],
+    let (mut tx, mut ty, mut brake_arg, mut evade_arg, mut sign) = (
         [0.0; LANES],
         [0.0; LANES],
         [0.0; LANES],
         [0.0; LANES],
         [0.0; LANES],
     );
-    let a = ATAN2_POLY;
     for k in 0..LANES {
         let (ex, ey) = (b.qx[k] - p.0, b.qy[k] - p.1);
         let d = (ex * ex + ey * ey).sqrt();
+        // Two at one spot have no direction, nor a vanishing interaction vector: no push
+        // (worked out on a stand-in denominator, then dropped).
         let near = d < 1e-9;
         let ds = if near { 1.0 } else { d };
         let e = (ex / ds, ey / ds);
+        // The interaction vector: relative velocity (scaled) plus the direction to the other.
         let dv = (
             def.lambda * (v.0 - b.wx[k]) + e.0,
             def.lambda * (v.1 - b.wy[k]) + e.1,
@@ -112,52 +135,32 @@ fn add_pushes_lanes(
         let dn = (dv.0 * dv.0 + dv.1 * dv.1).sqrt();
         let still = dn < 1e-9;
         let dns = if still { 1.0 } else { dn };
-        let bb = def.gamma * dns * 1.0;
-        let negligible = d > NEGLIGIBLE_RANGES * bb;
-        live[k] = !near && !still && !negligible;
+        let range = def.gamma * dns * reach;
+        // Past 14 ranges the push is under a millionth of its weight: none.
+        let negligible = d > NEGLIGIBLE_RANGES * range;
+        out.2[k] = !near && !still && !negligible;
         let t = (dv.0 / dns, dv.1 / dns);
-        // atan2 as `super::atan2` has it, its branches as selects.
-        let (y, x) = (t.0 * e.1 - t.1 * e.0, t.0 * e.0 + t.1 * e.1);
-        let (ax, ay) = (x.abs(), y.abs());
-        let swap = ay > ax;
-        let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
-        let zero = den == 0.0;
-        let z = num / if zero { 1.0 } else { den };
-        let z2 = z * z;
-        let mut poly = a[7];
-        for &c in a[..7].iter().rev() {
-            poly = poly * z2 + c;
-        }
-        let mut r = poly * z;
-        r = if swap {
-            std::f64::consts::FRAC_PI_2 - r
-        } else {
-            r
-        };
-        r = if x < 0.0 { std::f64::consts::PI - r } else { r };
-        r = if y.is_sign_negative() { -r } else { r };
-        let on_axis = if x.is_sign_negative() {
-            std::f64::consts::PI.copysign(y)
-        } else {
-            0.0f64.copysign(y)
-        };
-        let theta = if zero { on_axis } else { r };
-        fall[k] = -d / bb;
-        brake_arg[k] = fall[k] - (def.n_prime * bb * theta).powi(2);
-        evade_arg[k] = fall[k] - (def.n * bb * theta).powi(2);
+        // The angle from the interaction direction to the other person; zero counts as
+        // positive, so two walkers head-on both step to their right and pass.
+        let theta = atan2(t.0 * e.1 - t.1 * e.0, t.0 * e.0 + t.1 * e.1);
+        // exp(-d/B) times each angular fall-off, as one exponential each.
+        let fall = -d / range;
+        brake_arg[k] = fall - (def.n_prime * range * theta).powi(2);
+        evade_arg[k] = fall - (def.n * range * theta).powi(2);
         sign[k] = if theta < 0.0 { -1.0 } else { 1.0 };
         tx[k] = t.0;
         ty[k] = t.1;
     }
     for k in 0..n {
-        if !live[k] {
+        if !out.2[k] {
             continue;
         }
         let brake = -brake_arg[k].exp();
         let evade = -sign[k] * evade_arg[k].exp();
+        // The normal to the left of t.
         let nl = (-ty[k], tx[k]);
-        f.0 += def.social_factor * (brake * tx[k] + evade * nl.0);
-        f.1 += def.social_factor * (brake * ty[k] + evade * nl.1);
+        out.0[k] = def.social_factor * (brake * tx[k] + evade * nl.0);
+        out.1[k] = def.social_factor * (brake * ty[k] + evade * nl.1);
     }
-    b.len = 0;
+    out
 }

@@ -41,6 +41,7 @@ fn atan2_matches_libm_within_its_bound_in_every_quadrant() {
         for r in [1e-6, 0.3, 1.0, 7.5] {
             let (y, x) = (r * a.sin(), r * a.cos());
             worst = worst.max((atan2(y, x) - y.atan2(x)).abs());
+            assert_eq!(atan2(y, x).to_bits(), reference_atan2(y, x).to_bits());
         }
     }
     assert!(worst < 5e-8, "worst error {worst}");
@@ -54,7 +55,90 @@ fn atan2_matches_libm_within_its_bound_in_every_quadrant() {
         (-0.0, -1.0),
     ] {
         assert!((atan2(y, x) - f64::atan2(y, x)).abs() < 1e-12, "{y} {x}");
+        assert_eq!(
+            atan2(y, x).to_bits(),
+            reference_atan2(y, x).to_bits(),
+            "{y} {x}"
+        );
     }
+}
+
+/// The social force one neighbour at a time, with branches, as the model first had it: the
+/// reference the lanes must give to the bit.
+fn reference_social(
+    def: &PedestrianDef,
+    p: (f64, f64),
+    v: (f64, f64),
+    q: (f64, f64),
+    w: (f64, f64),
+    reach: f64,
+) -> (f64, f64) {
+    let (ex, ey) = (q.0 - p.0, q.1 - p.1);
+    let d = (ex * ex + ey * ey).sqrt();
+    if d < 1e-9 {
+        return (0.0, 0.0);
+    }
+    let e = (ex / d, ey / d);
+    let dv = (
+        def.lambda * (v.0 - w.0) + e.0,
+        def.lambda * (v.1 - w.1) + e.1,
+    );
+    let dn = (dv.0 * dv.0 + dv.1 * dv.1).sqrt();
+    if dn < 1e-9 {
+        return (0.0, 0.0);
+    }
+    let b = def.gamma * dn * reach;
+    if d > NEGLIGIBLE_RANGES * b {
+        return (0.0, 0.0);
+    }
+    let t = (dv.0 / dn, dv.1 / dn);
+    let theta = reference_atan2(t.0 * e.1 - t.1 * e.0, t.0 * e.0 + t.1 * e.1);
+    let fall = -d / b;
+    let brake = -(fall - (def.n_prime * b * theta).powi(2)).exp();
+    let sign = if theta < 0.0 { -1.0 } else { 1.0 };
+    let evade = -sign * (fall - (def.n * b * theta).powi(2)).exp();
+    let nl = (-t.1, t.0);
+    (
+        def.social_factor * (brake * t.0 + evade * nl.0),
+        def.social_factor * (brake * t.1 + evade * nl.1),
+    )
+}
+
+/// [`atan2`] with branches, as it was first written.
+fn reference_atan2(y: f64, x: f64) -> f64 {
+    const A: [f64; 8] = [
+        0.999_999_332_9,
+        -0.333_298_560_5,
+        0.199_465_359_9,
+        -0.139_085_335_1,
+        0.096_420_044_1,
+        -0.055_909_886_1,
+        0.021_861_228_8,
+        -0.004_054_058_0,
+    ];
+    let (ax, ay) = (x.abs(), y.abs());
+    let (num, den) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    if den == 0.0 {
+        return if x.is_sign_negative() {
+            std::f64::consts::PI.copysign(y)
+        } else {
+            0.0f64.copysign(y)
+        };
+    }
+    let z = num / den;
+    let z2 = z * z;
+    let mut p = A[7];
+    for &a in A[..7].iter().rev() {
+        p = p * z2 + a;
+    }
+    let mut r = p * z;
+    if ay > ax {
+        r = std::f64::consts::FRAC_PI_2 - r;
+    }
+    if x < 0.0 {
+        r = std::f64::consts::PI - r;
+    }
+    if y.is_sign_negative() { -r } else { r }
 }
 
 #[test]
@@ -90,9 +174,19 @@ fn the_pushes_four_at_a_time_are_the_one_at_a_time_pushes_to_the_bit() {
         }
         let mut one = (0.0, 0.0);
         for &(q, w) in &others {
-            let g = social(&def, p, v, q, w, 1.0);
+            let g = reference_social(&def, p, v, q, w, 1.0);
             one.0 += g.0;
             one.1 += g.1;
+            // One lane alone, at the robot's stretched reach too.
+            for reach in [1.0, 2.0] {
+                let want = reference_social(&def, p, v, q, w, reach);
+                let got = social(&def, p, v, q, w, reach);
+                assert_eq!(
+                    (want.0.to_bits(), want.1.to_bits()),
+                    (got.0.to_bits(), got.1.to_bits()),
+                    "round {round}, reach {reach}: {want:?} against {got:?}"
+                );
+            }
         }
         let mut four = (0.0, 0.0);
         let mut batch = lanes::Batch::default();

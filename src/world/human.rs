@@ -114,10 +114,6 @@ pub struct Human {
     /// The capsule collider: a collider of no rigid body, moved by the model (rapier's step
     /// does no body work for people; the robot meets them as it meets a wall).
     pub collider: ColliderHandle,
-    /// Where the capsule goes at the coming physics step ([`Human::walk`] sets it, the world
-    /// moves every person at once before rapier's step, so that each walker's sweeps see the
-    /// others where the step began).
-    pub next: Option<Vector>,
     /// The scene's description of the person (its id and role resolved).
     pub def: HumanDef,
     /// The person's id (labels, logs, metrics).
@@ -235,7 +231,6 @@ impl Human {
         };
         Human {
             collider,
-            next: None,
             def: def.clone(),
             id,
             heading: def.start.yaw_deg.to_radians(),
@@ -405,15 +400,17 @@ impl Human {
         }
     }
 
-    /// Moves the capsule at `self.velocity` for the coming physics step: it slides along
+    /// The capsule's move at `self.velocity` for the coming physics step: it slides along
     /// obstacles, the robot and other people, and goes through none of them; `velocity`
-    /// becomes the velocity walked.
-    pub fn walk(&mut self, physics: &PhysicsWorld, dt: f64) {
+    /// becomes the velocity walked. Returns where the capsule goes (`None`: it stands), for the
+    /// world to set once every person has walked, so that each walker's sweeps see the others
+    /// where the step began.
+    pub fn walk(&mut self, physics: &PhysicsWorld, dt: f64) -> Option<Vector> {
         let (vx, vy) = self.velocity;
         self.wanted = self.velocity;
         if vx == 0.0 && vy == 0.0 {
             self.moved = (0.0, 0.0);
-            return;
+            return None;
         }
         if vx.hypot(vy) > 1e-3 {
             self.heading = vy.atan2(vx);
@@ -425,10 +422,9 @@ impl Human {
             && let Some(c) = physics.colliders.get(self.collider)
         {
             let t = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
-            self.next = Some(c.translation() + t);
             self.walked += step;
             self.moved = (vx, vy);
-            return;
+            return Some(c.translation() + t);
         }
         let pos = *physics.colliders[self.collider].position();
         let wish = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
@@ -444,7 +440,7 @@ impl Human {
         self.moved = (t.x as f64 / dt, t.y as f64 / dt);
         // What the body met slows the walker: the model goes on from the velocity walked.
         self.velocity = self.moved;
-        self.next = Some(pos.translation + t);
+        Some(pos.translation + t)
     }
 }
 

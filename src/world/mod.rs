@@ -105,6 +105,8 @@ pub struct World {
     pub new_contacts: Vec<ColliderKind>,
     touching: Vec<ColliderHandle>,
     scratch: Vec<ColliderHandle>,
+    /// This step's people's moves (collider, new position), set once all have walked.
+    moves: Vec<(ColliderHandle, Vector)>,
     /// The chassis' velocity (linear, angular) and centre of mass before the last rapier
     /// step: a touch's closing speed is the robot's before the contact slowed it.
     chassis_before: (Vector, Vector, Vector),
@@ -191,13 +193,14 @@ impl World {
             );
         }
         // human.walk(dt): the capsules' moves for the next step, then all at once
+        self.moves.clear();
         for h in &mut self.people {
-            h.walk(&self.physics, dt);
+            if let Some(t) = h.walk(&self.physics, dt) {
+                self.moves.push((h.collider, t));
+            }
         }
-        for h in &mut self.people {
-            if let Some(t) = h.next.take()
-                && let Some(c) = self.physics.colliders.get_mut(h.collider)
-            {
+        for &(c, t) in &self.moves {
+            if let Some(c) = self.physics.colliders.get_mut(c) {
                 c.set_translation(t);
             }
         }
