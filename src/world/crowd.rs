@@ -477,7 +477,7 @@ fn watch_progress(h: &mut Human, def: &PedestrianDef, dir: (f64, f64), speed: f6
 
 /// The push on a walker at `p` with velocity `v` from one at `q` with velocity `w`
 /// (Moussaïd et al. 2009), m/s². `reach` stretches its range (a scared person's robot). One
-/// lane of [`lanes::pushes`], which the model uses four neighbours at a time.
+/// lane of `crowd_lanes::pushes`, which the model uses four neighbours at a time.
 pub fn social(
     def: &PedestrianDef,
     p: (f64, f64),
@@ -495,7 +495,7 @@ pub fn social(
 /// atan2(y, x) within 5e-8 rad (Abramowitz and Stegun 4.4.49's polynomial for atan on
 /// [0, 1], folded to the four quadrants): a third of the libm call's cost, in the model's
 /// innermost loop. Signed zeros give what `f64::atan2` gives. Branch-free (selects), so that
-/// [`lanes`] keeps it in vector registers.
+/// the model's lanes (`crowd_lanes`) keep it in vector registers.
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
     const A: [f64; 8] = [
