@@ -7,6 +7,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rapier3d::parry::query::QueryDispatcher;
 use rapier3d::parry::shape::Capsule;
 use rapier3d::prelude::*;
 
@@ -429,8 +430,9 @@ impl Human {
         let pos = *physics.colliders[self.collider].position();
         let wish = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
         // Horizontal: the slide never moves the body up or down.
+        let cull = UprightCull(physics.narrow_phase.query_dispatcher());
         let t = slide(
-            &body_queries(physics, self.collider),
+            &body_queries(physics, self.collider, &cull),
             &self.shape,
             &pos,
             wish,
@@ -497,9 +499,13 @@ fn slide(qp: &QueryPipeline<'_>, shape: &Capsule, start: &Pose, wish: Vector) ->
 
 /// Shape queries for a walking person: obstacles, the robot and the other people (never the
 /// person's own capsule), so the body slides along them rather than through or into them.
-fn body_queries(physics: &PhysicsWorld, me: ColliderHandle) -> QueryPipeline<'_> {
+fn body_queries<'a>(
+    physics: &'a PhysicsWorld,
+    me: ColliderHandle,
+    cull: &'a UprightCull<'a>,
+) -> QueryPipeline<'a> {
     physics.broad_phase.as_query_pipeline(
-        physics.narrow_phase.query_dispatcher(),
+        cull,
         &physics.bodies,
         &physics.colliders,
         QueryFilter::default()
@@ -511,6 +517,142 @@ fn body_queries(physics: &PhysicsWorld, me: ColliderHandle) -> QueryPipeline<'_>
             ))
             .exclude_collider(me),
     )
+}
+
+/// Rapier's own queries, less the shape casts that cannot hit: a walker's upright capsule
+/// against another upright capsule or an upright box whose footprint it cannot reach in the
+/// cast (its distance on the floor plan, a lower bound of the true one, is over the move and
+/// the cast's target distance with a millimetre to spare) is answered "no hit" at once, the
+/// answer the full cast gives; every other pair and query goes to rapier's dispatcher. A
+/// crowd's sweeps spent most of their time in such pairs, which the bounding-box tree passes on
+/// (a box round a circle reaches past it at the corners).
+pub(crate) struct UprightCull<'a>(pub &'a dyn QueryDispatcher);
+
+/// The margin of [`UprightCull`], m: far above the casts' own tolerances.
+const CULL_MARGIN: Real = 1e-3;
+
+impl UprightCull<'_> {
+    /// True when a cast of `g2` (at `pos12` in `g1`'s frame, moving by `vel12` for up to
+    /// `max_toi`) can be seen on the floor plan to come nowhere near `target` of `g1`.
+    fn misses(
+        &self,
+        pos12: &Pose,
+        vel12: Vector,
+        g1: &dyn Shape,
+        g2: &dyn Shape,
+        target: Real,
+        max_toi: Real,
+    ) -> bool {
+        let Some(c2) = g2.as_capsule() else {
+            return false;
+        };
+        let a = pos12.transform_point(c2.segment.a);
+        let b = pos12.transform_point(c2.segment.b);
+        // Upright in g1's frame: its axis is one point on the plan.
+        if a.x != b.x || a.y != b.y {
+            return false;
+        }
+        let plan_gap = if let Some(c1) = g1.as_capsule() {
+            let (p, q) = (c1.segment.a, c1.segment.b);
+            if p.x != q.x || p.y != q.y {
+                return false;
+            }
+            (a.x - p.x).hypot(a.y - p.y) - c1.radius
+        } else if let Some(cube) = g1.as_cuboid() {
+            let h = cube.half_extents;
+            let dx = (a.x.abs() - h.x).max(0.0);
+            let dy = (a.y.abs() - h.y).max(0.0);
+            dx.hypot(dy)
+        } else {
+            return false;
+        };
+        let reach = vel12.length() * max_toi;
+        let gap = plan_gap - c2.radius;
+        gap.is_finite() && reach.is_finite() && gap > reach + target + CULL_MARGIN
+    }
+}
+
+impl QueryDispatcher for UprightCull<'_> {
+    fn intersection_test(
+        &self,
+        pos12: &Pose,
+        g1: &dyn Shape,
+        g2: &dyn Shape,
+    ) -> Result<rapier3d::parry::query::ShapeIntersection, rapier3d::parry::query::Unsupported>
+    {
+        self.0.intersection_test(pos12, g1, g2)
+    }
+
+    fn distance(
+        &self,
+        pos12: &Pose,
+        g1: &dyn Shape,
+        g2: &dyn Shape,
+    ) -> Result<rapier3d::parry::query::ShapeDistance, rapier3d::parry::query::Unsupported> {
+        self.0.distance(pos12, g1, g2)
+    }
+
+    fn contact(
+        &self,
+        pos12: &Pose,
+        g1: &dyn Shape,
+        g2: &dyn Shape,
+        prediction: Real,
+    ) -> Result<Option<rapier3d::parry::query::Contact>, rapier3d::parry::query::Unsupported> {
+        self.0.contact(pos12, g1, g2, prediction)
+    }
+
+    fn closest_points(
+        &self,
+        pos12: &Pose,
+        g1: &dyn Shape,
+        g2: &dyn Shape,
+        max_dist: Real,
+    ) -> Result<rapier3d::parry::query::ClosestPoints, rapier3d::parry::query::Unsupported> {
+        self.0.closest_points(pos12, g1, g2, max_dist)
+    }
+
+    fn cast_shapes(
+        &self,
+        pos12: &Pose,
+        local_vel12: Vector,
+        g1: &dyn Shape,
+        g2: &dyn Shape,
+        options: rapier3d::parry::query::ShapeCastOptions,
+    ) -> Result<Option<ShapeCastHit>, rapier3d::parry::query::Unsupported> {
+        if self.misses(
+            pos12,
+            local_vel12,
+            g1,
+            g2,
+            options.target_distance,
+            options.max_time_of_impact,
+        ) {
+            return Ok(None);
+        }
+        self.0.cast_shapes(pos12, local_vel12, g1, g2, options)
+    }
+
+    fn cast_shapes_nonlinear(
+        &self,
+        motion1: &rapier3d::parry::query::NonlinearRigidMotion,
+        g1: &dyn Shape,
+        motion2: &rapier3d::parry::query::NonlinearRigidMotion,
+        g2: &dyn Shape,
+        start_time: Real,
+        end_time: Real,
+        stop_at_penetration: bool,
+    ) -> Result<Option<ShapeCastHit>, rapier3d::parry::query::Unsupported> {
+        self.0.cast_shapes_nonlinear(
+            motion1,
+            g1,
+            motion2,
+            g2,
+            start_time,
+            end_time,
+            stop_at_penetration,
+        )
+    }
 }
 
 /// Ray and shape queries against the obstacles only, as the person meets them.
@@ -608,6 +750,75 @@ mod tests {
         let shape = Capsule::new_z(0.6, 0.25);
         let start = Pose::from_translation(Vector::new(x, 0.0, 0.87));
         slide(&qp, &shape, &start, wish)
+    }
+
+    /// The culled casts are the full casts' answers: random walkers' capsules cast past upright
+    /// capsules and yawed boxes, every answer (no hit, or the hit with its points and normals)
+    /// the same as rapier's dispatcher gives, while a good share is answered by the cull.
+    #[test]
+    fn the_upright_cull_answers_as_the_full_cast_does() {
+        use rapier3d::parry::query::{DefaultQueryDispatcher, ShapeCastOptions};
+        let full = DefaultQueryDispatcher;
+        let cull = UprightCull(&full);
+        let mut rng = ChaCha8Rng::seed_from_u64(16);
+        let walker = Capsule::new_z(0.6, 0.25);
+        let (mut culled, mut hits) = (0, 0);
+        let trials = 4000;
+        for k in 0..trials {
+            let other: SharedShape = if k % 2 == 0 {
+                SharedShape::capsule_z(rng.random_range(0.3..0.8), rng.random_range(0.15..0.35))
+            } else {
+                SharedShape::cuboid(
+                    rng.random_range(0.05..1.0),
+                    rng.random_range(0.05..1.0),
+                    rng.random_range(0.1..1.0),
+                )
+            };
+            let yaw: Real = rng.random_range(-3.2..3.2);
+            let pose1 = Pose::from_parts(
+                Vector::new(
+                    rng.random_range(-5.0..5.0),
+                    rng.random_range(-5.0..5.0),
+                    0.8,
+                ),
+                Rotation::from_rotation_z(yaw),
+            );
+            let offset = Vector::new(
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+                0.0,
+            );
+            let pose2 = Pose::from_translation(pose1.translation + offset + Vector::Z * 0.07);
+            let pos12 = pose1.inv_mul(&pose2);
+            let heading: Real = rng.random_range(-3.2..3.2);
+            let dir = Vector::new(heading.cos(), heading.sin(), 0.0);
+            let vel12 = pose1.rotation.inverse() * dir;
+            let options = ShapeCastOptions {
+                target_distance: SKIN,
+                stop_at_penetration: false,
+                max_time_of_impact: rng.random_range(0.0..0.4),
+                compute_impact_geometry_on_penetration: true,
+            };
+            let g1 = other.as_ref();
+            let target = options.target_distance;
+            let max_toi = options.max_time_of_impact;
+            if cull.misses(&pos12, vel12, g1, &walker, target, max_toi) {
+                culled += 1;
+            }
+            let want = full.cast_shapes(&pos12, vel12, g1, &walker, options);
+            let got = cull.cast_shapes(&pos12, vel12, g1, &walker, options);
+            let (Ok(want), Ok(got)) = (want, got) else {
+                panic!("a cast was unsupported (trial {k})");
+            };
+            hits += usize::from(want.is_some());
+            assert_eq!(format!("{got:?}"), format!("{want:?}"), "trial {k}");
+        }
+        assert!(culled * 3 > trials, "only {culled} of {trials} culled");
+        assert!(hits * 20 > trials, "only {hits} of {trials} hit");
+        // A walker not upright in the other's frame is never culled.
+        let tilted = Pose::from_parts(Vector::new(3.0, 0.0, 0.0), Rotation::from_rotation_x(0.1));
+        let far = SharedShape::capsule_z(0.5, 0.2);
+        assert!(!cull.misses(&tilted, Vector::X, far.as_ref(), &walker, SKIN, 0.1));
     }
 
     #[test]
