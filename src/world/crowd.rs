@@ -82,12 +82,26 @@ struct Pushed {
     near: [u32; NEAR_KEPT],
     /// How many of `near` are set.
     n_near: u8,
+    /// More people near than `near` keeps.
+    crowded: bool,
+}
+
+/// A person as the neighbour scan reads them, in cell order.
+#[derive(Debug, Clone, Copy, Default)]
+struct Member {
+    p: (f64, f64),
+    v: (f64, f64),
+    r: f64,
+    /// Index into `people`.
+    j: u32,
 }
 
 /// Reused buffers of the model (the grid and the forces), so a step allocates nothing.
 #[derive(Debug, Clone, Default)]
 pub struct Crowd {
     cells: Vec<(i64, u32)>,
+    /// The people in `cells`' order.
+    members: Vec<Member>,
     positions: Vec<(f64, f64)>,
     velocities: Vec<(f64, f64)>,
     radii: Vec<f64>,
@@ -268,55 +282,85 @@ impl Crowd {
             .map(|(h, v)| (def.max_speed_factor * h.def.speed).max(v.0.hypot(v.1)))
             .fold(0.0f64, f64::max);
         let near_gap = 2.0 * top * span + NEAR_MARGIN;
+        // The people's pushes, cell by cell: each occupied cell finds its nine neighbour
+        // cells' runs once for all its members, and the members are read in cell order from
+        // one contiguous copy. Each walker still meets its neighbours in the order of the
+        // person-by-person scan (cells by column then row, then by index), so the sums and
+        // their bits are the same.
+        self.members.clear();
+        self.members.extend(self.cells.iter().map(|&(_, j)| {
+            let j = j as usize;
+            Member {
+                p: self.positions[j],
+                v: velocities[j],
+                r: radii[j],
+                j: j as u32,
+            }
+        }));
         self.pushed.clear();
-        for (i, h) in people.iter().enumerate() {
-            let p = self.positions[i];
-            let v = velocities[i];
-            let mut f = (0.0, 0.0);
-            let mut batch = lanes::Batch::default();
-            let mut out = Pushed::default();
-            let mut crowded = false;
-            // `clear` is the room to obstacles and the robot only: people are kept apart by
-            // the model, not by the sweeps.
-            let mut clear = CLEAR_CAP;
-            let cutoff2 = def.cutoff * def.cutoff;
-            if n > 1 {
-                let (cx, cy) = cell_of(p);
-                for gx in cx - 1..=cx + 1 {
-                    for gy in cy - 1..=cy + 1 {
-                        let key = cell_key(gx, gy);
-                        let from = self.cells.partition_point(|e| e.0 < key);
-                        for &(k, j) in &self.cells[from..] {
-                            if k != key {
-                                break;
+        self.pushed.resize(n, Pushed::default());
+        let cutoff2 = def.cutoff * def.cutoff;
+        let mut a = 0;
+        while a < self.cells.len() {
+            let key = self.cells[a].0;
+            let b = a + self.cells[a..].partition_point(|e| e.0 == key);
+            let (cx, cy) = cell_of(self.members[a].p);
+            let mut runs = [(0usize, 0usize); 9];
+            let around = (cx - 1..=cx + 1).flat_map(|gx| (cy - 1..=cy + 1).map(move |gy| (gx, gy)));
+            for (run, (gx, gy)) in runs.iter_mut().zip(around) {
+                let key = cell_key(gx, gy);
+                let from = self.cells.partition_point(|e| e.0 < key);
+                *run = (
+                    from,
+                    from + self.cells[from..].partition_point(|e| e.0 == key),
+                );
+            }
+            for m in a..b {
+                let Member { p, v, r, j: i } = self.members[m];
+                let mut f = (0.0, 0.0);
+                let mut batch = lanes::Batch::default();
+                let mut out = Pushed::default();
+                for &(from, to) in &runs {
+                    for other in &self.members[from..to] {
+                        if other.j == i {
+                            continue;
+                        }
+                        let q = other.p;
+                        let (ex, ey) = (q.0 - p.0, q.1 - p.1);
+                        let d2 = ex * ex + ey * ey;
+                        if d2 > cutoff2 {
+                            continue;
+                        }
+                        let gap = d2.sqrt() - r - other.r;
+                        if gap < near_gap {
+                            if (out.n_near as usize) < NEAR_KEPT {
+                                out.near[out.n_near as usize] = other.j;
+                                out.n_near += 1;
+                            } else {
+                                out.crowded = true;
                             }
-                            let j = j as usize;
-                            if j == i {
-                                continue;
-                            }
-                            let q = self.positions[j];
-                            let (ex, ey) = (q.0 - p.0, q.1 - p.1);
-                            let d2 = ex * ex + ey * ey;
-                            if d2 > cutoff2 {
-                                continue;
-                            }
-                            let gap = d2.sqrt() - h.def.radius - radii[j];
-                            if gap < near_gap {
-                                if (out.n_near as usize) < NEAR_KEPT {
-                                    out.near[out.n_near as usize] = j as u32;
-                                    out.n_near += 1;
-                                } else {
-                                    crowded = true;
-                                }
-                            }
-                            if batch.push(q, velocities[j]) {
-                                lanes::add_pushes(def, p, v, &mut batch, &mut f);
-                            }
+                        }
+                        if batch.push(q, other.v) {
+                            lanes::add_pushes(def, p, v, &mut batch, &mut f);
                         }
                     }
                 }
                 lanes::add_pushes(def, p, v, &mut batch, &mut f);
+                out.force = f;
+                self.pushed[i as usize] = out;
             }
+            a = b;
+        }
+        for (i, h) in people.iter().enumerate() {
+            let p = self.positions[i];
+            let v = velocities[i];
+            // The people's pushes, then the rest in turn.
+            let mut out = self.pushed[i];
+            let mut f = out.force;
+            let crowded = out.crowded;
+            // `clear` is the room to obstacles and the robot only: people are kept apart by
+            // the model, not by the sweeps.
+            let mut clear = CLEAR_CAP;
             // The robot, as a person would be, scaled by how much this person heeds it.
             let (scale, reach) = match h.def.heed {
                 Heed::Regular | Heed::Curious => (1.0, 1.0),
@@ -407,7 +451,7 @@ impl Crowd {
             out.force = f;
             // More people near than kept: the moves are swept.
             out.clear = if crowded { 0.0 } else { clear };
-            self.pushed.push(out);
+            self.pushed[i] = out;
         }
     }
 }
