@@ -1,8 +1,8 @@
 //! The people's pushes on one walker (the social force of Moussaïd et al. 2009), [`LANES`]
 //! neighbours at a time: each lane's operations are IEEE operations, so a lane gives the bits
 //! a one-at-a-time evaluation gives; the branches are selects, so that the compiler keeps the
-//! lanes in vector registers, and the two exponentials are libm's, one lane at a time. With
-//! AVX2 the lanes are four f64 registers. [`super::social`] is one lane of it.
+//! lanes in vector registers, the exponentials included ([`exp`], the model's own). With AVX2
+//! the lanes are four f64 registers. [`super::social`] is one lane of it.
 
 use super::{NEGLIGIBLE_RANGES, atan2};
 use crate::scene::PedestrianDef;
@@ -151,16 +151,80 @@ fn pushes_lanes(
         tx[k] = t.0;
         ty[k] = t.1;
     }
-    for k in 0..n {
-        if !out.2[k] {
-            continue;
-        }
-        let brake = -brake_arg[k].exp();
-        let evade = -sign[k] * evade_arg[k].exp();
+    for k in 0..LANES {
+        let brake = -exp(brake_arg[k]);
+        let evade = -sign[k] * exp(evade_arg[k]);
         // The normal to the left of t.
         let nl = (-ty[k], tx[k]);
-        out.0[k] = def.social_factor * (brake * tx[k] + evade * nl.0);
-        out.1[k] = def.social_factor * (brake * ty[k] + evade * nl.1);
+        let live = out.2[k];
+        out.0[k] = if live {
+            def.social_factor * (brake * tx[k] + evade * nl.0)
+        } else {
+            0.0
+        };
+        out.1[k] = if live {
+            def.social_factor * (brake * ty[k] + evade * nl.1)
+        } else {
+            0.0
+        };
     }
     out
+}
+
+/// e^x within a few units in the last place, from IEEE operations alone (no libm, no fused
+/// multiply-add), so that it gives the same bits on every CPU and, branch-free, stays in
+/// vector registers across the lanes. x = k ln 2 + r with |r| <= ln 2 / 2 (Cody and Waite's
+/// two-part ln 2, fdlibm's constants), e^r by its Taylor series to r^13 (the first term left
+/// out is under 4e-18), times 2^k built in the exponent's bits. Results that would be
+/// subnormal (x < -708) are 0, past ln(f64::MAX) infinite; NaN stays NaN.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    // ln 2 in two parts: the high one has its low 32 bits zero, so k times it is exact.
+    const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    // 1.5 * 2^52: adding it rounds to an integer (ties to even), kept in the low bits.
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    const LOWEST: f64 = -708.0;
+    // ln of the largest double.
+    const HIGHEST: f64 = 709.782_712_893_384;
+    let xc = x.clamp(LOWEST, HIGHEST);
+    let shifted = xc * std::f64::consts::LOG2_E + SHIFT;
+    let kf = shifted - SHIFT;
+    let r = (xc - kf * LN2_HI) - kf * LN2_LO;
+    // 1/n! for n = 13 down to 2.
+    const C: [f64; 12] = [
+        1.0 / 6_227_020_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        1.0 / 2.0,
+    ];
+    let mut q = C[0];
+    for &c in &C[1..] {
+        q = q * r + c;
+    }
+    let er = (q * r + 1.0) * r + 1.0;
+    // k sits in the low bits of `shifted`; 2^k's bits are (k + 1023) << 52. Near the top
+    // (k = 1024) 2^k is not a double: 2 * 2^1023 instead.
+    let top = kf > 1023.0;
+    let k = shifted
+        .to_bits()
+        .wrapping_sub(SHIFT.to_bits())
+        .wrapping_sub(u64::from(top));
+    let scale = f64::from_bits(k.wrapping_add(1023) << 52);
+    let y = if top { er * 2.0 } else { er } * scale;
+    if x < LOWEST {
+        0.0
+    } else if x > HIGHEST {
+        f64::INFINITY
+    } else {
+        y
+    }
 }

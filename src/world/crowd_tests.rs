@@ -94,9 +94,9 @@ fn reference_social(
     let t = (dv.0 / dn, dv.1 / dn);
     let theta = reference_atan2(t.0 * e.1 - t.1 * e.0, t.0 * e.0 + t.1 * e.1);
     let fall = -d / b;
-    let brake = -(fall - (def.n_prime * b * theta).powi(2)).exp();
+    let brake = -lanes::exp(fall - (def.n_prime * b * theta).powi(2));
     let sign = if theta < 0.0 { -1.0 } else { 1.0 };
-    let evade = -sign * (fall - (def.n * b * theta).powi(2)).exp();
+    let evade = -sign * lanes::exp(fall - (def.n * b * theta).powi(2));
     let nl = (-t.1, t.0);
     (
         def.social_factor * (brake * t.0 + evade * nl.0),
@@ -139,6 +139,55 @@ fn reference_atan2(y: f64, x: f64) -> f64 {
         r = std::f64::consts::PI - r;
     }
     if y.is_sign_negative() { -r } else { r }
+}
+
+/// The model's exponential against libm's: at most 2 units in the last place apart over its
+/// whole range and the pushes' arguments (most are equal), exact at 0, 0 below the normal
+/// range, infinite past ln(f64::MAX), NaN for NaN.
+#[test]
+fn the_models_exponential_is_libms_within_two_units_in_the_last_place() {
+    use rand::{Rng, SeedableRng};
+    // Both positive and finite: their bit patterns' distance counts the doubles between.
+    let ulps = |x: f64| lanes::exp(x).to_bits().abs_diff(x.exp().to_bits());
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    let (mut worst, mut off) = (0, 0);
+    let ranges = [(-708.0, 709.78), (-20.0, 0.0), (-1.0, 1.0), (-1e-6, 1e-6)];
+    for (lo, hi) in ranges {
+        for _ in 0..50_000 {
+            let x: f64 = rng.random_range(lo..hi);
+            let d = ulps(x);
+            assert!(
+                d <= 2,
+                "exp({x}): {} against {} ({d} apart)",
+                lanes::exp(x),
+                x.exp()
+            );
+            worst = worst.max(d);
+            off += usize::from(d > 0);
+        }
+    }
+    // Every integer multiple of ln 2 / 2 in range: the reduction's edges.
+    for k in -2040..=2046 {
+        let x = k as f64 * std::f64::consts::LN_2 / 2.0;
+        assert!(
+            ulps(x) <= 2,
+            "exp({x}): {} against {}",
+            lanes::exp(x),
+            x.exp()
+        );
+    }
+    assert!(
+        worst > 0 && off < 100_000,
+        "worst {worst}, {off} of 200000 off"
+    );
+    assert_eq!(lanes::exp(0.0), 1.0);
+    assert_eq!(lanes::exp(-0.0), 1.0);
+    assert_eq!(lanes::exp(-708.5), 0.0);
+    assert_eq!(lanes::exp(-1e6), 0.0);
+    assert_eq!(lanes::exp(f64::NEG_INFINITY), 0.0);
+    assert_eq!(lanes::exp(709.8), f64::INFINITY);
+    assert_eq!(lanes::exp(f64::INFINITY), f64::INFINITY);
+    assert!(lanes::exp(f64::NAN).is_nan());
 }
 
 #[test]
