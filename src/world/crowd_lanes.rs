@@ -180,8 +180,8 @@ fn pushes_lanes(
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
     // ln 2 in two parts: the high one has its low 32 bits zero, so k times it is exact.
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     // 1.5 * 2^52: adding it rounds to an integer (ties to even), kept in the low bits.
     const SHIFT: f64 = 6_755_399_441_055_744.0;
     const LOWEST: f64 = -708.0;
