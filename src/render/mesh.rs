@@ -566,7 +566,7 @@ pub fn body_instances(
             )
         });
         let at = Mat4::from_rotation_translation(
-            Quat::from_rotation_z(h.heading as f32),
+            Quat::from_rotation_z(h.heading() as f32),
             Vec3::new(xf, yf, 0.0),
         );
         let upright = |(z0, z1): (f64, f64), radius: f64| {

@@ -119,8 +119,12 @@ pub struct Human {
     pub def: HumanDef,
     /// The person's id (labels, logs, metrics).
     pub id: u32,
-    /// Walking direction, rad.
-    pub heading: f64,
+    /// Walking direction, rad, as last set by the motion (a random walk's turns) or at the
+    /// start; [`Human::heading`] is the direction walked since, if any.
+    heading: f64,
+    /// The last velocity walked faster than 1 mm/s, when newer than `heading`: its angle is
+    /// worked out only when asked for (most walkers' headings are only drawn).
+    facing: Option<(f64, f64)>,
     /// Distance walked so far, m.
     pub walked: f64,
     /// The velocity the pedestrian model gave for the coming step (world frame, m/s).
@@ -235,6 +239,7 @@ impl Human {
             def: def.clone(),
             id,
             heading: def.start.yaw_deg.to_radians(),
+            facing: None,
             walked: 0.0,
             velocity,
             moved: (0.0, 0.0),
@@ -295,6 +300,15 @@ impl Human {
                 true
             }
             _ => false,
+        }
+    }
+
+    /// Walking direction, rad: that of the last step walked faster than 1 mm/s, else the
+    /// motion's own (a random walk's, or the start's yaw).
+    pub fn heading(&self) -> f64 {
+        match self.facing {
+            Some((vx, vy)) => vy.atan2(vx),
+            None => self.heading,
         }
     }
 
@@ -378,6 +392,9 @@ impl Human {
                 next_turn,
                 rng,
             } => {
+                if let Some((vx, vy)) = self.facing.take() {
+                    self.heading = vy.atan2(vx);
+                }
                 if self.clock >= *next_turn {
                     let max = def.max_turn_deg.to_radians();
                     self.heading = wrap_angle(self.heading + rng.random_range(-max..=max));
@@ -414,7 +431,7 @@ impl Human {
             return None;
         }
         if vx.hypot(vy) > 1e-3 {
-            self.heading = vy.atan2(vx);
+            self.facing = Some((vx, vy));
         }
         // With room all round (nothing within the step and a margin), the body moves as
         // planned: the sweeps below find nothing and cost most of a crowd's step.

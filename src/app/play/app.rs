@@ -325,7 +325,7 @@ impl<'a> App<'a> {
         let rp = world.robot_pose();
         let person = world.human().map(|h| {
             let (x, y) = h.position(&world.physics);
-            (x, y, h.heading)
+            (x, y, h.heading())
         });
         overview.def.mode = self.view.mode((rp.x, rp.y, rp.yaw), person, dt_wall);
         let feed = self.feed.borrow();
