@@ -254,3 +254,94 @@ fn the_pushes_four_at_a_time_are_the_one_at_a_time_pushes_to_the_bit() {
     }
     assert!(checked > 15_000, "{checked} neighbours checked");
 }
+
+/// The neighbour scan (cell by cell, from the members' contiguous copy) finds every person
+/// within the cut-off and no one else: in a dense crowd of 150 on a 12 m floor (some 30
+/// within 3 m of each), after a second of walking, each walker's summed push from people
+/// equals the sum over everyone within the cut-off (to rounding: only the order differs),
+/// and its kept near neighbours are exactly those within a step's reach, or it is marked
+/// crowded when there are more than it keeps.
+#[test]
+fn the_cell_by_cell_scan_finds_exactly_the_people_within_the_cutoff() {
+    let text = r#"(name: "dense", sim: (duration: 5.0, seed: 3),
+        vision: (source: Oracle), controller: Script([]),
+        world: (floor: (size: (12.0, 12.0))),
+        robot: (start: (x: -5.5, y: -5.5, yaw_deg: 0.0)),
+        crowd: (count: 150, area: ((-5.0, -5.0), (5.0, 5.0)), seed: 9))"#;
+    let scene = crate::scene::load_str(text, std::path::Path::new("dense.ron")).expect("scene");
+    let mut world = crate::world::World::build(&scene).expect("world");
+    for _ in 0..60 {
+        world.step(scene.sim.dt);
+    }
+    let def = world.pedestrians.clone();
+    let robot = world.robot_disc();
+    let crowd = &mut world.crowd;
+    let people = &world.people;
+    crowd.positions.clear();
+    crowd
+        .positions
+        .extend(people.iter().map(|h| h.position(&world.physics)));
+    crowd.velocities.clear();
+    crowd.velocities.extend(people.iter().map(|h| h.velocity));
+    crowd.radii.clear();
+    crowd.radii.extend(people.iter().map(|h| h.def.radius));
+    let span = def.steps_per_push(scene.sim.dt) as f64 * scene.sim.dt;
+    crowd.push(people, &world.physics, &world.obstacles, &robot, &def, span);
+    // What the scan must have found, person by person, the slow way.
+    let top = people
+        .iter()
+        .zip(&crowd.velocities)
+        .map(|(h, v)| (def.max_speed_factor * h.def.speed).max(v.0.hypot(v.1)))
+        .fold(0.0f64, f64::max);
+    let near_gap = 2.0 * top * span + NEAR_MARGIN;
+    let (mut within_total, mut compared) = (0, 0);
+    for (i, h) in people.iter().enumerate() {
+        let p = crowd.positions[i];
+        let v = crowd.velocities[i];
+        let mut want = (0.0, 0.0);
+        let mut near = Vec::new();
+        for (j, &q) in crowd.positions.iter().enumerate() {
+            let (ex, ey) = (q.0 - p.0, q.1 - p.1);
+            let d2 = ex * ex + ey * ey;
+            if j == i || d2 > def.cutoff * def.cutoff {
+                continue;
+            }
+            within_total += 1;
+            let g = social(&def, p, v, q, crowd.velocities[j], 1.0);
+            want.0 += g.0;
+            want.1 += g.1;
+            if d2.sqrt() - h.def.radius - crowd.radii[j] < near_gap {
+                near.push(j as u32);
+            }
+        }
+        let got = &crowd.pushed[i];
+        // No obstacles and no groups here: away from the robot's corner the whole push is the
+        // people's.
+        if p.0.abs() < 3.0 && p.1.abs() < 3.0 {
+            compared += 1;
+            let scale = 1e-12 * (1.0 + want.0.abs() + want.1.abs());
+            assert!(
+                (got.force.0 - want.0).abs() <= scale && (got.force.1 - want.1).abs() <= scale,
+                "person {i}: {:?} against {want:?}",
+                got.force
+            );
+        }
+        if near.len() > NEAR_KEPT {
+            assert_eq!(
+                got.clear,
+                0.0,
+                "person {i}: {} near, not marked crowded",
+                near.len()
+            );
+        } else {
+            let mut kept: Vec<u32> = got.near[..got.n_near as usize].to_vec();
+            kept.sort_unstable();
+            assert_eq!(kept, near, "person {i}'s near neighbours");
+        }
+    }
+    assert!(
+        within_total > 150 * 10,
+        "a sparse crowd: {within_total} pairs within 3 m"
+    );
+    assert!(compared > 30, "only {compared} walkers' pushes compared");
+}
