@@ -156,17 +156,9 @@ fn pushes_lanes(
         let evade = -sign[k] * exp(evade_arg[k]);
         // The normal to the left of t.
         let nl = (-ty[k], tx[k]);
-        let live = out.2[k];
-        out.0[k] = if live {
-            def.social_factor * (brake * tx[k] + evade * nl.0)
-        } else {
-            0.0
-        };
-        out.1[k] = if live {
-            def.social_factor * (brake * ty[k] + evade * nl.1)
-        } else {
-            0.0
-        };
+        let gx = def.social_factor * (brake * tx[k] + evade * nl.0);
+        let gy = def.social_factor * (brake * ty[k] + evade * nl.1);
+        (out.0[k], out.1[k]) = if out.2[k] { (gx, gy) } else { (0.0, 0.0) };
     }
     out
 }

@@ -273,20 +273,13 @@ fn the_cell_by_cell_scan_finds_exactly_the_people_within_the_cutoff() {
     for _ in 0..60 {
         world.step(scene.sim.dt);
     }
+    // The next step evaluates the pushes afresh; the model's buffers then hold what they
+    // were worked out from.
+    world.crowd.since = 0;
+    world.step(scene.sim.dt);
     let def = world.pedestrians.clone();
-    let robot = world.robot_disc();
-    let crowd = &mut world.crowd;
-    let people = &world.people;
-    crowd.positions.clear();
-    crowd
-        .positions
-        .extend(people.iter().map(|h| h.position(&world.physics)));
-    crowd.velocities.clear();
-    crowd.velocities.extend(people.iter().map(|h| h.velocity));
-    crowd.radii.clear();
-    crowd.radii.extend(people.iter().map(|h| h.def.radius));
     let span = def.steps_per_push(scene.sim.dt) as f64 * scene.sim.dt;
-    crowd.push(people, &world.physics, &world.obstacles, &robot, &def, span);
+    let (crowd, people) = (&world.crowd, &world.people);
     // What the scan must have found, person by person, the slow way.
     let top = people
         .iter()

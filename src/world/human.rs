@@ -7,7 +7,10 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rapier3d::parry::query::QueryDispatcher;
+use rapier3d::parry::query::{
+    ClosestPoints, Contact, NonlinearRigidMotion, QueryDispatcher, ShapeCastOptions, ShapeDistance,
+    ShapeIntersection, Unsupported,
+};
 use rapier3d::parry::shape::Capsule;
 use rapier3d::prelude::*;
 
@@ -485,7 +488,7 @@ fn slide(qp: &QueryPipeline<'_>, shape: &Capsule, start: &Pose, wish: Vector) ->
         }
         let dir = left / len;
         let at = Pose::from_translation(moved) * *start;
-        let options = rapier3d::parry::query::ShapeCastOptions {
+        let options = ShapeCastOptions {
             target_distance: SKIN,
             stop_at_penetration: false,
             max_time_of_impact: len,
@@ -595,8 +598,7 @@ impl QueryDispatcher for UprightCull<'_> {
         pos12: &Pose,
         g1: &dyn Shape,
         g2: &dyn Shape,
-    ) -> Result<rapier3d::parry::query::ShapeIntersection, rapier3d::parry::query::Unsupported>
-    {
+    ) -> Result<ShapeIntersection, Unsupported> {
         self.0.intersection_test(pos12, g1, g2)
     }
 
@@ -605,7 +607,7 @@ impl QueryDispatcher for UprightCull<'_> {
         pos12: &Pose,
         g1: &dyn Shape,
         g2: &dyn Shape,
-    ) -> Result<rapier3d::parry::query::ShapeDistance, rapier3d::parry::query::Unsupported> {
+    ) -> Result<ShapeDistance, Unsupported> {
         self.0.distance(pos12, g1, g2)
     }
 
@@ -615,7 +617,7 @@ impl QueryDispatcher for UprightCull<'_> {
         g1: &dyn Shape,
         g2: &dyn Shape,
         prediction: Real,
-    ) -> Result<Option<rapier3d::parry::query::Contact>, rapier3d::parry::query::Unsupported> {
+    ) -> Result<Option<Contact>, Unsupported> {
         self.0.contact(pos12, g1, g2, prediction)
     }
 
@@ -625,7 +627,7 @@ impl QueryDispatcher for UprightCull<'_> {
         g1: &dyn Shape,
         g2: &dyn Shape,
         max_dist: Real,
-    ) -> Result<rapier3d::parry::query::ClosestPoints, rapier3d::parry::query::Unsupported> {
+    ) -> Result<ClosestPoints, Unsupported> {
         self.0.closest_points(pos12, g1, g2, max_dist)
     }
 
@@ -635,8 +637,8 @@ impl QueryDispatcher for UprightCull<'_> {
         local_vel12: Vector,
         g1: &dyn Shape,
         g2: &dyn Shape,
-        options: rapier3d::parry::query::ShapeCastOptions,
-    ) -> Result<Option<ShapeCastHit>, rapier3d::parry::query::Unsupported> {
+        options: ShapeCastOptions,
+    ) -> Result<Option<ShapeCastHit>, Unsupported> {
         if self.misses(
             pos12,
             local_vel12,
@@ -652,14 +654,14 @@ impl QueryDispatcher for UprightCull<'_> {
 
     fn cast_shapes_nonlinear(
         &self,
-        motion1: &rapier3d::parry::query::NonlinearRigidMotion,
+        motion1: &NonlinearRigidMotion,
         g1: &dyn Shape,
-        motion2: &rapier3d::parry::query::NonlinearRigidMotion,
+        motion2: &NonlinearRigidMotion,
         g2: &dyn Shape,
         start_time: Real,
         end_time: Real,
         stop_at_penetration: bool,
-    ) -> Result<Option<ShapeCastHit>, rapier3d::parry::query::Unsupported> {
+    ) -> Result<Option<ShapeCastHit>, Unsupported> {
         self.0.cast_shapes_nonlinear(
             motion1,
             g1,
@@ -774,7 +776,7 @@ mod tests {
     /// the same as rapier's dispatcher gives, while a good share is answered by the cull.
     #[test]
     fn the_upright_cull_answers_as_the_full_cast_does() {
-        use rapier3d::parry::query::{DefaultQueryDispatcher, ShapeCastOptions};
+        use rapier3d::parry::query::DefaultQueryDispatcher;
         let full = DefaultQueryDispatcher;
         let cull = UprightCull(&full);
         let mut rng = ChaCha8Rng::seed_from_u64(16);
