@@ -115,6 +115,7 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
             .map(|h| Human::build(&mut physics, h, floor_size, scene.sim.seed)),
     );
 
+    let leaves = vec![None; people.len()];
     let mut world = World {
         physics,
         robot,
@@ -131,6 +132,8 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
         touching: Vec::new(),
         scratch: Vec::new(),
         moves: Vec::new(),
+        leaves,
+        leaf_margin: Some(super::PERSON_LEAF_MARGIN),
         chassis_before: (Vector::ZERO, Vector::ZERO, Vector::ZERO),
     };
     // Rapier's query structures are empty until updated: without this, a scan taken before

@@ -31,6 +31,16 @@ pub const GROUP_ROBOT: Group = Group::GROUP_3;
 /// Collision group of the person.
 pub const GROUP_HUMAN: Group = Group::GROUP_4;
 
+/// How far a person's leaf box in rapier's broad phase reaches beyond the person's own box, m.
+///
+/// Rapier fattens a moved collider's leaf by 4 cm and, when the leaf has to move, updates the
+/// tree; once more than a sixteenth of the leaves move in a step, it also refits the whole tree
+/// and runs its optimiser. Every walking person leaves a 4 cm skin every two or three steps, so
+/// a crowd kept rapier in that regime on every step. With this margin a person at walking pace
+/// needs a new leaf every fifth of a second or so: a few leaves a step, each re-inserted where
+/// it belongs. Queries are exact whatever the leaves' size (a leaf only names a candidate).
+pub const PERSON_LEAF_MARGIN: Real = 0.25;
+
 /// What a collider is, for sensors, logs and contact counting.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ColliderKind {
@@ -105,8 +115,14 @@ pub struct World {
     pub new_contacts: Vec<ColliderKind>,
     touching: Vec<ColliderHandle>,
     scratch: Vec<ColliderHandle>,
-    /// This step's people's moves (collider, new position), set once all have walked.
-    moves: Vec<(ColliderHandle, Vector)>,
+    /// This step's people's moves (index in `people`, new position), set once all have walked.
+    moves: Vec<(usize, Vector)>,
+    /// Where each person stood when this world last set the person's leaf box in rapier's
+    /// broad phase (see [`PERSON_LEAF_MARGIN`]); `None` before the first step.
+    leaves: Vec<Option<Vector>>,
+    /// [`PERSON_LEAF_MARGIN`], or `None` to leave the people's leaves to rapier (the tests
+    /// compare the two).
+    leaf_margin: Option<Real>,
     /// The chassis' velocity (linear, angular) and centre of mass before the last rapier
     /// step: a touch's closing speed is the robot's before the contact slowed it.
     chassis_before: (Vector, Vector, Vector),
@@ -194,16 +210,17 @@ impl World {
         }
         // human.walk(dt): the capsules' moves for the next step, then all at once
         self.moves.clear();
-        for h in &mut self.people {
+        for (i, h) in self.people.iter_mut().enumerate() {
             if let Some(t) = h.walk(&self.physics, dt) {
-                self.moves.push((h.collider, t));
+                self.moves.push((i, t));
             }
         }
-        for &(c, t) in &self.moves {
-            if let Some(c) = self.physics.colliders.get_mut(c) {
+        for &(i, t) in &self.moves {
+            if let Some(c) = self.physics.colliders.get_mut(self.people[i].collider) {
                 c.set_translation(t);
             }
         }
+        self.refresh_person_leaves();
         // world.step(dt): rapier
         let b = &self.physics.bodies[self.robot.chassis];
         self.chassis_before = (b.linvel(), b.angvel(), b.center_of_mass());
@@ -212,6 +229,35 @@ impl World {
         self.time += dt;
         self.steps += 1;
         self.count_contacts();
+    }
+
+    /// Gives rapier's broad phase a box of [`PERSON_LEAF_MARGIN`] round each person who moved
+    /// out of the box it had: until the person leaves it again, rapier's own update finds the
+    /// person inside the leaf and leaves the tree alone. A person only ever translates, so the
+    /// box still holds the person while the person is within the margin (less 1 mm for
+    /// rounding) of where the box was set, on every axis.
+    fn refresh_person_leaves(&mut self) {
+        let Some(margin) = self.leaf_margin else {
+            return;
+        };
+        let physics = &mut self.physics;
+        let params = &physics.integration_parameters;
+        for &(i, t) in &self.moves {
+            let (Some(h), Some(leaf)) = (self.people.get(i), self.leaves.get_mut(i)) else {
+                continue;
+            };
+            if leaf.is_some_and(|at| (t - at).abs().max_element() <= margin - 1e-3) {
+                continue;
+            }
+            let Some(c) = physics.colliders.get(h.collider) else {
+                continue;
+            };
+            let aabb = c.compute_broad_phase_aabb(params, &physics.bodies);
+            physics
+                .broad_phase
+                .set_aabb(params, h.collider, aabb.loosened(margin));
+            *leaf = Some(t);
+        }
     }
 
     /// Checks that every moving body's pose and velocity are finite: a body that is not (a
@@ -441,5 +487,83 @@ impl World {
             self.new_contacts.extend(kind);
         }
         std::mem::swap(&mut self.touching, &mut self.scratch);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::WheelCommand;
+
+    /// A crowd of 60 round a robot that drives into it, for both kinds of people's leaves.
+    fn crowd_world(margin: Option<Real>) -> (World, f64) {
+        let text = r#"(name: "leaves", sim: (duration: 10.0, seed: 5),
+            vision: (source: Oracle), controller: Script([]),
+            world: (floor: (size: (14.0, 14.0))),
+            obstacles: [Box(center: (2.0, 2.0), size: (1.0, 3.0, 1.0))],
+            robot: (start: (x: -5.0, y: 0.0, yaw_deg: 0.0)),
+            crowd: (count: 60, area: ((-6.0, -6.0), (6.0, 6.0)), seed: 4))"#;
+        let scene =
+            crate::scene::load_str(text, std::path::Path::new("leaves.ron")).expect("scene");
+        let mut world = World::build(&scene).expect("world");
+        world.leaf_margin = margin;
+        (world, scene.sim.dt)
+    }
+
+    #[test]
+    fn the_peoples_wide_leaves_change_nothing_that_happens_where_no_one_touches_the_robot() {
+        let (mut wide, dt) = crowd_world(Some(PERSON_LEAF_MARGIN));
+        let (mut tight, _) = crowd_world(None);
+        let drive = WheelCommand { v: 0.6, w: 0.15 };
+        // How often each world's tree got a new leaf box for someone, and the last boxes.
+        let mut moved = [0usize; 2];
+        let mut last: [Vec<Option<Aabb>>; 2] = [vec![None; 60], vec![None; 60]];
+        let mut nearest = f64::INFINITY;
+        for step in 0..900 {
+            for (k, w) in [&mut wide, &mut tight].into_iter().enumerate() {
+                w.robot.apply(&mut w.physics, drive);
+                w.step(dt);
+                let qp = w.query_pipeline(QueryFilter::default());
+                for (h, seen) in w.people.iter().zip(last[k].iter_mut()) {
+                    let leaf = qp.bvh.leaf_node(h.collider.into_raw_parts().0);
+                    let leaf = leaf.map(|n| n.aabb()).expect("every person has a leaf");
+                    // The leaf holds the person, so that queries find them.
+                    let own = w.physics.colliders[h.collider].compute_aabb();
+                    assert!(leaf.contains(&own), "person {} at step {step}", h.id);
+                    moved[k] += usize::from(seen.is_some_and(|b| b != leaf));
+                    *seen = Some(leaf);
+                }
+            }
+            for (a, b) in wide.people.iter().zip(&tight.people) {
+                let (pa, pb) = (
+                    wide.physics.colliders[a.collider].translation(),
+                    tight.physics.colliders[b.collider].translation(),
+                );
+                assert_eq!(
+                    pa.to_array().map(f32::to_bits),
+                    pb.to_array().map(f32::to_bits)
+                );
+            }
+            let (ra, rb) = (wide.robot_pose(), tight.robot_pose());
+            assert_eq!(
+                [ra.x, ra.y, ra.yaw].map(f64::to_bits),
+                [rb.x, rb.y, rb.yaw].map(f64::to_bits),
+                "step {step}"
+            );
+            assert_eq!(wide.contacts, tight.contacts, "step {step}");
+            let robot = wide.robot_disc();
+            for h in &wide.people {
+                let (x, y) = h.position(&wide.physics);
+                nearest = nearest.min((x - robot.x).hypot(y - robot.y) - robot.radius);
+            }
+        }
+        // People came within a person's leaf of the robot's body: the wide leaves met the
+        // robot's where the tight ones did not, and rapier paired them.
+        assert!(nearest < 0.4, "{nearest}");
+        // The point of the wide leaves: far fewer new boxes for rapier to fit into its tree.
+        assert!(
+            moved[0] * 4 < moved[1],
+            "new leaf boxes, wide and tight: {moved:?}"
+        );
     }
 }
