@@ -114,8 +114,8 @@ fn clearance_squared(fp: &Footprint, x: f64, y: f64) -> f64 {
     dx * dx + dy * dy
 }
 
-/// What a sweep tries: the scan points within its reach as (distance from the axle, x, y),
-/// nearest first; the clearance under which a point touches; the number of samples.
+/// What a sweep tries: the scan points within its reach as (distance from the axle, x, y), in
+/// the scan's order; the clearance under which a point touches; the number of samples.
 struct Sweep {
     near: Vec<(f64, f64, f64)>,
     limit: f64,
@@ -134,13 +134,16 @@ fn sweep_of(
     let margin = margin.max(0.0);
     let travel = v.abs() * t_max;
     let reach = fp.reach() + margin + travel;
-    // (distance from the axle, x, y), nearest first
-    let mut near: Vec<(f64, f64, f64)> = points
+    // (distance from the axle, x, y); the distance only bounds when a point can be touched,
+    // with slack far above a rounding's difference, so the square root does
+    let near: Vec<(f64, f64, f64)> = points
         .iter()
-        .filter(|p| p.0.is_finite() && p.1.is_finite() && p.0 * p.0 + p.1 * p.1 <= reach * reach)
-        .map(|p| (p.0.hypot(p.1), p.0, p.1))
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .filter_map(|p| {
+            let d2 = p.0 * p.0 + p.1 * p.1;
+            (d2 <= reach * reach).then(|| (d2.sqrt(), p.0, p.1))
+        })
         .collect();
-    near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
     let now = near
         .iter()
         .map(|p| clearance_squared(fp, p.1, p.2))
@@ -153,6 +156,16 @@ fn sweep_of(
         .ceil() as usize)
         .clamp(1, 400);
     Sweep { near, limit, steps }
+}
+
+/// `x.floor()`, by the CPU's truncation to an integer where that is the same (x non-negative
+/// and below 2^52): without SSE4.1 the sweep's floors are calls into the runtime.
+fn floor(x: f64) -> f64 {
+    if (0.0..4.5e15).contains(&x) {
+        (x as u64) as f64
+    } else {
+        x.floor()
+    }
 }
 
 /// The first time in (0, `t_max`] at which the footprint, driven at (v, w), comes nearer one
@@ -178,25 +191,27 @@ pub fn first_contact(
     // point of the rectangle moves faster than `speed`. Those samples are skipped; the
     // first sample at which any point touches is the same as trying every point at every
     // sample, for a fraction of the cost when the points stand well off the arc.
-    let speed = v.abs() + w.abs() * fp.reach();
+    // (the footprint's reach once: it is a hypot)
+    let reach = fp.reach();
+    let speed = v.abs() + w.abs() * reach;
     let per_second = steps as f64 / t_max;
     // the first sample at which a point touches, over the points tried so far
     let mut first = steps + 1;
     let mut poses: Vec<Option<(f64, f64, f64, f64)>> = vec![None; steps + 1];
     // the time of sample k, and how far from the axle a point may be and still be touched then
     let time_of = |k: usize| t_max * k as f64 / steps as f64;
-    let bound_at = |k: usize| v.abs() * time_of(k) + fp.reach() + limit + 1e-9;
+    let bound_at = |k: usize| v.abs() * time_of(k) + reach + limit + 1e-9;
+    // The first contact is the earliest over the points, whatever their order: a point out
+    // of range at every sample before the first contact found so far cannot make it sooner.
     for p in &near {
-        // Nearest first: a point out of range at every sample before the first contact
-        // found, and every point after it, cannot make it sooner.
         if p.0 > bound_at(first - 1) {
-            break;
+            continue;
         }
         // A point beyond the footprint's reach is first in range at about this sample (a
         // sample early, so that rounding never starts it late).
         let mut k = if v != 0.0 {
-            let ahead = (p.0 - fp.reach() - limit) / v.abs();
-            ((ahead * per_second).floor() - 1.0).max(1.0) as usize
+            let ahead = (p.0 - reach - limit) / v.abs();
+            (floor(ahead * per_second) - 1.0).max(1.0) as usize
         } else {
             1
         };
@@ -233,7 +248,7 @@ pub fn first_contact(
             // A nanometre under the bound covers the rounding of the clearance; the floor
             // may land on a sample that is still safe, never past one that is not.
             let lead = (c2.sqrt() - limit - 1e-9) / speed;
-            let next = (k as f64 + lead * per_second).floor();
+            let next = floor(k as f64 + lead * per_second);
             k = if next > k as f64 {
                 next.min(first as f64) as usize
             } else {

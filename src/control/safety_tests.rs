@@ -224,7 +224,7 @@ fn first_contact_every_sample(
         .find(|&t| {
             let q = arc_pose(v, w, t);
             let bound = v.abs() * t + fp.reach() + limit + 1e-9;
-            near.iter().take_while(|p| p.0 <= bound).any(|p| {
+            near.iter().filter(|p| p.0 <= bound).any(|p| {
                 let (x, y) = q.inverse_transform_point(p.1, p.2);
                 let c2 = clearance_squared(fp, x, y);
                 c2 <= 0.0 || c2 < limit * limit
