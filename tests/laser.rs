@@ -8,8 +8,9 @@ use std::path::Path;
 use followbot::app::at_pose::scan_at_pose;
 use followbot::geom::Pose2;
 use followbot::scene::{SceneDef, load_str};
-use followbot::sensors::laser::{Laser, LaserScan, scan_report};
+use followbot::sensors::laser::{Laser, LaserScan, ray_groups, scan_report};
 use followbot::world::World;
+use rapier3d::prelude::{QueryFilter, Ray, Real, Vector};
 
 #[path = "common/laser_scenes.rs"]
 mod laser_scenes;
@@ -403,6 +404,62 @@ fn fast_scan_equals_reference_at_many_poses() {
         }
     }
     assert!(compared > 2000, "{compared} finite rays compared");
+}
+
+/// Among a crowd, where people stand behind people and boxes (the casts the nearest hit so far
+/// rules out are left out), the scan reads what the reference reads, ray for ray, to 10 µm:
+/// only boxes and capsules here, whose casts are exact in both.
+#[test]
+fn fast_scan_equals_reference_among_a_crowd() {
+    let s = scene(
+        r#"(name: "crowd", sim: (seed: 2),
+            world: (floor: (size: (12.0, 12.0))),
+            obstacles: [
+                Box(center: (2.0, 1.0), size: (0.6, 0.4, 1.0), yaw_deg: 30.0),
+                Box(center: (-2.5, -1.0), size: (1.5, 0.3, 1.0)),
+            ],
+            robot: (start: (x: -5.0, y: -5.0, yaw_deg: 45.0)),
+            crowd: (count: 80, area: ((-5.0, -5.0), (5.0, 5.0)), seed: 7))"#,
+    );
+    let mut world = World::build(&s).unwrap();
+    let mut laser = Laser::new(&s.laser, 0);
+    let (mut compared, mut on_people) = (0, 0);
+    for k in 0..30 {
+        for _ in 0..10 {
+            world.step(s.sim.dt);
+        }
+        let t = k as f64;
+        let pose = Pose2::new(-3.0 + 0.2 * t, 3.0 * (0.5 * t).sin(), 0.8 * t);
+        world.place_robot(pose);
+        let a = laser.scan(&world, 0.0);
+        let b = laser.scan_reference(&world, 0.0);
+        for (i, (x, y)) in a.ranges.iter().zip(&b.ranges).enumerate() {
+            // The reference casts in the world frame, the scan in each collider's: they
+            // round differently, by about a micrometre.
+            assert!(
+                x == y || (x - y).abs() < 1e-5,
+                "pose {pose:?} ray {i}: {x} vs {y}"
+            );
+            compared += x.is_finite() as usize;
+        }
+        // The rays that end on someone, found the reference's way with the collider named.
+        let sensor = world.mount_pose(&s.laser.mount);
+        let qp = world.query_pipeline(QueryFilter::default().groups(ray_groups()));
+        for i in 0..a.ranges.len() {
+            let (sin, cos) = (a.angle(i) as Real).sin_cos();
+            let dir = sensor.rotation * Vector::new(cos, sin, 0.0);
+            let ray = Ray::new(sensor.translation, dir);
+            if let Some((h, _)) = qp.cast_ray(&ray, s.laser.range_max as Real, true) {
+                on_people += usize::from(world.person_of(h).is_some());
+            }
+        }
+    }
+    assert!(compared > 5000, "{compared} finite rays compared");
+    // People fill a good part of the scans: the crowd, not the boxes, was what was compared.
+    assert!(
+        on_people * 4 > compared,
+        "{on_people} of {compared} rays on people"
+    );
 }
 
 #[test]

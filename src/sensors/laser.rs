@@ -64,6 +64,10 @@ use crate::world::{GROUP_HUMAN, GROUP_OBSTACLE, GROUP_ROBOT, World};
 /// the seed (the person's random walk uses another constant).
 const NOISE_SEED_SALT: u64 = 0x4c41_5345_525f_4e53; // "LASER_NS"
 
+/// Taken off the least distance at which a ray can meet a collider's box before a cast is left
+/// out for it, m: far above the f32 rounding of the casts' distances (about 1e-6 m here).
+const NEAREST_SLACK: Real = 1e-4;
+
 /// Extra bearing, rad, added on each side of a collider's span of bearings: covers the f32
 /// rounding of the corners' positions (about 1e-6 rad at these distances) with room to spare.
 const SPAN_MARGIN: f64 = 1e-3;
@@ -202,7 +206,20 @@ impl Laser {
         let origin = sensor.translation;
         let qp = world.query_pipeline(QueryFilter::default().groups(ray_groups()));
         let reach = Aabb::new(origin - Vector::splat(rmax), origin + Vector::splat(rmax));
-        for (_, co) in qp.intersect_aabb_conservative(reach) {
+        // Nearest box first, each with the least distance at which a ray can meet it: once a
+        // ray's nearest hit so far is no farther than that, the collider cannot improve on it
+        // and its cast is left out (the ranges are the same in any order; nearest first, more
+        // casts are left out).
+        let mut colliders: Vec<(Real, &Collider)> = qp
+            .intersect_aabb_conservative(reach)
+            .map(|(_, co)| {
+                let b = co.compute_aabb();
+                let gap = (b.mins - origin).max(origin - b.maxs).max(Vector::ZERO);
+                (gap.length() - NEAREST_SLACK, co)
+            })
+            .collect();
+        colliders.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (nearest, co) in colliders {
             let pose = co.position();
             let shape = co.shape();
             let local_box = shape.compute_local_aabb();
@@ -232,6 +249,9 @@ impl Laser {
                 let [c, s] = self.dirs[i];
                 let ray = Ray::new(local_origin, ex * c + ey * s);
                 let best = ranges[i];
+                if best <= nearest {
+                    return;
+                }
                 let hit = match cylinder {
                     Some(cyl) => cast_cylinder(cyl, &ray, best.min(rmax)),
                     None => shape.cast_local_ray(&ray, best.min(rmax), true),
