@@ -77,7 +77,7 @@ pub fn pushes(
             return unsafe { pushes_avx2(def, p, v, b, reach) };
         }
     }
-    pushes_lanes(def, p, v, b, reach)
+    pushes_lanes(def, p, v, b, reach, |x| x.map(exp))
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -89,7 +89,8 @@ unsafe fn pushes_avx2(
     b: &mut Batch,
     reach: f64,
 ) -> Pushes {
-    pushes_lanes(def, p, v, b, reach)
+    // SAFETY: this function runs only where the CPU has AVX2.
+    pushes_lanes(def, p, v, b, reach, |x| unsafe { exp_avx2(x) })
 }
 
 #[inline(always)]
@@ -99,6 +100,7 @@ fn pushes_lanes(
     v: (f64, f64),
     b: &mut Batch,
     reach: f64,
+    exp_lanes: impl Fn([f64; LANES]) -> [f64; LANES],
 ) -> Pushes {
     let n = b.len;
     let mut out: Pushes = ([0.0; LANES], [0.0; LANES], [false; LANES]);
@@ -151,15 +153,90 @@ fn pushes_lanes(
         tx[k] = t.0;
         ty[k] = t.1;
     }
+    let (brake_exp, evade_exp) = (exp_lanes(brake_arg), exp_lanes(evade_arg));
     for k in 0..LANES {
-        let brake = -exp(brake_arg[k]);
-        let evade = -sign[k] * exp(evade_arg[k]);
+        let brake = -brake_exp[k];
+        let evade = -sign[k] * evade_exp[k];
         // The normal to the left of t.
         let nl = (-ty[k], tx[k]);
         let gx = def.social_factor * (brake * tx[k] + evade * nl.0);
         let gy = def.social_factor * (brake * ty[k] + evade * nl.1);
         (out.0[k], out.1[k]) = if out.2[k] { (gx, gy) } else { (0.0, 0.0) };
     }
+    out
+}
+
+// The constants of [`exp`]. ln 2 in two parts: the high one has its low 32 bits zero, so k
+// times it is exact.
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+// 1.5 * 2^52: adding it rounds to an integer (ties to even), kept in the low bits.
+const SHIFT: f64 = 6_755_399_441_055_744.0;
+const LOWEST: f64 = -708.0;
+// ln of the largest double.
+const HIGHEST: f64 = 709.782_712_893_384;
+// 1/n! for n = 13 down to 2.
+const C: [f64; 12] = [
+    1.0 / 6_227_020_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 39_916_800.0,
+    1.0 / 3_628_800.0,
+    1.0 / 362_880.0,
+    1.0 / 40_320.0,
+    1.0 / 5_040.0,
+    1.0 / 720.0,
+    1.0 / 120.0,
+    1.0 / 24.0,
+    1.0 / 6.0,
+    1.0 / 2.0,
+];
+
+/// [`exp`] of four lanes at once in AVX2 registers: the same operations in the same order,
+/// lane by lane, so the same bits ([`exp`]'s clamp is a maximum then a minimum whose NaN
+/// passes through, its 2^k the same integer arithmetic on the bits).
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub unsafe fn exp_avx2(x: [f64; LANES]) -> [f64; LANES] {
+    use std::arch::x86_64::*;
+    let set = |v: f64| _mm256_set1_pd(v);
+    // SAFETY: `x` and `out` are four f64 each; unaligned loads and stores.
+    let xv = unsafe { _mm256_loadu_pd(x.as_ptr()) };
+    // max(LOWEST, x) then min(HIGHEST, .): each returns its second operand, x, when x is NaN.
+    let xc = _mm256_min_pd(set(HIGHEST), _mm256_max_pd(set(LOWEST), xv));
+    let shifted = _mm256_add_pd(_mm256_mul_pd(xc, set(std::f64::consts::LOG2_E)), set(SHIFT));
+    let kf = _mm256_sub_pd(shifted, set(SHIFT));
+    let r = _mm256_sub_pd(
+        _mm256_sub_pd(xc, _mm256_mul_pd(kf, set(LN2_HI))),
+        _mm256_mul_pd(kf, set(LN2_LO)),
+    );
+    let mut q = set(C[0]);
+    for &c in &C[1..] {
+        q = _mm256_add_pd(_mm256_mul_pd(q, r), set(c));
+    }
+    let one = set(1.0);
+    let er = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(q, r), one), r), one);
+    // Where k = 1024, all ones (-1 as an integer): added, it takes the 1 off.
+    let top = _mm256_cmp_pd::<_CMP_GT_OQ>(kf, set(1023.0));
+    let k = _mm256_add_epi64(
+        _mm256_sub_epi64(
+            _mm256_castpd_si256(shifted),
+            _mm256_set1_epi64x(SHIFT.to_bits() as i64),
+        ),
+        _mm256_castpd_si256(top),
+    );
+    let scale =
+        _mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_add_epi64(k, _mm256_set1_epi64x(1023))));
+    let y = _mm256_mul_pd(_mm256_blendv_pd(er, _mm256_mul_pd(er, set(2.0)), top), scale);
+    let below = _mm256_cmp_pd::<_CMP_LT_OQ>(xv, set(LOWEST));
+    let above = _mm256_cmp_pd::<_CMP_GT_OQ>(xv, set(HIGHEST));
+    let y = _mm256_blendv_pd(y, _mm256_setzero_pd(), below);
+    let y = _mm256_blendv_pd(y, set(f64::INFINITY), above);
+    let mut out = [0.0; LANES];
+    // SAFETY: as above.
+    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), y) };
     out
 }
 
@@ -171,33 +248,10 @@ fn pushes_lanes(
 /// subnormal (x < -708) are 0, past ln(f64::MAX) infinite; NaN stays NaN.
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
-    // ln 2 in two parts: the high one has its low 32 bits zero, so k times it is exact.
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    // 1.5 * 2^52: adding it rounds to an integer (ties to even), kept in the low bits.
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    const LOWEST: f64 = -708.0;
-    // ln of the largest double.
-    const HIGHEST: f64 = 709.782_712_893_384;
     let xc = x.clamp(LOWEST, HIGHEST);
     let shifted = xc * std::f64::consts::LOG2_E + SHIFT;
     let kf = shifted - SHIFT;
     let r = (xc - kf * LN2_HI) - kf * LN2_LO;
-    // 1/n! for n = 13 down to 2.
-    const C: [f64; 12] = [
-        1.0 / 6_227_020_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 39_916_800.0,
-        1.0 / 3_628_800.0,
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5_040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        1.0 / 2.0,
-    ];
     let mut q = C[0];
     for &c in &C[1..] {
         q = q * r + c;

@@ -190,6 +190,56 @@ fn the_models_exponential_is_libms_within_two_units_in_the_last_place() {
     assert!(lanes::exp(f64::NAN).is_nan());
 }
 
+/// The exponential four lanes at a time in AVX2 registers gives each lane's bits of the one
+/// at a time: random arguments over the whole range and the pushes', the reduction's edges
+/// (multiples of ln 2 / 2), where 2^k is 2^1024 and the special values, mixed in the lanes.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn the_exponential_four_lanes_at_a_time_is_the_one_at_a_time_to_the_bit() {
+    use rand::{Rng, SeedableRng};
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        eprintln!("no AVX2 on this CPU: the four-lane exponential is never used here");
+        return;
+    }
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let mut xs: Vec<f64> = Vec::new();
+    for (lo, hi) in [(-760.0, 760.0), (-20.0, 0.0), (-1.0, 1.0), (709.0, 710.0)] {
+        xs.extend((0..40_000).map(|_| rng.random_range(lo..hi)));
+    }
+    xs.extend((-2100..=2100).map(|k| k as f64 * std::f64::consts::LN_2 / 2.0));
+    xs.extend([
+        0.0,
+        -0.0,
+        -708.0,
+        -708.5,
+        709.782_712_893_384,
+        709.8,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        f64::MIN_POSITIVE,
+    ]);
+    let mut checked = 0;
+    for (n, w) in xs.windows(lanes::LANES).enumerate() {
+        // Every window: each value meets the others in every lane.
+        let x: [f64; lanes::LANES] = [w[0], w[1], w[2], w[3]];
+        // SAFETY: the CPU has AVX2 (checked above).
+        let got = unsafe { lanes::exp_avx2(x) };
+        for k in 0..lanes::LANES {
+            let want = lanes::exp(x[k]);
+            assert!(
+                got[k].to_bits() == want.to_bits() || (got[k].is_nan() && want.is_nan()),
+                "window {n}, lane {k}: exp({}) = {} against {}",
+                x[k],
+                got[k],
+                want
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 600_000, "{checked}");
+}
+
 #[test]
 fn the_pushes_four_at_a_time_are_the_one_at_a_time_pushes_to_the_bit() {
     use rand::{Rng, SeedableRng};
