@@ -19,13 +19,15 @@
 //! it. [`Laser::scan`] does not depend on either:
 //!
 //! 1. one BVH query collects the colliders whose boxes meet the cube of side `2 range_max`
-//!    around the sensor;
+//!    around the sensor, taken nearest box first;
 //! 2. for each, the 8 corners of its oriented local box, taken into the sensor frame, give the
 //!    span of bearings through which a ray of the scan plane can reach it (none when the box
 //!    does not cross the scan plane, all when the sensor stands inside its footprint): bearings
 //!    come from `atan2` of the corners, nothing is divided by a direction component;
 //! 3. only the rays in that span are cast, against that collider's shape alone, in its local
-//!    frame, each bounded by the nearest hit so far; cylinders by an exact test of their own
+//!    frame, each bounded by the nearest hit so far, and not cast at all when that hit is no
+//!    farther than the collider's box (in a crowd, the people behind people and boxes);
+//!    cylinders by an exact test of their own
 //!    ([`cast_cylinder`]), everything else by parry's shape casts (boxes exact, with zero
 //!    components handled; the person's capsule analytic).
 //!
