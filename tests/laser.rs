@@ -446,7 +446,7 @@ fn fast_scan_equals_reference_among_a_crowd() {
         let sensor = world.mount_pose(&s.laser.mount);
         let qp = world.query_pipeline(QueryFilter::default().groups(ray_groups()));
         for i in 0..a.ranges.len() {
-            let (sin, cos) = (a.angle(i) as Real).sin_cos();
+            let (sin, cos) = a.angle(i).sin_cos();
             let dir = sensor.rotation * Vector::new(cos, sin, 0.0);
             let ray = Ray::new(sensor.translation, dir);
             if let Some((h, _)) = qp.cast_ray(&ray, s.laser.range_max as Real, true) {

@@ -217,7 +217,10 @@ pub unsafe fn exp_avx2(x: [f64; LANES]) -> [f64; LANES] {
         q = _mm256_add_pd(_mm256_mul_pd(q, r), set(c));
     }
     let one = set(1.0);
-    let er = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(q, r), one), r), one);
+    let er = _mm256_add_pd(
+        _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(q, r), one), r),
+        one,
+    );
     // Where k = 1024, all ones (-1 as an integer): added, it takes the 1 off.
     let top = _mm256_cmp_pd::<_CMP_GT_OQ>(kf, set(1023.0));
     let k = _mm256_add_epi64(
@@ -227,9 +230,14 @@ pub unsafe fn exp_avx2(x: [f64; LANES]) -> [f64; LANES] {
         ),
         _mm256_castpd_si256(top),
     );
-    let scale =
-        _mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_add_epi64(k, _mm256_set1_epi64x(1023))));
-    let y = _mm256_mul_pd(_mm256_blendv_pd(er, _mm256_mul_pd(er, set(2.0)), top), scale);
+    let scale = _mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_add_epi64(
+        k,
+        _mm256_set1_epi64x(1023),
+    )));
+    let y = _mm256_mul_pd(
+        _mm256_blendv_pd(er, _mm256_mul_pd(er, set(2.0)), top),
+        scale,
+    );
     let below = _mm256_cmp_pd::<_CMP_LT_OQ>(xv, set(LOWEST));
     let above = _mm256_cmp_pd::<_CMP_GT_OQ>(xv, set(HIGHEST));
     let y = _mm256_blendv_pd(y, _mm256_setzero_pd(), below);
