@@ -369,6 +369,27 @@ fn issue_3_on_axis_poses_read_like_nudged_ones() {
     }
 }
 
+/// Scans at the robot's pose both ways and checks that every ray agrees within `tol` (m);
+/// the finite rays compared and the fast scan.
+fn scan_against_reference(
+    laser: &mut Laser,
+    world: &World,
+    pose: Pose2,
+    tol: f32,
+) -> (usize, LaserScan) {
+    let a = laser.scan(world, 0.0);
+    let b = laser.scan_reference(world, 0.0);
+    let mut finite = 0;
+    for (i, (x, y)) in a.ranges.iter().zip(&b.ranges).enumerate() {
+        assert!(
+            x == y || (x - y).abs() < tol,
+            "pose {pose:?} ray {i}: {x} vs {y}"
+        );
+        finite += x.is_finite() as usize;
+    }
+    (finite, a)
+}
+
 #[test]
 fn fast_scan_equals_reference_at_many_poses() {
     let s = scene(
@@ -389,19 +410,11 @@ fn fast_scan_equals_reference_at_many_poses() {
         let t = k as f64;
         let pose = Pose2::new(-2.0 + 0.17 * t, 2.0 * (0.7 * t).sin(), 0.9 * t);
         world.place_robot(pose);
-        let a = laser.scan(&world, 0.0);
-        let b = laser.scan_reference(&world, 0.0);
         // 1 mm: the reference casts on cylinders by parry's GJK, which near tangency is off by
         // up to about 0.5 mm (a ray passing 0.1994 m from the axis of a 0.2 m cylinder read
         // 1.73923 against the exact 1.73976); the scan's own cylinder test is exact
         // (cylinder_central_ray_and_angular_span checks it to 0.1 mm).
-        for (i, (x, y)) in a.ranges.iter().zip(&b.ranges).enumerate() {
-            assert!(
-                x == y || (x - y).abs() < 1e-3,
-                "pose {pose:?} ray {i}: {x} vs {y}"
-            );
-            compared += x.is_finite() as usize;
-        }
+        compared += scan_against_reference(&mut laser, &world, pose, 1e-3).0;
     }
     assert!(compared > 2000, "{compared} finite rays compared");
 }
@@ -431,17 +444,10 @@ fn fast_scan_equals_reference_among_a_crowd() {
         let t = k as f64;
         let pose = Pose2::new(-3.0 + 0.2 * t, 3.0 * (0.5 * t).sin(), 0.8 * t);
         world.place_robot(pose);
-        let a = laser.scan(&world, 0.0);
-        let b = laser.scan_reference(&world, 0.0);
-        for (i, (x, y)) in a.ranges.iter().zip(&b.ranges).enumerate() {
-            // The reference casts in the world frame, the scan in each collider's: they
-            // round differently, by about a micrometre.
-            assert!(
-                x == y || (x - y).abs() < 1e-5,
-                "pose {pose:?} ray {i}: {x} vs {y}"
-            );
-            compared += x.is_finite() as usize;
-        }
+        // The reference casts in the world frame, the scan in each collider's: they round
+        // differently, by about a micrometre.
+        let (finite, a) = scan_against_reference(&mut laser, &world, pose, 1e-5);
+        compared += finite;
         // The rays that end on someone, found the reference's way with the collider named.
         let sensor = world.mount_pose(&s.laser.mount);
         let qp = world.query_pipeline(QueryFilter::default().groups(ray_groups()));
