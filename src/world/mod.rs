@@ -36,9 +36,9 @@ pub const GROUP_HUMAN: Group = Group::GROUP_4;
 /// Rapier fattens a moved collider's leaf by 4 cm and, when the leaf has to move, updates the
 /// tree; once more than a sixteenth of the leaves move in a step, it also refits the whole tree
 /// and runs its optimiser. Every walking person leaves a 4 cm skin every two or three steps, so
-/// a crowd kept rapier in that regime on every step. With this margin a person at walking pace
-/// needs a new leaf every fifth of a second or so: a few leaves a step, each re-inserted where
-/// it belongs. Queries are exact whatever the leaves' size (a leaf only names a candidate).
+/// a crowd kept rapier in that regime on every step. With this margin a person walking at 1 m/s
+/// needs a new leaf every quarter of a second: a few leaves a step, each re-inserted where it
+/// belongs. Queries are exact whatever the leaves' size (a leaf only names a candidate).
 pub const PERSON_LEAF_MARGIN: Real = 0.25;
 
 /// What a collider is, for sensors, logs and contact counting.
@@ -517,7 +517,8 @@ mod tests {
         let drive = WheelCommand { v: 0.6, w: 0.15 };
         // How often each world's tree got a new leaf box for someone, and the last boxes.
         let mut moved = [0usize; 2];
-        let mut last: [Vec<Option<Aabb>>; 2] = [vec![None; 60], vec![None; 60]];
+        let n = wide.people.len();
+        let mut last: [Vec<Option<Aabb>>; 2] = [vec![None; n], vec![None; n]];
         let mut nearest = f64::INFINITY;
         for step in 0..900 {
             for (k, w) in [&mut wide, &mut tight].into_iter().enumerate() {
