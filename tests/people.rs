@@ -230,3 +230,52 @@ fn issue16_person_labels_match_the_rendered_people() {
     );
     assert!(labels.iter().all(|&id| id == 0 || id == 1 || id == 7));
 }
+
+#[test]
+fn issue16_far_people_with_the_early_depth_test_are_drawn_as_without_it() {
+    // The bench's crowds (the target and 49 or 199 bystanders among 40 boxes) seen from the
+    // walking robot: every frame's colour and depth are the same to the bit whether the far
+    // people who may take the early depth test do or all write their depth from the shader,
+    // and both ways are in use.
+    use followbot::app::bench::{Variant, variant_setup};
+    use followbot::render::Camera;
+    use followbot::world::World;
+    let gpu = gpu_common::gpu();
+    let (mut early_parts, mut exact_parts) = (0u32, 0u32);
+    for v in [Variant::People50, Variant::People200] {
+        let (s, _) = variant_setup(scene("bench_standard"), v, None, None);
+        let mut world = World::build(&s).expect("world");
+        let mut early = Camera::new(gpu, &s).expect("camera");
+        let mut exact = Camera::new(gpu, &s).expect("camera");
+        exact.set_early_far_people(false);
+        for step in 0..1200 {
+            world.step(s.sim.dt);
+            if step % 60 != 0 {
+                continue;
+            }
+            let a = early.render(gpu, &world).expect("render");
+            let b = exact.render(gpu, &world).expect("render");
+            let (n, m) = early.far_parts();
+            assert_eq!(exact.far_parts(), (n + m, 0), "{}: step {step}", v.name());
+            exact_parts += n;
+            early_parts += m;
+            assert!(
+                a.rgb == b.rgb,
+                "{}: colour differs at step {step}",
+                v.name()
+            );
+            let bits = |f: &followbot::render::Frame| {
+                f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+            };
+            assert!(
+                bits(&a) == bits(&b),
+                "{}: depth differs at step {step}",
+                v.name()
+            );
+        }
+    }
+    assert!(
+        early_parts > 300 && exact_parts > 300,
+        "both ways drawn: {early_parts} parts early, {exact_parts} exact"
+    );
+}

@@ -17,7 +17,12 @@
 //! exactly instead of meshed (`corridor_turn`'s detections, and `head_on` and `lost_corner`
 //! whole, changed: each still passes, `lost_corner`'s mean distance 3.779 -> 3.785 m, the
 //! others' suite figures the same to the millimetre); every `metrics.schema.json` written
-//! again with the contact split's definitions of that issue.
+//! again with the contact split's definitions of that issue. Then, for issue 16's speed, far
+//! people drawn as screen-aligned rectangles instead of their boxes' back faces (the same
+//! pixels, each ray taken from another point on it: depths differ in the sixth digit and a few
+//! colours by one level of 255): `corridor_turn`'s ranges in the sixth digit, `head_on` and
+//! `lost_corner` whole (both pass; final distances the same to 0.1 mm, `lost_corner`'s mean
+//! 3.785 m either way).
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet

@@ -20,6 +20,8 @@ struct Globals {
     shade: vec4<f32>,
     // The eye, world frame (w unused).
     eye: vec4<f32>,
+    // The inverse of view_proj: a point of clip space back to the world.
+    inv_view_proj: mat4x4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> g: Globals;
@@ -93,17 +95,17 @@ fn fs_rgb(in: VOut) -> @location(0) vec4<f32> {
 }
 
 // Far people's parts, drawn exactly (`render::mesh::ROUND_BELOW_PX`): each upright cylinder or
-// sphere is drawn as the back faces of its bounding box, and every fragment casts the ray from
-// the eye through it against the true shape (a miss is discarded; a hit is lit per pixel and
-// writes its own depth). Six triangles a part instead of a mesh's tens: on a software
-// rasteriser a far person's cost is its triangles' set-up, not its few pixels (issue 16). A
-// near person stays a mesh: writing depth from the shader forgoes the early depth test, so
-// each pixel of the box costs a full shading. Back faces, not front ones, so that an eye
-// inside a box still sees the shape and every ray through the box is shaded once.
+// sphere is drawn as one screen-aligned rectangle round the image of its bounding box (set by
+// `render::rounds`), and every fragment casts the ray from the eye through it against the true
+// shape (a miss is discarded; a hit is lit per pixel). Two triangles a part instead of a
+// mesh's tens: on a software rasteriser a far person's cost is its triangles' set-up and the
+// pixels it shades, not its few pixels seen (issue 16). Two ways to take the depth test: the
+// `fs_round_*` entry points write the hit's depth, so the test comes after shading and every
+// pixel of the rectangle is shaded; the `fs_round_early_*` ones leave the rectangle's constant
+// depth, so hidden pixels fail the test unshaded (`render::rounds` says when that gives the
+// same image).
 
 struct RoundIn {
-    // The unit cube's vertex, [-0.5, 0.5]^3.
-    @location(0) pos: vec3<f32>,
     // xyz: the shape's centre; w: its radius, m.
     @location(3) center: vec4<f32>,
     // x: half height (a cylinder's; a sphere's is its radius); y: 1 for a sphere, 0 for an
@@ -111,6 +113,11 @@ struct RoundIn {
     @location(4) params: vec4<f32>,
     // Linear RGB.
     @location(5) color: vec4<f32>,
+    // The rectangle: least x and y, greatest x and y, normalised device coordinates.
+    @location(6) rect: vec4<f32>,
+    // x: the rectangle's depth; y: the depth of the plane its rays' world points are taken on
+    // (the part's nearest, whichever depth the rectangle is drawn at: the same rays either way).
+    @location(7) depth: vec4<f32>,
 };
 
 struct RoundOut {
@@ -122,12 +129,16 @@ struct RoundOut {
 };
 
 @vertex
-fn vs_round(v: RoundIn) -> RoundOut {
-    let half = vec3<f32>(v.center.w, v.center.w, v.params.x);
-    let world = v.center.xyz + 2.0 * v.pos * half;
+fn vs_round(@builtin(vertex_index) corner: u32, v: RoundIn) -> RoundOut {
+    // Two triangles, counter-clockwise: (0, 0) (1, 0) (1, 1), (0, 0) (1, 1) (0, 1).
+    let k = corner % 6u;
+    let at = vec2<f32>(f32(k == 1u || k == 2u || k == 4u), f32(k == 2u || k == 4u || k == 5u));
+    let ndc = mix(v.rect.xy, v.rect.zw, at);
+    // The rectangle's world point lies on the pixel's ray from the eye.
+    let p = g.inv_view_proj * vec4<f32>(ndc, v.depth.y, 1.0);
     var out: RoundOut;
-    out.clip = g.view_proj * vec4<f32>(world, 1.0);
-    out.world = world;
+    out.clip = vec4<f32>(ndc, v.depth.x, 1.0);
+    out.world = p.xyz / p.w;
     out.center = v.center;
     out.params = v.params;
     out.color = v.color.rgb;
@@ -213,11 +224,13 @@ struct RoundRgbdOut {
 @fragment
 fn fs_round_rgbd(in: RoundOut) -> RoundRgbdOut {
     let s = round_surface(in);
-    if !s.hit {
+    let z = round_depth(s.p);
+    // A miss, or a hit beyond the far plane (where a mesh would be clipped).
+    if !s.hit || z > 1.0 {
         discard;
     }
     var out: RoundRgbdOut;
-    out.z = round_depth(s.p);
+    out.z = z;
     out.color = round_color(in, s);
     out.depth = bitcast<u32>(-(g.view * vec4<f32>(s.p, 1.0)).z);
     return out;
@@ -231,11 +244,34 @@ struct RoundRgbOut {
 @fragment
 fn fs_round_rgb(in: RoundOut) -> RoundRgbOut {
     let s = round_surface(in);
-    if !s.hit {
+    let z = round_depth(s.p);
+    // A miss, or a hit beyond the far plane (where a mesh would be clipped).
+    if !s.hit || z > 1.0 {
         discard;
     }
     var out: RoundRgbOut;
-    out.z = round_depth(s.p);
+    out.z = z;
     out.color = round_color(in, s);
     return out;
+}
+
+@fragment
+fn fs_round_early_rgbd(in: RoundOut) -> RgbdOut {
+    let s = round_surface(in);
+    if !s.hit || round_depth(s.p) > 1.0 {
+        discard;
+    }
+    var out: RgbdOut;
+    out.color = round_color(in, s);
+    out.depth = bitcast<u32>(-(g.view * vec4<f32>(s.p, 1.0)).z);
+    return out;
+}
+
+@fragment
+fn fs_round_early_rgb(in: RoundOut) -> @location(0) vec4<f32> {
+    let s = round_surface(in);
+    if !s.hit || round_depth(s.p) > 1.0 {
+        discard;
+    }
+    return round_color(in, s);
 }

@@ -118,11 +118,25 @@ impl Camera {
             view_proj: glam::Mat4::from_cols_array_2d(&g.view_proj),
             view: glam::Mat4::from_cols_array_2d(&g.view),
             focal_px: k.fx.max(k.fy) as f32,
+            width: k.width as f32,
+            height: k.height as f32,
         };
         self.painter
             .prepare_culled(gpu, world, Some(eye), None, Some(&view));
         self.target
             .submit(gpu, &self.painter, &g, self.read_depth, world.time)
+    }
+
+    /// Far people's parts in the last frame submitted: drawn with depth from the shader, and
+    /// with the early depth test ([`super::rounds`]).
+    pub fn far_parts(&self) -> (u32, u32) {
+        self.painter.far_parts()
+    }
+
+    /// With `on` false, far people are drawn without the early depth test (the same image,
+    /// slower: see [`super::rounds`]); on by default.
+    pub fn set_early_far_people(&mut self, on: bool) {
+        self.painter.set_early_far_people(on);
     }
 
     /// Waits for the oldest submitted frame and returns it.

@@ -12,6 +12,7 @@ use wgpu::util::DeviceExt;
 
 use super::gpu::Gpu;
 use super::mesh::{self, BodyLook, Instance, Vertex};
+use super::rounds::{FarPeople, Round};
 use super::{Frame, FrameView, Intrinsics};
 use crate::scene::SceneDef;
 use crate::world::World;
@@ -63,6 +64,8 @@ pub struct Globals {
     pub shade: [f32; 4],
     /// The eye, world frame (w unused): far people's shapes are ray-cast from it.
     pub eye: [f32; 4],
+    /// The inverse of `view_proj`: far people's rectangles find their rays' world points.
+    pub inv_view_proj: [[f32; 4]; 4],
 }
 
 impl Globals {
@@ -70,8 +73,10 @@ impl Globals {
     pub fn new(view: Mat4, proj: Mat4) -> Globals {
         let l = glam::Vec3::from(LIGHT_DIR).normalize();
         let eye = view.inverse().transform_point3(glam::Vec3::ZERO);
+        let view_proj = proj * view;
         Globals {
-            view_proj: (proj * view).to_cols_array_2d(),
+            view_proj: view_proj.to_cols_array_2d(),
+            inv_view_proj: view_proj.inverse().to_cols_array_2d(),
             view: view.to_cols_array_2d(),
             light_dir: [l.x, l.y, l.z, 0.0],
             shade: [AMBIENT, DIFFUSE, 0.0, 0.0],
@@ -117,10 +122,15 @@ pub struct Painter {
     rgb: wgpu::RenderPipeline,
     round_rgbd: wgpu::RenderPipeline,
     round_rgb: wgpu::RenderPipeline,
-    /// Far people's parts this frame ([`mesh::Round`]), and how many the buffer holds.
+    round_early_rgbd: wgpu::RenderPipeline,
+    round_early_rgb: wgpu::RenderPipeline,
+    /// Far people's parts this frame ([`Round`]): the exact ones, then the early ones;
+    /// how many the buffer holds, and how many of each it holds now.
     rounds: wgpu::Buffer,
     round_capacity: usize,
-    round_scratch: Vec<mesh::Round>,
+    round_counts: (u32, u32),
+    /// This frame's far people and the boxes round them.
+    far: FarPeople,
     layout: wgpu::BindGroupLayout,
     static_vb: wgpu::Buffer,
     static_ib: wgpu::Buffer,
@@ -149,23 +159,17 @@ pub struct Painter {
     look: BodyLook,
 }
 
-/// The round-shape pipeline's buffers: the unit cube's positions, then [`mesh::Round`]s.
-fn round_layouts() -> [wgpu::VertexBufferLayout<'static>; 2] {
-    const V: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
-    const I: [wgpu::VertexAttribute; 3] =
-        wgpu::vertex_attr_array![3 => Float32x4, 4 => Float32x4, 5 => Float32x4];
-    [
-        wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<Vertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &V,
-        },
-        wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<mesh::Round>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &I,
-        },
-    ]
+/// The round-shape pipelines' one buffer, [`Round`]s (each instance's six corners come
+/// from the vertex index: see the shader's `vs_round`).
+fn round_layouts() -> [wgpu::VertexBufferLayout<'static>; 1] {
+    const I: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
+        3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4
+    ];
+    [wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Round>() as u64,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &I,
+    }]
 }
 
 fn vertex_layouts() -> [wgpu::VertexBufferLayout<'static>; 2] {
@@ -218,13 +222,14 @@ impl Painter {
             immediate_size: 0,
         });
         let (meshes, rounds) = (vertex_layouts(), round_layouts());
-        // The round shapes draw their boxes' back faces (see the shader).
+        // The round shapes draw one rectangle each, facing the eye (see the shader).
         let pipeline = |fs: &str, targets: &[Option<wgpu::ColorTargetState>]| {
             let (vs, buffers, cull) = if fs.starts_with("fs_round") {
-                ("vs_round", &rounds, wgpu::Face::Front)
+                ("vs_round", &rounds[..], None)
             } else {
-                ("vs_main", &meshes, wgpu::Face::Back)
+                ("vs_main", &meshes[..], Some(wgpu::Face::Back))
             };
+            let buffers: Vec<_> = buffers.iter().cloned().map(Some).collect();
             d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(fs),
                 layout: Some(&pl),
@@ -232,12 +237,12 @@ impl Painter {
                     module: &module,
                     entry_point: Some(vs),
                     compilation_options: Default::default(),
-                    buffers: &[Some(buffers[0].clone()), Some(buffers[1].clone())],
+                    buffers: &buffers,
                 },
                 primitive: wgpu::PrimitiveState {
                     topology: wgpu::PrimitiveTopology::TriangleList,
                     front_face: wgpu::FrontFace::Ccw,
-                    cull_mode: Some(cull),
+                    cull_mode: cull,
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -270,9 +275,11 @@ impl Painter {
             write_mask: wgpu::ColorWrites::ALL,
         });
         let rgbd = pipeline("fs_rgbd", &[color.clone(), bits.clone()]);
-        let round_rgbd = pipeline("fs_round_rgbd", &[color.clone(), bits]);
+        let round_rgbd = pipeline("fs_round_rgbd", &[color.clone(), bits.clone()]);
         let rgb = pipeline("fs_rgb", std::slice::from_ref(&color));
-        let round_rgb = pipeline("fs_round_rgb", &[color]);
+        let round_rgb = pipeline("fs_round_rgb", std::slice::from_ref(&color));
+        let round_early_rgbd = pipeline("fs_round_early_rgbd", &[color.clone(), bits]);
+        let round_early_rgb = pipeline("fs_round_early_rgb", &[color]);
 
         let buf = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
             d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -288,14 +295,17 @@ impl Painter {
         let painter = Painter {
             rounds: d.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("round parts"),
-                size: (round_capacity * std::mem::size_of::<mesh::Round>()) as u64,
+                size: (round_capacity * std::mem::size_of::<Round>()) as u64,
                 usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }),
             round_capacity,
-            round_scratch: Vec::with_capacity(round_capacity),
+            round_counts: (0, 0),
+            far: FarPeople::new(),
             round_rgbd,
             round_rgb,
+            round_early_rgbd,
+            round_early_rgb,
             static_vb: buf(
                 "static vertices",
                 bytemuck::cast_slice(&stat.mesh.vertices),
@@ -375,6 +385,7 @@ impl Painter {
             self.order_nearest_first(gpu, eye, view.map(|v| &v.view_proj));
         }
         self.scratch.clear();
+        self.far.clear();
         // Instance 0 draws the static mesh, lit; instance 1 the paths, unlit.
         self.scratch
             .push(Instance::new(Mat4::IDENTITY, [1.0; 3], true));
@@ -387,15 +398,36 @@ impl Painter {
             &mut self.parts_scratch,
             &mut self.scratch,
             &mut self.counts,
-            &mut self.round_scratch,
+            &mut self.far,
         );
         self.scratch.truncate(self.capacity);
         gpu.queue
             .write_buffer(&self.instances, 0, bytemuck::cast_slice(&self.scratch));
-        self.round_scratch.truncate(self.round_capacity);
-        if !self.round_scratch.is_empty() {
-            gpu.queue
-                .write_buffer(&self.rounds, 0, bytemuck::cast_slice(&self.round_scratch));
+        self.round_counts = (0, 0);
+        if let (Some(v), Some(eye)) = (view, eye)
+            && self.far.people() > 0
+        {
+            for &i in &self.order {
+                let p = &self.parts[i as usize];
+                self.far.push_other(p.min, p.max);
+            }
+            self.far.arrange(&v.view_proj, (v.width, v.height), eye);
+            let (exact, early) = (self.far.exact(), self.far.early());
+            let n = exact.len().min(self.round_capacity);
+            let m = early.len().min(self.round_capacity - n);
+            let size = std::mem::size_of::<Round>() as u64;
+            if n > 0 {
+                gpu.queue
+                    .write_buffer(&self.rounds, 0, bytemuck::cast_slice(&exact[..n]));
+            }
+            if m > 0 {
+                gpu.queue.write_buffer(
+                    &self.rounds,
+                    n as u64 * size,
+                    bytemuck::cast_slice(&early[..m]),
+                );
+            }
+            self.round_counts = (n as u32, m as u32);
         }
 
         self.path_count = 0;
@@ -423,6 +455,19 @@ impl Painter {
                 }
             }
         }
+    }
+
+    /// Far people's parts in the last frame prepared: drawn with depth from the shader, and
+    /// with the early depth test.
+    pub fn far_parts(&self) -> (u32, u32) {
+        self.round_counts
+    }
+
+    /// With `on` false, every far person's parts are drawn with depth from the shader, none
+    /// with the early depth test ([`super::rounds`]): the image is the same, only slower (for
+    /// comparing the two).
+    pub fn set_early_far_people(&mut self, on: bool) {
+        self.far.early_allowed = on;
     }
 
     /// Reorders the static mesh's obstacles nearest first from `eye` (by distance to their
@@ -502,21 +547,26 @@ impl Painter {
             pass.set_vertex_buffer(0, b.slice(..));
             pass.draw(0..n, 1..2);
         }
-        // The far people last: one change of pipeline a frame.
-        if !self.round_scratch.is_empty() {
+        // The far people last: those drawn exactly, then those with the early depth test.
+        let (exact, early) = self.round_counts;
+        if exact + early > 0 {
+            pass.set_vertex_buffer(0, self.rounds.slice(..));
+        }
+        if exact > 0 {
             pass.set_pipeline(if with_depth {
                 &self.round_rgbd
             } else {
                 &self.round_rgb
             });
-            pass.set_vertex_buffer(0, self.shape_vb.slice(..));
-            pass.set_index_buffer(self.shape_ib.slice(..), wgpu::IndexFormat::Uint32);
-            pass.set_vertex_buffer(1, self.rounds.slice(..));
-            pass.draw_indexed(
-                self.shape_ranges[0].clone(),
-                0,
-                0..self.round_scratch.len() as u32,
-            );
+            pass.draw(0..6, 0..exact);
+        }
+        if early > 0 {
+            pass.set_pipeline(if with_depth {
+                &self.round_early_rgbd
+            } else {
+                &self.round_early_rgb
+            });
+            pass.draw(0..6, exact..exact + early);
         }
     }
 }

@@ -8,6 +8,7 @@
 
 use glam::{Mat3, Mat4, Quat, Vec3};
 
+use super::rounds::{FarPeople, Round};
 use crate::scene::solid::Footprint;
 use crate::scene::{ObstacleDef, Rgb, SceneDef};
 use crate::world::{BodyParts, World, build::FLOOR_THICKNESS, robot};
@@ -61,41 +62,6 @@ impl Instance {
             model: m.to_cols_array_2d(),
             normal: [c(n.x_axis), c(n.y_axis), c(n.z_axis)],
             tint: [color[0], color[1], color[2], if lit { 1.0 } else { 0.0 }],
-        }
-    }
-}
-
-/// One of a person's round parts, an upright cylinder or a sphere, drawn exactly: the shader's
-/// `vs_round` draws the back faces of its bounding box and each fragment ray-casts the shape.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct Round {
-    /// Centre (world frame, m) and radius (m).
-    pub center: [f32; 4],
-    /// Half height (m; a sphere's is its radius), 1 for a sphere or 0 for a cylinder, unused,
-    /// unused.
-    pub params: [f32; 4],
-    /// Linear RGB, and 1 (unused).
-    pub color: [f32; 4],
-}
-
-impl Round {
-    /// An upright cylinder on (x, y) from z0 to z1 (m) of radius `r` (m).
-    pub fn cylinder(x: f32, y: f32, (z0, z1): (f64, f64), r: f64, color: Rgb) -> Round {
-        let (z0, z1) = (z0 as f32, z1 as f32);
-        Round {
-            center: [x, y, (z0 + z1) / 2.0, r as f32],
-            params: [(z1 - z0) / 2.0, 0.0, 0.0, 0.0],
-            color: [color[0], color[1], color[2], 1.0],
-        }
-    }
-
-    /// A sphere of radius `r` (m) centred on `c`.
-    pub fn sphere(c: Vec3, r: f32, color: Rgb) -> Round {
-        Round {
-            center: [c.x, c.y, c.z, r],
-            params: [r, 1.0, 0.0, 0.0],
-            color: [color[0], color[1], color[2], 1.0],
         }
     }
 }
@@ -345,10 +311,10 @@ pub enum Shape {
 /// frame's work on a software renderer (about 0.25 us each on llvmpipe).
 pub const PERSON_ERROR_PX: f32 = 0.3;
 /// People narrower than this many pixels (their body's diameter at the middle of their height,
-/// at the image centre's scale) are drawn exactly by ray casting ([`Round`]: six triangles a
+/// at the image centre's scale) are drawn exactly by ray casting ([`Round`]: two triangles a
 /// part) instead of as meshes: on llvmpipe a far person's mesh costs more in per-triangle
-/// set-up than the ray cast costs in its few pixels, a near one's less (the cast writes its
-/// own depth, so every pixel of its box is shaded). For the default camera and a 0.25 m body:
+/// set-up than the ray cast costs in its few pixels, a near one's less (where the cast writes
+/// its own depth every pixel of its rectangle is shaded: [`super::rounds`]). For the default camera and a 0.25 m body:
 /// from 3.7 m. With 50 people on the bench floor a frame costs about a quarter less (`cargo
 /// bench --bench crowd_render`); 6 and 16 px measured the same within the host's noise.
 pub const ROUND_BELOW_PX: f32 = 10.0;
@@ -423,6 +389,10 @@ pub struct PersonView {
     pub view: Mat4,
     /// The larger of the two focal lengths, px.
     pub focal_px: f32,
+    /// The view's size, px.
+    pub width: f32,
+    /// The view's height, px.
+    pub height: f32,
 }
 
 impl PersonView {
@@ -475,8 +445,9 @@ impl BodyLook {
 /// The moving bodies' instances this frame, grouped by shape ([`SHAPES`], [`shape_group`]);
 /// `counts` gets how many of each. `parts` is a scratch buffer (reused, cleared here). With
 /// `view` (the robot camera), people wholly outside its view are left out, far ones go to
-/// `rounds` (cleared here) to be ray-cast ([`ROUND_BELOW_PX`]) and each near one's parts get
-/// their level of detail; without (the overview), every person is meshed at the finest.
+/// `far` to be ray-cast ([`ROUND_BELOW_PX`]), with the boxes of the robot and of the near
+/// people, whose parts get their level of detail; without (the overview), every person is
+/// meshed at the finest. `far` is added to, not cleared.
 pub fn body_instances(
     world: &World,
     look: &BodyLook,
@@ -484,10 +455,10 @@ pub fn body_instances(
     parts: &mut Vec<(u8, Instance)>,
     out: &mut Vec<Instance>,
     counts: &mut [u32; SHAPES],
-    rounds: &mut Vec<Round>,
+    far: &mut FarPeople,
 ) {
     parts.clear();
-    let mut put = |group: usize, m: Mat4, color: Rgb| {
+    let put = |parts: &mut Vec<(u8, Instance)>, group: usize, m: Mat4, color: Rgb| {
         parts.push((group as u8, Instance::new(m, color, true)));
     };
     let base = world.robot_base_pose();
@@ -501,6 +472,7 @@ pub fn body_instances(
     let scaled = |t: Vec3, s: Vec3| Mat4::from_translation(t) * Mat4::from_scale(s);
     // The chassis, its underside CHASSIS_CLEARANCE above the floor.
     put(
+        parts,
         0,
         base * scaled(
             Vec3::new(0.0, 0.0, clear + height / 2.0),
@@ -515,17 +487,33 @@ pub fn body_instances(
             * Mat4::from_translation(Vec3::new(0.0, side * track / 2.0, r))
             * tip
             * Mat4::from_scale(Vec3::new(r, r, ww));
-        put(shape_group(Shape::Cylinder, 0), m, WHEEL_COLOR);
+        put(parts, shape_group(Shape::Cylinder, 0), m, WHEEL_COLOR);
     }
     // The rear caster.
     put(
+        parts,
         shape_group(Shape::Sphere, 0),
         base * scaled(Vec3::new(-len / 2.0 + cr + 0.02, 0.0, cr), Vec3::splat(cr)),
         WHEEL_COLOR,
     );
+    // The robot's box, for the far people's depth test (each unit shape lies within the
+    // cube from -1 to 1).
+    if view.is_some() {
+        let (lo, hi) = parts.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), (_, i)| {
+                let m = Mat4::from_cols_array_2d(&i.model);
+                (0..8).fold((lo, hi), |(lo, hi), k| {
+                    let pick = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+                    let p = m.transform_point3(Vec3::new(pick(1), pick(2), pick(4)));
+                    (lo.min(p), hi.max(p))
+                })
+            },
+        );
+        far.push_other(lo, hi);
+    }
     // Every person in view: legs and shirt (cylinders), head (a sphere); a far one's parts
     // ray-cast exactly ([`Round`]), a near one's as meshes at their level of detail.
-    rounds.clear();
     for h in &world.people {
         let (x, y) = h.position(&world.physics);
         let (def, body) = (&h.def, BodyParts::of(&h.def));
@@ -536,26 +524,22 @@ pub fn body_instances(
         }
         let middle = Vec3::new(xf, yf, tall / 2.0);
         if view.is_some_and(|v| v.drawn_round(middle, radius)) {
-            rounds.push(Round::cylinder(
-                xf,
-                yf,
-                body.legs,
-                body.legs_radius,
-                def.legs_color,
-            ));
-            rounds.push(Round::cylinder(
-                xf,
-                yf,
-                body.shirt,
-                body.shirt_radius,
-                def.shirt_color,
-            ));
-            rounds.push(Round::sphere(
-                Vec3::new(xf, yf, body.head_z as f32),
-                body.head_radius as f32,
-                def.head_color,
-            ));
+            far.push_person([
+                Round::cylinder(xf, yf, body.legs, body.legs_radius, def.legs_color),
+                Round::cylinder(xf, yf, body.shirt, body.shirt_radius, def.shirt_color),
+                Round::sphere(
+                    Vec3::new(xf, yf, body.head_z as f32),
+                    body.head_radius as f32,
+                    def.head_color,
+                ),
+            ]);
             continue;
+        }
+        if view.is_some() {
+            far.push_other(
+                Vec3::new(xf - radius, yf - radius, 0.0),
+                Vec3::new(xf + radius, yf + radius, tall),
+            );
         }
         let (cylinders, head) = view.map_or((0, 0), |v| {
             let widest = body.shirt_radius.max(body.legs_radius) as f32;
@@ -577,9 +561,20 @@ pub fn body_instances(
             )
         };
         let cyl = shape_group(Shape::Cylinder, cylinders);
-        put(cyl, upright(body.legs, body.legs_radius), def.legs_color);
-        put(cyl, upright(body.shirt, body.shirt_radius), def.shirt_color);
         put(
+            parts,
+            cyl,
+            upright(body.legs, body.legs_radius),
+            def.legs_color,
+        );
+        put(
+            parts,
+            cyl,
+            upright(body.shirt, body.shirt_radius),
+            def.shirt_color,
+        );
+        put(
+            parts,
             shape_group(Shape::Sphere, head),
             at * scaled(
                 Vec3::new(0.0, 0.0, body.head_z as f32),
@@ -758,6 +753,8 @@ mod tests {
                 glam::Vec4::W,
             ),
             focal_px: f,
+            width: 320.0,
+            height: 240.0,
         };
         // The default camera: 320 px across 130 degrees; the default person's 0.25 m body and
         // 0.12 m head, at the distances PERSON_ERROR_PX's documentation gives.

@@ -14,6 +14,7 @@ pub mod gpu;
 pub mod gpu_env;
 pub mod mesh;
 pub mod overview;
+pub mod rounds;
 
 pub use camera::{Camera, ViewPose};
 pub use frame::{Frame, FrameView, Intrinsics};
