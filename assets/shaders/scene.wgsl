@@ -109,7 +109,7 @@ struct RoundIn {
     // xyz: the shape's centre; w: its radius, m.
     @location(3) center: vec4<f32>,
     // x: half height (a cylinder's; a sphere's is its radius); y: 1 for a sphere, 0 for an
-    // upright cylinder.
+    // upright cylinder; z: 1 for a cylinder whose top cap is left out.
     @location(4) params: vec4<f32>,
     // Linear RGB.
     @location(5) color: vec4<f32>,
@@ -153,6 +153,9 @@ struct Surface {
     hit: bool,
 };
 
+// Height above the floor (z = 0) below which a far part's hit is not drawn, m.
+const FLOOR_GRAZE: f32 = 1e-3;
+
 // The first point where the ray from the eye through `in.world` meets the shape.
 fn round_surface(in: RoundOut) -> Surface {
     let o = g.eye.xyz;
@@ -191,14 +194,19 @@ fn round_surface(in: RoundOut) -> Surface {
                 let up = o.z > c.z;
                 let tc = (c.z + select(-hh, hh, up) - o.z) / d.z;
                 let pc = q + tc * d.xy;
-                if dot(pc, pc) <= r * r {
+                // params.z: the top cap lies on a wider part's bottom (the legs' under the
+                // shirt), so it is never met first; left out, the two never tie.
+                if dot(pc, pc) <= r * r && !(up && in.params.z > 0.5) {
                     t = tc;
                     s.n = vec3<f32>(0.0, 0.0, select(-1.0, 1.0, up));
                 }
             }
         }
     }
-    if t > 0.0 {
+    // A hit within FLOOR_GRAZE of the floor is left to the floor (drawn before): there the
+    // floor's interpolated depth and the hit's are equal but for rounding, and the early and
+    // the late depth test would settle the tie differently (`render::rounds`).
+    if t > 0.0 && o.z + t * d.z >= FLOOR_GRAZE {
         s.hit = true;
         s.p = o + t * d;
     }

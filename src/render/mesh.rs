@@ -525,7 +525,7 @@ pub fn body_instances(
         let middle = Vec3::new(xf, yf, tall / 2.0);
         if view.is_some_and(|v| v.drawn_round(middle, radius)) {
             far.push_person([
-                Round::cylinder(xf, yf, body.legs, body.legs_radius, def.legs_color),
+                Round::cylinder(xf, yf, body.legs, body.legs_radius, def.legs_color).under(),
                 Round::cylinder(xf, yf, body.shirt, body.shirt_radius, def.shirt_color),
                 Round::sphere(
                     Vec3::new(xf, yf, body.head_z as f32),

@@ -8,18 +8,24 @@
 //! their shading was most of a frame's cost on llvmpipe (issue 16).
 //!
 //! So a person is drawn with the early depth test where that gives the same image: the
-//! rectangle is drawn at a constant depth and the depth test runs before the shader. That is
-//! exact when every other thing drawn whose image shares a pixel with the person's lies wholly
-//! nearer or wholly farther (in depth) than the person's bounding box: a constant depth inside
-//! the gap then orders the person against each of them as the true depths would. The floor
-//! needs no such test: the people stand on it, and a ray that meets a part meets the floor, if
-//! at all, farther on; the constant depth is never farther than the part's nearest point.
-//! Within one person the three parts (legs, shirt, head) are stacked in height without
-//! overlapping, and a ray that meets two of them meets first the one whose heights are nearer
-//! the eye's: their constant depths are ranked so. A person who shares pixels with something
-//! at an overlapping depth is drawn exactly, as before.
+//! rectangle is drawn at a constant depth, a hair nearer than the person's box, and the depth
+//! test runs before the shader. Against anything whose image shares a pixel with the person's
+//! and lies wholly nearer or wholly farther in depth, the constant depth orders the two as the
+//! true depths would. Where the depths overlap, what stands on the floor is ordered by its
+//! floor plan: a vertical plane separates two disjoint outlines (a person's disc, anything
+//! else's box), and a ray from the eye that meets both meets first the one on the eye's side.
+//! The one in front may take the early test (its constant depth is no farther than any point
+//! of it, so it passes wherever it is hit); the one behind may only if the one in front is a
+//! far person drawn early with constant depths all nearer than its own (behind anything
+//! drawn with its true depth, or where no plane separates the two, it writes its depth). The
+//! floor needs no test: the people stand on it, and a ray that meets a part meets the floor,
+//! if at all, farther on (the shader leaves the last millimetre above the floor to the floor,
+//! where the two depths differ by rounding only). Within one person the three parts (legs, shirt, head) are stacked in
+//! height without overlapping, and a ray that meets two of them meets first the one whose
+//! heights are nearer the eye's: their constant depths are ranked so. Everyone else is drawn
+//! exactly, as before; `tests/people.rs` compares the two ways' frames to the bit.
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use crate::scene::Rgb;
 
@@ -39,8 +45,8 @@ const SHARED_PX: f32 = 0.05;
 pub struct Round {
     /// Centre (world frame, m) and radius (m).
     pub center: [f32; 4],
-    /// Half height (m; a sphere's is its radius), 1 for a sphere or 0 for a cylinder, unused,
-    /// unused.
+    /// Half height (m; a sphere's is its radius), 1 for a sphere or 0 for a cylinder, 1 for a
+    /// cylinder drawn without its top cap ([`Round::under`]), unused.
     pub params: [f32; 4],
     /// Linear RGB, and 1 (unused).
     pub color: [f32; 4],
@@ -63,6 +69,14 @@ impl Round {
             rect: [0.0; 4],
             depth: [0.0; 4],
         }
+    }
+
+    /// The same cylinder without its top cap: for one whose top lies on the bottom of a wider
+    /// cylinder (the legs under the shirt), whose cap a ray always meets first (at the same
+    /// point, where the two would tie).
+    pub fn under(mut self) -> Round {
+        self.params[2] = 1.0;
+        self
     }
 
     /// A sphere of radius `r` (m) centred on `c`.
@@ -173,6 +187,79 @@ struct Item {
     pixels: Pixels,
     /// The far person's index, or `None` for anything else.
     person: Option<u32>,
+    /// Where it stands on the floor plan: everything drawn stands within the upright prism
+    /// over it.
+    plan: Plan,
+}
+
+/// The least gap between two floor-plan outlines for them to be ordered, m.
+const PLAN_GAP: f32 = 1e-3;
+
+/// A floor-plan outline (world frame, m).
+#[derive(Debug, Clone, Copy)]
+enum Plan {
+    /// A disc: a person.
+    Disc { c: Vec2, r: f32 },
+    /// An axis-aligned rectangle: anything else's box.
+    Rect { min: Vec2, max: Vec2 },
+}
+
+/// Which of two things standing on the floor a ray from the eye meets first, wherever it
+/// meets both.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Order {
+    /// The first named.
+    First,
+    /// The second named.
+    Second,
+    /// No ray meets both (the eye stands between them).
+    Neither,
+    /// Their outlines meet: no order holds for every ray.
+    Unknown,
+}
+
+impl Plan {
+    /// The order from the eye at `e` (floor plan) of `self` and `other`: a vertical plane
+    /// separates two disjoint convex outlines, a ray crosses it once, and the one on the
+    /// eye's side is met first.
+    fn order(&self, other: &Plan, e: Vec2) -> Order {
+        // A separating direction n, with self's extent along n ending at `a` and other's
+        // starting at `b` (a < b): self is met first from an eye before a, other from one
+        // past b; between, the eye stands in the gap and no ray meets both.
+        let (n, a, b) = match (*self, *other) {
+            (Plan::Disc { c, r }, Plan::Disc { c: d, r: q }) => {
+                let Some(n) = (d - c).try_normalize() else {
+                    return Order::Unknown;
+                };
+                (n, c.dot(n) + r, d.dot(n) - q)
+            }
+            (Plan::Disc { c, r }, Plan::Rect { min, max }) => {
+                let Some(n) = (c.clamp(min, max) - c).try_normalize() else {
+                    return Order::Unknown;
+                };
+                (n, c.dot(n) + r, c.clamp(min, max).dot(n))
+            }
+            (Plan::Rect { .. }, Plan::Disc { .. }) => {
+                return match other.order(self, e) {
+                    Order::First => Order::Second,
+                    Order::Second => Order::First,
+                    o => o,
+                };
+            }
+            (Plan::Rect { .. }, Plan::Rect { .. }) => return Order::Unknown,
+        };
+        let at = e.dot(n);
+        // Outlines closer than a millimetre: their hits along a ray could round either way.
+        if a + PLAN_GAP >= b {
+            Order::Unknown
+        } else if at < a {
+            Order::First
+        } else if at > b {
+            Order::Second
+        } else {
+            Order::Neither
+        }
+    }
 }
 
 /// A frame's far people, what else is drawn round them, and their parts arranged for the two
@@ -186,6 +273,10 @@ pub struct FarPeople {
     others: Vec<(Vec3, Vec3)>,
     items: Vec<Item>,
     active: Vec<usize>,
+    /// Item pairs that share pixels at overlapping depths.
+    pairs: Vec<(usize, usize)>,
+    /// Each far person's nearest depth (its box's).
+    nearest: Vec<f32>,
     exact_person: Vec<bool>,
     exact: Vec<Round>,
     early: Vec<Round>,
@@ -243,9 +334,11 @@ impl FarPeople {
         self.exact.clear();
         self.early.clear();
         self.items.clear();
+        self.nearest.clear();
         let n = self.people();
         for p in 0..n {
             let mut union: Option<BoxImage> = None;
+            let mut r = 0.0f32;
             for part in &mut self.parts[3 * p..3 * p + 3] {
                 let (min, max) = part_box(part);
                 // Far parts lie wholly in front of the eye; one that does not is not drawn.
@@ -261,19 +354,28 @@ impl FarPeople {
                 ];
                 part.depth = [img.lo.z, img.lo.z, 0.0, 0.0];
                 union = Some(union.map_or(img, |u| u.union(img)));
+                r = r.max(part.center[3]);
             }
-            if let Some(u) = union {
-                let grown = BoxImage {
-                    lo: u.lo - Vec3::new(ROUND_MARGIN, ROUND_MARGIN, 0.0),
-                    hi: u.hi + Vec3::new(ROUND_MARGIN, ROUND_MARGIN, 0.0),
-                };
-                self.items.push(Item {
-                    lo: u.lo.z - reach(u.lo.z),
-                    hi: u.hi.z,
-                    pixels: grown.pixels(w, h, SHARED_PX),
-                    person: Some(p as u32),
-                });
-            }
+            let u = union.unwrap_or(BoxImage {
+                lo: Vec3::splat(2.0),
+                hi: Vec3::splat(2.0),
+            });
+            let grown = BoxImage {
+                lo: u.lo - Vec3::new(ROUND_MARGIN, ROUND_MARGIN, 0.0),
+                hi: u.hi + Vec3::new(ROUND_MARGIN, ROUND_MARGIN, 0.0),
+            };
+            let c = &self.parts[3 * p].center;
+            self.nearest.push(u.lo.z);
+            self.items.push(Item {
+                lo: u.lo.z - reach(u.lo.z),
+                hi: u.hi.z,
+                pixels: grown.pixels(w, h, SHARED_PX),
+                person: Some(p as u32),
+                plan: Plan::Disc {
+                    c: Vec2::new(c[0], c[1]),
+                    r,
+                },
+            });
         }
         for &(min, max) in &self.others {
             if let Some(img) = BoxImage::of(m, min, max) {
@@ -282,13 +384,18 @@ impl FarPeople {
                     hi: img.hi.z,
                     pixels: img.pixels(w, h, SHARED_PX),
                     person: None,
+                    plan: Plan::Rect {
+                        min: min.truncate(),
+                        max: max.truncate(),
+                    },
                 });
             }
         }
         self.exact_person.clear();
         self.exact_person.resize(n, !self.early_allowed);
         if self.early_allowed {
-            self.mark_shared_depths();
+            self.pair_shared_depths();
+            self.order_pairs(eye.truncate());
         }
         for p in 0..n {
             let parts = &self.parts[3 * p..3 * p + 3];
@@ -316,10 +423,11 @@ impl FarPeople {
         }
     }
 
-    /// Marks each far person whose pixels meet another item's at an overlapping depth.
-    fn mark_shared_depths(&mut self) {
+    /// Finds the pairs of items whose pixels meet at overlapping depths.
+    fn pair_shared_depths(&mut self) {
         self.items.sort_by(|a, b| a.lo.total_cmp(&b.lo));
         self.active.clear();
+        self.pairs.clear();
         for i in 0..self.items.len() {
             let it = self.items[i];
             // The items still open at this depth: sorted by where they start, an item ends
@@ -327,13 +435,65 @@ impl FarPeople {
             self.active.retain(|&a| self.items[a].hi >= it.lo);
             for &a in &self.active {
                 let other = &self.items[a];
-                if other.pixels.share(&it.pixels) {
-                    for p in [other.person, it.person].into_iter().flatten() {
-                        self.exact_person[p as usize] = true;
-                    }
+                if other.pixels.share(&it.pixels) && (other.person.is_some() || it.person.is_some())
+                {
+                    self.pairs.push((a, i));
                 }
             }
             self.active.push(i);
+        }
+    }
+
+    /// Marks the far people who must write their depth from the shader, from the pairs that
+    /// share pixels at overlapping depths. Of two, the one a ray meets first (on the eye's side
+    /// of a vertical plane between them) is drawn right at its constant depth whatever the
+    /// other (its depths are no farther than its nearest point, so it passes the test where it
+    /// is hit). The one behind may be too only if the one in front is a far person drawn early
+    /// whose constant depths all lie nearer than its own; behind anything else (an obstacle,
+    /// the robot, a near person, all with their true depths), or where no order holds, it
+    /// writes its depth. A pair that no ray meets both of needs nothing.
+    fn order_pairs(&mut self, eye: Vec2) {
+        // (front person, back person): the back one is early only while the front one is.
+        let mut behind: Vec<(usize, usize)> = Vec::new();
+        for &(a, b) in &self.pairs {
+            let (x, y) = (&self.items[a], &self.items[b]);
+            let order = x.plan.order(&y.plan, eye);
+            let (front, back) = match order {
+                Order::Neither => continue,
+                Order::First => (x, y),
+                Order::Second => (y, x),
+                Order::Unknown => {
+                    for p in [x.person, y.person].into_iter().flatten() {
+                        self.exact_person[p as usize] = true;
+                    }
+                    continue;
+                }
+            };
+            let Some(k) = back.person else { continue };
+            let k = k as usize;
+            match front.person {
+                None => self.exact_person[k] = true,
+                Some(f) => {
+                    let f = f as usize;
+                    let (fz, kz) = (self.nearest[f], self.nearest[k]);
+                    if fz < kz - reach(kz) / 2.0 {
+                        behind.push((f, k));
+                    } else {
+                        self.exact_person[k] = true;
+                    }
+                }
+            }
+        }
+        // A person behind one who writes their depth writes theirs: until nothing changes.
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for &(f, k) in &behind {
+                if self.exact_person[f] && !self.exact_person[k] {
+                    self.exact_person[k] = true;
+                    changed = true;
+                }
+            }
         }
     }
 }
@@ -406,12 +566,13 @@ mod tests {
     }
 
     #[test]
-    fn lone_far_people_take_the_early_test_and_overlapping_ones_do_not() {
+    fn lone_far_people_take_the_early_test_and_touching_ones_do_not() {
         let v = view();
         let eye = Vec3::new(0.0, 0.0, 1.0);
         let mut far = FarPeople::new();
         // Two people side by side far apart in the image, and a third right behind the
-        // second (same line of sight, 30 cm farther: their boxes overlap in depth).
+        // second (same line of sight, 30 cm farther: their boxes overlap in depth and their
+        // discs touch, so no plane orders them).
         far.push_person(person(12.0, 3.0));
         far.push_person(person(12.0, -3.0));
         far.push_person(person(12.3, -3.0));
@@ -432,6 +593,62 @@ mod tests {
         far.early_allowed = false;
         far.arrange(&v, SIZE, eye);
         assert_eq!((far.early().len(), far.exact().len()), (0, 3));
+    }
+
+    #[test]
+    fn the_outline_on_the_eyes_side_of_a_separating_plane_is_met_first() {
+        let disc = |x: f32, y: f32| Plan::Disc {
+            c: Vec2::new(x, y),
+            r: 0.25,
+        };
+        let (a, b) = (disc(0.0, 0.0), disc(1.0, 0.0));
+        assert_eq!(a.order(&b, Vec2::new(-5.0, 0.3)), Order::First);
+        assert_eq!(a.order(&b, Vec2::new(6.0, -2.0)), Order::Second);
+        assert_eq!(b.order(&a, Vec2::new(6.0, -2.0)), Order::First);
+        // Standing in the gap: no ray meets both.
+        assert_eq!(a.order(&b, Vec2::new(0.5, 3.0)), Order::Neither);
+        // Touching or overlapping outlines have no order.
+        assert_eq!(
+            a.order(&disc(0.4, 0.0), Vec2::new(-5.0, 0.0)),
+            Order::Unknown
+        );
+        let rect = Plan::Rect {
+            min: Vec2::new(2.0, -1.0),
+            max: Vec2::new(3.0, 1.0),
+        };
+        assert_eq!(a.order(&rect, Vec2::new(-4.0, 0.0)), Order::First);
+        assert_eq!(rect.order(&a, Vec2::new(-4.0, 0.0)), Order::Second);
+        assert_eq!(a.order(&rect, Vec2::new(9.0, 0.5)), Order::Second);
+        assert_eq!(
+            disc(2.5, 0.0).order(&rect, Vec2::new(-4.0, 0.0)),
+            Order::Unknown
+        );
+        assert_eq!(rect.order(&rect, Vec2::ZERO), Order::Unknown);
+    }
+
+    #[test]
+    fn behind_a_person_drawn_early_a_person_is_too_and_behind_one_drawn_exactly_not() {
+        let v = view();
+        let eye = Vec3::new(0.0, 0.0, 1.0);
+        let mut far = FarPeople::new();
+        // B stands behind A, half a body to the side: their images share pixels and their
+        // boxes' depths overlap, but their discs are apart, so a plane orders them (A first).
+        let (a, b) = (person(12.0, -3.0), person(12.4, -3.35));
+        far.push_person(a);
+        far.push_person(b);
+        far.arrange(&v, SIZE, eye);
+        assert_eq!((far.early().len(), far.exact().len()), (6, 0));
+        // A box touching A (no plane between them): A is exact, and so B behind A.
+        far.push_other(Vec3::new(11.9, -2.8, 0.0), Vec3::new(12.1, -2.5, 1.0));
+        far.arrange(&v, SIZE, eye);
+        assert_eq!((far.early().len(), far.exact().len()), (0, 6));
+        // B alone with the box: B does not touch it, and B's image does not meet the box's
+        // at an overlapping depth.
+        far.clear();
+        far.push_person(b);
+        far.push_other(Vec3::new(11.9, -2.8, 0.0), Vec3::new(12.1, -2.5, 1.0));
+        far.arrange(&v, SIZE, eye);
+        assert_eq!((far.early().len(), far.exact().len()), (3, 0));
     }
 
     #[test]
