@@ -277,6 +277,9 @@ pub struct FarPeople {
     pairs: Vec<(usize, usize)>,
     /// Each far person's nearest depth (its box's).
     nearest: Vec<f32>,
+    /// (front person, back person) pairs where the back one is early only while the front
+    /// one is.
+    behind: Vec<(usize, usize)>,
     exact_person: Vec<bool>,
     exact: Vec<Round>,
     early: Vec<Round>,
@@ -337,15 +340,16 @@ impl FarPeople {
         self.nearest.clear();
         let n = self.people();
         for p in 0..n {
+            // Far parts lie wholly in front of the eye; one that does not is put off the view.
+            let off = BoxImage {
+                lo: Vec3::splat(2.0),
+                hi: Vec3::splat(2.0),
+            };
             let mut union: Option<BoxImage> = None;
             let mut r = 0.0f32;
             for part in &mut self.parts[3 * p..3 * p + 3] {
                 let (min, max) = part_box(part);
-                // Far parts lie wholly in front of the eye; one that does not is not drawn.
-                let img = BoxImage::of(m, min, max).unwrap_or(BoxImage {
-                    lo: Vec3::splat(2.0),
-                    hi: Vec3::splat(2.0),
-                });
+                let img = BoxImage::of(m, min, max).unwrap_or(off);
                 part.rect = [
                     img.lo.x - ROUND_MARGIN,
                     img.lo.y - ROUND_MARGIN,
@@ -356,10 +360,7 @@ impl FarPeople {
                 union = Some(union.map_or(img, |u| u.union(img)));
                 r = r.max(part.center[3]);
             }
-            let u = union.unwrap_or(BoxImage {
-                lo: Vec3::splat(2.0),
-                hi: Vec3::splat(2.0),
-            });
+            let u = union.unwrap_or(off);
             let grown = BoxImage {
                 lo: u.lo - Vec3::new(ROUND_MARGIN, ROUND_MARGIN, 0.0),
                 hi: u.hi + Vec3::new(ROUND_MARGIN, ROUND_MARGIN, 0.0),
@@ -410,10 +411,7 @@ impl FarPeople {
             };
             let mut rank = [0usize, 1, 2];
             rank.sort_by(|&a, &b| gap(&parts[a]).total_cmp(&gap(&parts[b])));
-            let lo = parts
-                .iter()
-                .map(|r| r.depth[0])
-                .fold(f32::INFINITY, f32::min);
+            let lo = self.nearest[p];
             let step = reach(lo) / 4.0;
             for (k, &i) in rank.iter().enumerate() {
                 let mut r = parts[i];
@@ -453,8 +451,8 @@ impl FarPeople {
     /// the robot, a near person, all with their true depths), or where no order holds, it
     /// writes its depth. A pair that no ray meets both of needs nothing.
     fn order_pairs(&mut self, eye: Vec2) {
-        // (front person, back person): the back one is early only while the front one is.
-        let mut behind: Vec<(usize, usize)> = Vec::new();
+        let behind = &mut self.behind;
+        behind.clear();
         for &(a, b) in &self.pairs {
             let (x, y) = (&self.items[a], &self.items[b]);
             let order = x.plan.order(&y.plan, eye);
@@ -488,7 +486,7 @@ impl FarPeople {
         let mut changed = true;
         while changed {
             changed = false;
-            for &(f, k) in &behind {
+            for &(f, k) in behind.iter() {
                 if self.exact_person[f] && !self.exact_person[k] {
                     self.exact_person[k] = true;
                     changed = true;
