@@ -22,7 +22,12 @@
 //! pixels, each ray taken from another point on it: depths differ in the sixth digit and a few
 //! colours by one level of 255): `corridor_turn`'s ranges in the sixth digit, `head_on` and
 //! `lost_corner` whole (both pass; final distances the same to 0.1 mm, `lost_corner`'s mean
-//! 3.785 m either way).
+//! 3.785 m either way). Then, for issue 16's speed, near people's cylinders turned to face the
+//! eye and drawn with half the sides for the same outline budget (`render::mesh::outline_turn`):
+//! the target within a few metres of the camera changes every scene's detections a little, so
+//! every scene changed whole. Each still passes its `expect`; the final distances moved by 3 to
+//! 5 mm (1.2057 -> 1.2026 m in most), `closing_walker`'s by more (1.29 -> 1.03 m, the walker
+//! backed off from at another moment).
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet

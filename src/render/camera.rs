@@ -120,6 +120,7 @@ impl Camera {
             focal_px: k.fx.max(k.fy) as f32,
             width: k.width as f32,
             height: k.height as f32,
+            eye,
         };
         self.painter
             .prepare_culled(gpu, world, Some(eye), None, Some(&view));

@@ -302,10 +302,14 @@ pub enum Shape {
 
 /// How far a meshed person's drawn outline may depart from round, in pixels at the robot
 /// camera's image centre: each part is drawn with the coarsest shape that stays within it
-/// (levels of detail by depth and focal length). At 0.3 px the default 320x240, 130-degree
-/// camera (74.6 px focal length) would draw a 0.25 m body with 16 sides within 2.1 m, 12 to
-/// 4.7 m, 8 to 8.3 m and 6 past that, and a 0.12 m head with 6x12 faces within 2.3 m, 4x8 to
-/// 4.0 m, 3x6 to 8.7 m and 2x4 past that; a sharper camera draws finer shapes farther out.
+/// (levels of detail by depth and focal length). A cylinder is turned about its axis to face
+/// the eye ([`outline_turn`]), which keeps its outline as near round as twice the sides would
+/// unturned. At 0.3 px the default 320x240, 130-degree camera (74.6 px focal length) draws a
+/// 0.25 m body with 16 sides within 0.53 m, 12 to 1.2 m, 8 to 2.1 m and 6 past that, and a
+/// 0.12 m head with 6x12 faces within 2.3 m, 4x8 to 4.0 m, 3x6 to 8.7 m and 2x4 past that; a
+/// sharper camera draws finer shapes farther out. (Unturned, the body needed 16 sides to
+/// 2.1 m and 12 to 4.7 m: the turn saved about a twelfth of the instructions of the bench's
+/// 200-person camera run, 3973 to 3637 million in 10 s.)
 /// Past [`ROUND_BELOW_PX`] (3.7 m for that body and camera) people are ray-cast instead, so
 /// the coarser levels serve only wide people's heads. A crowd's triangles are most of a
 /// frame's work on a software renderer (about 0.25 us each on llvmpipe).
@@ -380,6 +384,35 @@ fn level_for(radius: f32, allowed: f32, sides: impl Fn(usize) -> usize) -> usize
         .unwrap_or(0)
 }
 
+/// The turn about the vertical (rad, counter-clockwise from +x) of an upright `n`-sided
+/// cylinder of radius `r` on `axis` (the unit mesh's side k at angle 2 pi k / n, turned by it)
+/// that puts a vertex, or the middle of a side, toward `eye` (both on the floor plan),
+/// whichever brings the two points where the eye's lines touch the circle nearer to vertices:
+/// within a quarter of a side's angle, where any turn may leave them half a side's angle off.
+/// The outline then departs from the circle's by at most r (1 - cos(pi / 2n)), as a polygon of
+/// twice the sides at its worst would. The eye inside the circle: the turn toward it.
+pub fn outline_turn(eye: glam::Vec2, axis: glam::Vec2, r: f32, n: usize) -> f32 {
+    let to_eye = eye - axis;
+    let toward = to_eye.y.atan2(to_eye.x);
+    let d = to_eye.length();
+    if !(d > r && n > 0) {
+        return toward;
+    }
+    let side = std::f32::consts::TAU / n as f32;
+    // The angle at the axis between the eye and either touching point, and how far an angle
+    // lies from the nearest vertex when a vertex points at the eye.
+    let touch = (r / d).acos();
+    let off = |a: f32| {
+        let m = a.rem_euclid(side);
+        m.min(side - m)
+    };
+    if off(touch) <= off(touch - side / 2.0) {
+        toward
+    } else {
+        toward + side / 2.0
+    }
+}
+
 /// The robot camera as the people's shapes are chosen for it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PersonView {
@@ -393,6 +426,9 @@ pub struct PersonView {
     pub width: f32,
     /// The view's height, px.
     pub height: f32,
+    /// The eye, world frame: near people's cylinders are turned to face it
+    /// ([`outline_turn`]).
+    pub eye: Vec3,
 }
 
 impl PersonView {
@@ -419,7 +455,9 @@ impl PersonView {
             return (0, 0);
         }
         (
-            level_for(body, allowed, |k| CYLINDER_LEVELS[k]),
+            // Turned to the eye, a cylinder's outline departs from round as little as that of
+            // a polygon of twice its sides ([`outline_turn`]).
+            level_for(body, allowed, |k| 2 * CYLINDER_LEVELS[k]),
             level_for(head, allowed, |k| SPHERE_LEVELS[k].1),
         )
     }
@@ -553,12 +591,20 @@ pub fn body_instances(
             Quat::from_rotation_z(h.heading() as f32),
             Vec3::new(xf, yf, 0.0),
         );
+        // Seen from the robot camera, each cylinder is turned so that its outline keeps
+        // closest to round ([`outline_turn`]); the overview draws it as the person faces.
+        let sides = CYLINDER_LEVELS[cylinders.min(LEVELS - 1)];
         let upright = |(z0, z1): (f64, f64), radius: f64| {
             let (z0, z1, radius) = (z0 as f32, z1 as f32, radius as f32);
-            at * scaled(
-                Vec3::new(0.0, 0.0, (z0 + z1) / 2.0),
-                Vec3::new(radius, radius, z1 - z0),
-            )
+            let turned = view.map_or(at, |v| {
+                let turn = outline_turn(v.eye.truncate(), glam::Vec2::new(xf, yf), radius, sides);
+                Mat4::from_rotation_translation(Quat::from_rotation_z(turn), Vec3::new(xf, yf, 0.0))
+            });
+            turned
+                * scaled(
+                    Vec3::new(0.0, 0.0, (z0 + z1) / 2.0),
+                    Vec3::new(radius, radius, z1 - z0),
+                )
         };
         let cyl = shape_group(Shape::Cylinder, cylinders);
         put(
@@ -755,6 +801,7 @@ mod tests {
             focal_px: f,
             width: 320.0,
             height: 240.0,
+            eye: Vec3::ZERO,
         };
         // The default camera: 320 px across 130 degrees; the default person's 0.25 m body and
         // 0.12 m head, at the distances PERSON_ERROR_PX's documentation gives.
@@ -762,13 +809,14 @@ mod tests {
         let v = view(f);
         let at = |d: f32| Vec3::new(d, 0.0, 0.9);
         for (d, want) in [
-            (1.0, (0, 0)),
-            (2.0, (0, 0)),
-            (2.2, (1, 0)),
-            (2.4, (1, 1)),
-            (4.1, (1, 2)),
-            (4.8, (2, 2)),
-            (8.4, (3, 2)),
+            (0.5, (0, 0)),
+            (0.55, (1, 0)),
+            (1.1, (1, 0)),
+            (1.3, (2, 0)),
+            (2.0, (2, 0)),
+            (2.2, (3, 0)),
+            (2.4, (3, 1)),
+            (4.1, (3, 2)),
             (8.8, (3, 3)),
             (25.0, (3, 3)),
         ] {
@@ -776,7 +824,7 @@ mod tests {
         }
         // Twice the focal length: the same levels twice as far; behind the eye, the finest.
         let sharp = view(2.0 * f);
-        for d in [1.0, 2.2, 2.4, 4.1, 4.8, 8.4, 8.8] {
+        for d in [0.5, 0.55, 1.1, 1.3, 2.2, 2.4, 4.1, 8.8] {
             assert_eq!(
                 sharp.levels(at(2.0 * d), 0.25, 0.12),
                 v.levels(at(d), 0.25, 0.12),
@@ -788,9 +836,10 @@ mod tests {
         for d in [1.0f32, 3.0, 6.0, 12.0] {
             let (c, h) = v.levels(at(d), 0.25, 0.12);
             let px = |r: f32, n: usize| r * off_round(n) * f / d;
-            // (the finest is drawn whatever it departs by: 0.36 px at 1 m)
+            // (the finest is drawn whatever it departs by; a cylinder turned to the eye
+            // departs as a polygon of twice its sides)
             assert!(
-                px(0.25, CYLINDER_LEVELS[c]) <= PERSON_ERROR_PX || c == 0,
+                px(0.25, 2 * CYLINDER_LEVELS[c]) <= PERSON_ERROR_PX || c == 0,
                 "body at {d} m"
             );
             assert!(
@@ -798,6 +847,59 @@ mod tests {
                 "head at {d} m"
             );
         }
+    }
+
+    /// How far inside the circle's outline, seen from `eye`, the outline of the `n`-gon
+    /// inscribed in it (radius `r`, on the origin, vertex k at `turn` + 2 pi k / n) lies on
+    /// either side, m: the largest distance from the lines through the eye that touch the
+    /// circle to the nearest vertex on each side.
+    fn outline_gap(eye: glam::Vec2, r: f32, n: usize, turn: f32) -> f32 {
+        let d = eye.length();
+        let half = (r / d).asin();
+        let toward_axis = (-eye.y).atan2(-eye.x);
+        let (mut left, mut right) = (f32::NEG_INFINITY, f32::INFINITY);
+        for k in 0..n {
+            let a = turn + k as f32 * std::f32::consts::TAU / n as f32;
+            let v = glam::Vec2::new(a.cos(), a.sin()) * r - eye;
+            let rel = (v.y.atan2(v.x) - toward_axis + std::f32::consts::PI)
+                .rem_euclid(std::f32::consts::TAU)
+                - std::f32::consts::PI;
+            left = left.max(rel);
+            right = right.min(rel);
+        }
+        // an angle short of the tangent, times the distance to the touching point
+        let reach = (d * d - r * r).sqrt();
+        ((half - left).max(0.0) * reach).max((half + right).max(0.0) * reach)
+    }
+
+    #[test]
+    fn issue16_cylinders_turned_to_the_eye_keep_their_outline_within_a_quarter_side() {
+        // Eyes all round and at many distances, each level's sides: the turned polygon's
+        // outline stays within r (1 - cos(pi / 2n)) of the circle's on both sides, where the
+        // person's own heading leaves it up to r (1 - cos(pi / n)) off.
+        let r = 0.25f32;
+        let mut worst_heading = 0.0f32;
+        for n in CYLINDER_LEVELS {
+            let bound = r * off_round(2 * n);
+            for i in 0..97 {
+                let a = i as f32 * 0.0647;
+                for d in [0.4f32, 0.7, 1.0, 1.9, 3.3, 6.0] {
+                    let eye = glam::Vec2::new(a.cos(), a.sin()) * d;
+                    let turn = outline_turn(eye, glam::Vec2::ZERO, r, n);
+                    let gap = outline_gap(eye, r, n, turn);
+                    assert!(
+                        gap <= bound * 1.02 + 1e-6,
+                        "n {n}, eye {eye}: {gap} > {bound}"
+                    );
+                    worst_heading = worst_heading.max(outline_gap(eye, r, n, 0.3) / bound);
+                }
+            }
+        }
+        // Unturned, some eyes see the polygon more than twice as far off.
+        assert!(worst_heading > 2.0, "{worst_heading}");
+        // On the axis or inside the circle: toward the eye, no NaN.
+        assert!(outline_turn(glam::Vec2::ZERO, glam::Vec2::ZERO, r, 8).is_finite());
+        assert!(outline_turn(glam::Vec2::new(0.1, 0.0), glam::Vec2::ZERO, r, 8).abs() < 1e-6);
     }
 
     #[test]
