@@ -5,8 +5,9 @@
 // (Gouraud shading into an Rgba8Unorm target): on llvmpipe the per-pixel normalize and the
 // target's sRGB encoding took about 30 % of the standard bench run's CPU time (issue 18).
 // Every face of the floor and the obstacles has one normal, so its colour is constant and
-// comes out as per-pixel lighting gives it; only the bodies' curved sides (16-sided
-// cylinders, 6x12 spheres) differ, by a few levels of 255 between a face's edges.
+// comes out as per-pixel lighting gives it; only the bodies' curved sides (cylinders of 6 to
+// 16 sides, spheres of 2x4 to 6x12 faces, by level of detail) differ, by a few levels of 255
+// between a face's edges at 16 sides and up to about 12 at 8.
 //
 // Far people are the exception (`vs_round` and `fs_round_*` below): ray-cast per pixel.
 

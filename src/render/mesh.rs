@@ -311,7 +311,7 @@ pub enum Shape {
 /// 2.1 m and 12 to 4.7 m: the turn saved about a twelfth of the instructions of the bench's
 /// 200-person camera run, 3973 to 3637 million in 10 s.)
 /// Past [`ROUND_BELOW_PX`] (3.7 m for that body and camera) people are ray-cast instead, so
-/// the coarser levels serve only wide people's heads. A crowd's triangles are most of a
+/// the two coarsest head levels serve only wide people. A crowd's triangles are most of a
 /// frame's work on a software renderer (about 0.25 us each on llvmpipe).
 pub const PERSON_ERROR_PX: f32 = 0.3;
 /// People narrower than this many pixels (their body's diameter at the middle of their height,
