@@ -164,6 +164,88 @@ pub fn cylinder_of(r: f32, z0: f32, z1: f32, color: Rgb, n: usize) -> MeshData {
     m
 }
 
+/// Which cap of an upright cylinder faces the eye: none where the eye's height lies between
+/// the cylinder's ends (both caps then face away), else the one on the eye's side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cap {
+    /// The eye level with the sides: no cap seen.
+    None,
+    /// The eye above the top: the top cap seen.
+    Top,
+    /// The eye below the bottom: the bottom cap seen.
+    Bottom,
+}
+
+impl Cap {
+    /// The cap an eye at height `eye_z` sees of a cylinder from `z0` to `z1`.
+    pub fn seen(eye_z: f32, z0: f32, z1: f32) -> Cap {
+        if eye_z > z1 {
+            Cap::Top
+        } else if eye_z < z0 {
+            Cap::Bottom
+        } else {
+            Cap::None
+        }
+    }
+}
+
+/// The part of an upright `n`-sided cylinder (as [`cylinder_of`]) that an eye can see once the
+/// cylinder is turned by [`outline_turn`]: the sides that may face an eye at angle 0 or at
+/// -pi / n about the axis (the two directions the turn leaves it in), their vertices shared
+/// between neighbours, and the one cap `cap`. Every side left out faces away from the eye
+/// whatever its distance, so a back-face-culled draw of the whole cylinder and of this part
+/// cover the same pixels; the part saves the culled triangles' set-up and their vertices.
+pub fn cylinder_front_of(r: f32, z0: f32, z1: f32, color: Rgb, n: usize, cap: Cap) -> MeshData {
+    let mut m = MeshData::default();
+    let side = std::f32::consts::TAU / n as f32;
+    // The same vertices as `cylinder_of`'s, to the bit: the same pixels where both are drawn.
+    let dir = |i: usize| {
+        let a = i as f32 / n as f32 * std::f32::consts::TAU;
+        Vec3::new(a.cos(), a.sin(), 0.0)
+    };
+    // Side i runs from vertex i to i + 1; its outward normal lies at (i + 1/2) side.
+    let faces = |i: usize, eye: f32| ((i as f32 + 0.5) * side - eye).cos() > 1e-6;
+    let kept: Vec<usize> = (0..n)
+        .filter(|&i| faces(i, 0.0) || faces(i, -side / 2.0))
+        .collect();
+    // Bottom and top vertex of each vertex round (0 to n, as `cylinder_of` has them), pushed
+    // once for the sides that share it.
+    let mut at: Vec<Option<(u32, u32)>> = vec![None; n + 1];
+    for &i in &kept {
+        let mut corner = |k: usize, m: &mut MeshData| {
+            *at[k].get_or_insert_with(|| {
+                let d = dir(k);
+                (
+                    m.push(d * r + Vec3::Z * z0, d, color),
+                    m.push(d * r + Vec3::Z * z1, d, color),
+                )
+            })
+        };
+        let (b0, t0) = corner(i, &mut m);
+        let (b1, t1) = corner(i + 1, &mut m);
+        m.indices.extend_from_slice(&[b0, b1, t1, b0, t1, t0]);
+    }
+    let (z, up) = match cap {
+        Cap::None => return m,
+        Cap::Top => (z1, true),
+        Cap::Bottom => (z0, false),
+    };
+    let nz = if up { Vec3::Z } else { -Vec3::Z };
+    let c = m.push(Vec3::Z * z, nz, color);
+    let ring: Vec<u32> = (0..=n)
+        .map(|i| m.push(dir(i) * r + Vec3::Z * z, nz, color))
+        .collect();
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[i + 1]);
+        if up {
+            m.indices.extend_from_slice(&[c, a, b]);
+        } else {
+            m.indices.extend_from_slice(&[c, b, a]);
+        }
+    }
+    m
+}
+
 /// A sphere of radius `r` centred on the origin.
 pub fn sphere(r: f32, color: Rgb) -> MeshData {
     sphere_of(r, color, SPHERE_RINGS, SPHERE_SEGMENTS)
@@ -298,6 +380,9 @@ pub enum Shape {
     Cylinder,
     /// The unit sphere: radius 1.
     Sphere,
+    /// The part of the unit cylinder a robot camera's eye can see once the cylinder is turned
+    /// by [`outline_turn`] ([`cylinder_front_of`]), with the cap it sees.
+    CylinderFront(Cap),
 }
 
 /// How far a meshed person's drawn outline may depart from round, in pixels at the robot
@@ -331,17 +416,22 @@ const CYLINDER_LEVELS: [usize; LEVELS] = [16, 12, 8, 6];
 /// robot's caster's.
 const SPHERE_LEVELS: [(usize, usize); LEVELS] = [(6, 12), (4, 8), (3, 6), (2, 4)];
 
-/// Instance groups, in draw order: the cube, then each level's cylinder and sphere, finest
-/// first ([`shape_group`]).
-pub const SHAPES: usize = 1 + 2 * LEVELS;
+/// Instance groups, in draw order: the cube, then each level's cylinder and sphere, then each
+/// level's cylinder fronts (with no cap, with the top, with the bottom), finest first
+/// ([`shape_group`]).
+pub const SHAPES: usize = 1 + 5 * LEVELS;
 
 /// The instance group of a part drawn as `shape` at level of detail `level` (the cube has one).
 pub fn shape_group(shape: Shape, level: usize) -> usize {
     let level = level.min(LEVELS - 1);
+    let front = 1 + 2 * LEVELS + 3 * level;
     match shape {
         Shape::Cube => 0,
         Shape::Cylinder => 1 + 2 * level,
         Shape::Sphere => 2 + 2 * level,
+        Shape::CylinderFront(Cap::None) => front,
+        Shape::CylinderFront(Cap::Top) => front + 1,
+        Shape::CylinderFront(Cap::Bottom) => front + 2,
     }
 }
 
@@ -366,6 +456,15 @@ pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; SHAPES]) {
             shape_group(Shape::Sphere, level),
             sphere_of(1.0, [1.0; 3], rings, segs),
         );
+    }
+    for level in 0..LEVELS {
+        let n = CYLINDER_LEVELS[level];
+        for cap in [Cap::None, Cap::Top, Cap::Bottom] {
+            add(
+                shape_group(Shape::CylinderFront(cap), level),
+                cylinder_front_of(1.0, -0.5, 0.5, [1.0; 3], n, cap),
+            );
+        }
     }
     (m, ranges)
 }
@@ -592,33 +691,34 @@ pub fn body_instances(
             Vec3::new(xf, yf, 0.0),
         );
         // Seen from the robot camera, each cylinder is turned so that its outline keeps
-        // closest to round ([`outline_turn`]); the overview draws it as the person faces.
+        // closest to round ([`outline_turn`]) and only the part that can face the eye is
+        // drawn ([`cylinder_front_of`]); the overview draws whole cylinders as the person
+        // faces.
         let sides = CYLINDER_LEVELS[cylinders.min(LEVELS - 1)];
         let upright = |(z0, z1): (f64, f64), radius: f64| {
             let (z0, z1, radius) = (z0 as f32, z1 as f32, radius as f32);
-            let turned = view.map_or(at, |v| {
+            let (turned, group) = view.map_or((at, shape_group(Shape::Cylinder, 0)), |v| {
                 let turn = outline_turn(v.eye.truncate(), glam::Vec2::new(xf, yf), radius, sides);
-                Mat4::from_rotation_translation(Quat::from_rotation_z(turn), Vec3::new(xf, yf, 0.0))
+                let cap = Cap::seen(v.eye.z, z0, z1);
+                (
+                    Mat4::from_rotation_translation(
+                        Quat::from_rotation_z(turn),
+                        Vec3::new(xf, yf, 0.0),
+                    ),
+                    shape_group(Shape::CylinderFront(cap), cylinders),
+                )
             });
-            turned
+            let m = turned
                 * scaled(
                     Vec3::new(0.0, 0.0, (z0 + z1) / 2.0),
                     Vec3::new(radius, radius, z1 - z0),
-                )
+                );
+            (group, m)
         };
-        let cyl = shape_group(Shape::Cylinder, cylinders);
-        put(
-            parts,
-            cyl,
-            upright(body.legs, body.legs_radius),
-            def.legs_color,
-        );
-        put(
-            parts,
-            cyl,
-            upright(body.shirt, body.shirt_radius),
-            def.shirt_color,
-        );
+        let (group, m) = upright(body.legs, body.legs_radius);
+        put(parts, group, m, def.legs_color);
+        let (group, m) = upright(body.shirt, body.shirt_radius);
+        put(parts, group, m, def.shirt_color);
         put(
             parts,
             shape_group(Shape::Sphere, head),
@@ -902,22 +1002,110 @@ mod tests {
         assert!(outline_turn(glam::Vec2::new(0.1, 0.0), glam::Vec2::ZERO, r, 8).abs() < 1e-6);
     }
 
+    /// The triangles of `m` after `model`, each as its three corners' bits (in winding order,
+    /// starting from the least) and whether it faces `eye` (the eye on the outer side of its
+    /// plane by more than `slack`, m).
+    fn placed_triangles(m: &MeshData, model: Mat4, eye: Vec3, slack: f32) -> Vec<([u32; 9], bool)> {
+        m.indices
+            .chunks(3)
+            .map(|t| {
+                let p = [t[0], t[1], t[2]]
+                    .map(|i| model.transform_point3(Vec3::from(m.vertices[i as usize].pos)));
+                let n = (p[1] - p[0]).cross(p[2] - p[0]);
+                let facing = n.length() > 1e-12 && n.normalize().dot(eye - p[0]) > slack;
+                let first = (0..3)
+                    .min_by_key(|&k| p[k].to_array().map(f32::to_bits))
+                    .unwrap_or(0);
+                let mut bits = [0u32; 9];
+                for k in 0..3 {
+                    let q = p[(first + k) % 3];
+                    bits[3 * k..3 * k + 3].copy_from_slice(&q.to_array().map(f32::to_bits));
+                }
+                (bits, facing)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn issue16_front_parts_of_cylinders_keep_every_face_the_eye_sees() {
+        // Legs and shirt of a 0.25 m person, eyes all round at many distances and three
+        // heights: every triangle of the whole cylinder that faces the eye is in the front
+        // part, bit for bit (the culled draws of both cover the same pixels), and the part
+        // has no triangle the whole lacks.
+        let r = 0.25f32;
+        for n in CYLINDER_LEVELS {
+            for (z0, z1) in [(0.0f32, 0.875), (0.875, 1.48)] {
+                for eye_z in [0.3f32, 0.7, 1.6] {
+                    let cap = Cap::seen(eye_z, z0, z1);
+                    let whole = cylinder_of(1.0, -0.5, 0.5, [1.0; 3], n);
+                    let front = cylinder_front_of(1.0, -0.5, 0.5, [1.0; 3], n, cap);
+                    assert!(front.indices.len() < whole.indices.len() * 3 / 4, "n {n}");
+                    for i in 0..61 {
+                        let a = i as f32 * 0.103;
+                        for d in [0.3f32, 0.5, 1.0, 2.2, 6.0] {
+                            let axis = glam::Vec2::new(0.4, -0.2);
+                            let eye2 = axis + glam::Vec2::new(a.cos(), a.sin()) * d;
+                            let eye = eye2.extend(eye_z);
+                            let turn = outline_turn(eye2, axis, r, n);
+                            let model =
+                                Mat4::from_rotation_translation(
+                                    Quat::from_rotation_z(turn),
+                                    axis.extend(0.0),
+                                ) * Mat4::from_translation(Vec3::new(0.0, 0.0, (z0 + z1) / 2.0))
+                                    * Mat4::from_scale(Vec3::new(r, r, z1 - z0));
+                            let all = placed_triangles(&whole, model, eye, 1e-6);
+                            let kept = placed_triangles(&front, model, eye, 0.0);
+                            let kept_bits: std::collections::BTreeSet<_> =
+                                kept.iter().map(|t| t.0).collect();
+                            let all_bits: std::collections::BTreeSet<_> =
+                                all.iter().map(|t| t.0).collect();
+                            for (bits, facing) in &all {
+                                assert!(
+                                    !facing || kept_bits.contains(bits),
+                                    "n {n}, eye {eye}: a face seen is left out"
+                                );
+                            }
+                            assert!(kept_bits.is_subset(&all_bits), "n {n}, eye {eye}");
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(Cap::seen(0.5, 0.0, 0.875), Cap::None);
+        assert_eq!(Cap::seen(1.0, 0.0, 0.875), Cap::Top);
+        assert_eq!(Cap::seen(0.5, 0.875, 1.48), Cap::Bottom);
+    }
+
     #[test]
     fn shape_groups_are_the_unit_shapes_ranges() {
         let (m, r) = unit_shapes();
         let mut seen = std::collections::BTreeSet::new();
+        let shapes = [
+            Shape::Cylinder,
+            Shape::Sphere,
+            Shape::CylinderFront(Cap::None),
+            Shape::CylinderFront(Cap::Top),
+            Shape::CylinderFront(Cap::Bottom),
+        ];
         for level in 0..LEVELS {
-            for shape in [Shape::Cylinder, Shape::Sphere] {
+            for shape in shapes {
                 assert!(seen.insert(shape_group(shape, level)));
             }
         }
         assert!(seen.insert(shape_group(Shape::Cube, 0)));
         assert_eq!(seen.len(), SHAPES);
-        // Coarser levels have fewer triangles, and the ranges tile the mesh in group order.
+        // Coarser levels have fewer triangles, front parts fewer than the whole shapes, and
+        // the ranges tile the mesh in group order.
         let tris = |g: usize| r[g].len() / 3;
         for level in 1..LEVELS {
-            for shape in [Shape::Cylinder, Shape::Sphere] {
+            for shape in shapes {
                 assert!(tris(shape_group(shape, level)) < tris(shape_group(shape, level - 1)));
+            }
+        }
+        for level in 0..LEVELS {
+            let whole = tris(shape_group(Shape::Cylinder, level));
+            for cap in [Cap::None, Cap::Top, Cap::Bottom] {
+                assert!(tris(shape_group(Shape::CylinderFront(cap), level)) < whole);
             }
         }
         for g in 1..SHAPES {
