@@ -457,8 +457,7 @@ pub fn unit_shapes() -> (MeshData, [std::ops::Range<u32>; SHAPES]) {
             sphere_of(1.0, [1.0; 3], rings, segs),
         );
     }
-    for level in 0..LEVELS {
-        let n = CYLINDER_LEVELS[level];
+    for (level, &n) in CYLINDER_LEVELS.iter().enumerate() {
         for cap in [Cap::None, Cap::Top, Cap::Bottom] {
             add(
                 shape_group(Shape::CylinderFront(cap), level),
