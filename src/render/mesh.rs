@@ -135,33 +135,42 @@ pub fn cylinder(r: f32, z0: f32, z1: f32, color: Rgb) -> MeshData {
 /// As [`cylinder`], with `n` segments round.
 pub fn cylinder_of(r: f32, z0: f32, z1: f32, color: Rgb, n: usize) -> MeshData {
     let mut m = MeshData::default();
-    let dir = |i: usize| {
-        let a = i as f32 / n as f32 * std::f32::consts::TAU;
-        Vec3::new(a.cos(), a.sin(), 0.0)
-    };
     for i in 0..n {
-        let (d0, d1) = (dir(i), dir(i + 1));
+        let (d0, d1) = (round_dir(i, n), round_dir(i + 1, n));
         let b0 = m.push(d0 * r + Vec3::Z * z0, d0, color);
         let b1 = m.push(d1 * r + Vec3::Z * z0, d1, color);
         let t1 = m.push(d1 * r + Vec3::Z * z1, d1, color);
         let t0 = m.push(d0 * r + Vec3::Z * z1, d0, color);
         m.indices.extend_from_slice(&[b0, b1, t1, b0, t1, t0]);
     }
-    for (z, up) in [(z1, true), (z0, false)] {
-        let nz = if up { Vec3::Z } else { -Vec3::Z };
-        let c = m.push(Vec3::Z * z, nz, color);
-        let ring: Vec<u32> = (0..=n)
-            .map(|i| m.push(dir(i) * r + Vec3::Z * z, nz, color))
-            .collect();
-        for i in 0..n {
-            if up {
-                m.indices.extend_from_slice(&[c, ring[i], ring[i + 1]]);
-            } else {
-                m.indices.extend_from_slice(&[c, ring[i + 1], ring[i]]);
-            }
+    cap_of(&mut m, r, z1, true, color, n);
+    cap_of(&mut m, r, z0, false, color, n);
+    m
+}
+
+/// The unit direction of vertex `i` of `n` round a cylinder (counter-clockwise from +x).
+fn round_dir(i: usize, n: usize) -> Vec3 {
+    let a = i as f32 / n as f32 * std::f32::consts::TAU;
+    Vec3::new(a.cos(), a.sin(), 0.0)
+}
+
+/// Appends a cylinder's cap at height `z`, facing up (`up`) or down: a fan round its centre
+/// through the `n + 1` vertices of [`round_dir`] (the last repeats the first's angle, as the
+/// sides have it).
+fn cap_of(m: &mut MeshData, r: f32, z: f32, up: bool, color: Rgb, n: usize) {
+    let nz = if up { Vec3::Z } else { -Vec3::Z };
+    let c = m.push(Vec3::Z * z, nz, color);
+    let ring: Vec<u32> = (0..=n)
+        .map(|i| m.push(round_dir(i, n) * r + Vec3::Z * z, nz, color))
+        .collect();
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[i + 1]);
+        if up {
+            m.indices.extend_from_slice(&[c, a, b]);
+        } else {
+            m.indices.extend_from_slice(&[c, b, a]);
         }
     }
-    m
 }
 
 /// Which cap of an upright cylinder faces the eye: none where the eye's height lies between
@@ -198,11 +207,8 @@ impl Cap {
 pub fn cylinder_front_of(r: f32, z0: f32, z1: f32, color: Rgb, n: usize, cap: Cap) -> MeshData {
     let mut m = MeshData::default();
     let side = std::f32::consts::TAU / n as f32;
-    // The same vertices as `cylinder_of`'s, to the bit: the same pixels where both are drawn.
-    let dir = |i: usize| {
-        let a = i as f32 / n as f32 * std::f32::consts::TAU;
-        Vec3::new(a.cos(), a.sin(), 0.0)
-    };
+    // The same vertices as `cylinder_of`'s, to the bit (`round_dir`): the same pixels where
+    // both are drawn.
     // Side i runs from vertex i to i + 1; its outward normal lies at (i + 1/2) side.
     let faces = |i: usize, eye: f32| ((i as f32 + 0.5) * side - eye).cos() > 1e-6;
     let kept: Vec<usize> = (0..n)
@@ -214,7 +220,7 @@ pub fn cylinder_front_of(r: f32, z0: f32, z1: f32, color: Rgb, n: usize, cap: Ca
     for &i in &kept {
         let mut corner = |k: usize, m: &mut MeshData| {
             *at[k].get_or_insert_with(|| {
-                let d = dir(k);
+                let d = round_dir(k, n);
                 (
                     m.push(d * r + Vec3::Z * z0, d, color),
                     m.push(d * r + Vec3::Z * z1, d, color),
@@ -225,23 +231,10 @@ pub fn cylinder_front_of(r: f32, z0: f32, z1: f32, color: Rgb, n: usize, cap: Ca
         let (b1, t1) = corner(i + 1, &mut m);
         m.indices.extend_from_slice(&[b0, b1, t1, b0, t1, t0]);
     }
-    let (z, up) = match cap {
-        Cap::None => return m,
-        Cap::Top => (z1, true),
-        Cap::Bottom => (z0, false),
-    };
-    let nz = if up { Vec3::Z } else { -Vec3::Z };
-    let c = m.push(Vec3::Z * z, nz, color);
-    let ring: Vec<u32> = (0..=n)
-        .map(|i| m.push(dir(i) * r + Vec3::Z * z, nz, color))
-        .collect();
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[i + 1]);
-        if up {
-            m.indices.extend_from_slice(&[c, a, b]);
-        } else {
-            m.indices.extend_from_slice(&[c, b, a]);
-        }
+    match cap {
+        Cap::None => {}
+        Cap::Top => cap_of(&mut m, r, z1, true, color, n),
+        Cap::Bottom => cap_of(&mut m, r, z0, false, color, n),
     }
     m
 }
