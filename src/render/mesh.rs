@@ -389,8 +389,10 @@ pub enum Shape {
 /// 2.1 m and 12 to 4.7 m: the turn saved about a twelfth of the instructions of the bench's
 /// 200-person camera run, 3973 to 3637 million in 10 s.)
 /// Past [`ROUND_BELOW_PX`] (3.7 m for that body and camera) people are ray-cast instead, so
-/// the two coarsest head levels serve only wide people. A crowd's triangles are most of a
-/// frame's work on a software renderer (about 0.25 us each on llvmpipe).
+/// the two coarsest head levels serve only wide people. On a software renderer a near
+/// person's cost is mostly its pixels, the more the thinner its faces (llvmpipe shades each
+/// 4x4 block once per triangle that touches it), and the set-up of the triangles it draws; a
+/// culled triangle costs little, a front-facing one about 0.25 us.
 pub const PERSON_ERROR_PX: f32 = 0.3;
 /// People narrower than this many pixels (their body's diameter at the middle of their height,
 /// at the image centre's scale) are drawn exactly by ray casting ([`Round`]: two triangles a
