@@ -111,7 +111,6 @@ impl Camera {
     /// Renders `world` from the camera and submits the frame; [`Camera::read`] returns it.
     /// At most two frames may be in flight.
     pub fn submit(&mut self, gpu: &Gpu, world: &World) -> Result<()> {
-        let eye = world.mount_pose(&self.def.mount).translation;
         let g = self.globals(world);
         let k = &self.target.intrinsics;
         let view = super::mesh::PersonView {
@@ -120,10 +119,9 @@ impl Camera {
             focal_px: k.fx.max(k.fy) as f32,
             width: k.width as f32,
             height: k.height as f32,
-            eye,
+            eye: world.mount_pose(&self.def.mount).translation,
         };
-        self.painter
-            .prepare_culled(gpu, world, Some(eye), None, Some(&view));
+        self.painter.prepare_culled(gpu, world, &view);
         self.target
             .submit(gpu, &self.painter, &g, self.read_depth, world.time)
     }

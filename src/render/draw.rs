@@ -365,15 +365,19 @@ impl Painter {
         eye: Option<glam::Vec3>,
         paths: Option<Paths<'_>>,
     ) {
-        self.prepare_culled(gpu, world, eye, paths, None);
+        self.prepare_with(gpu, world, eye, paths, None);
     }
 
-    /// As [`Painter::prepare`]; with `view` (the robot camera), obstacles and people wholly
-    /// outside the view are left out (the image is the same: they would be clipped; in a
-    /// crowd most of the rasteriser's work is people behind or beside the camera), and each
+    /// As [`Painter::prepare`] from `view`'s eye, for the robot camera: obstacles and people
+    /// wholly outside the view are left out (the image is the same: they would be clipped; in
+    /// a crowd most of the rasteriser's work is people behind or beside the camera), and each
     /// person's parts are drawn at their level of detail ([`mesh::PERSON_ERROR_PX`]), a far
     /// person's ray-cast ([`mesh::ROUND_BELOW_PX`]).
-    pub fn prepare_culled(
+    pub fn prepare_culled(&mut self, gpu: &Gpu, world: &World, view: &mesh::PersonView) {
+        self.prepare_with(gpu, world, Some(view.eye), None, Some(view));
+    }
+
+    fn prepare_with(
         &mut self,
         gpu: &Gpu,
         world: &World,

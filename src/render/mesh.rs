@@ -207,17 +207,13 @@ impl Cap {
 pub fn cylinder_front_of(r: f32, z0: f32, z1: f32, color: Rgb, n: usize, cap: Cap) -> MeshData {
     let mut m = MeshData::default();
     let side = std::f32::consts::TAU / n as f32;
-    // The same vertices as `cylinder_of`'s, to the bit (`round_dir`): the same pixels where
-    // both are drawn.
     // Side i runs from vertex i to i + 1; its outward normal lies at (i + 1/2) side.
     let faces = |i: usize, eye: f32| ((i as f32 + 0.5) * side - eye).cos() > 1e-6;
-    let kept: Vec<usize> = (0..n)
-        .filter(|&i| faces(i, 0.0) || faces(i, -side / 2.0))
-        .collect();
-    // Bottom and top vertex of each vertex round (0 to n, as `cylinder_of` has them), pushed
-    // once for the sides that share it.
+    // Bottom and top vertex of each vertex round (0 to n, `round_dir` as `cylinder_of` has
+    // them: the same bits, so the same pixels where both are drawn), pushed once for the
+    // sides that share it.
     let mut at: Vec<Option<(u32, u32)>> = vec![None; n + 1];
-    for &i in &kept {
+    for i in (0..n).filter(|&i| faces(i, 0.0) || faces(i, -side / 2.0)) {
         let mut corner = |k: usize, m: &mut MeshData| {
             *at[k].get_or_insert_with(|| {
                 let d = round_dir(k, n);
