@@ -132,12 +132,19 @@ pub fn path_blocked(
     range: f64,
     half_width: f64,
 ) -> Option<usize> {
+    nearest(returns, on_path(to, range, half_width)?)
+}
+
+/// Whether a return lies on the straight path to `to` as [`path_blocked`] reads it: within
+/// `range` of the laser, ahead, no farther along than `to` and `half_width`, and within
+/// `half_width` of the line. `None` when `to` is (nearly) the robot's own position.
+pub fn on_path(to: (f64, f64), range: f64, half_width: f64) -> Option<impl Fn(&Return) -> bool> {
     let len = to.0.hypot(to.1);
     if len.is_nan() || len <= 1e-9 {
         return None;
     }
     let (ux, uy) = (to.0 / len, to.1 / len);
-    nearest(returns, |r| {
+    Some(move |r: &Return| {
         let along = r.x * ux + r.y * uy;
         let across = (-r.x * uy + r.y * ux).abs();
         r.range <= range && along > 0.0 && along <= len + half_width && across < half_width

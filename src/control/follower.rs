@@ -60,6 +60,9 @@ pub struct Follower {
     gave_up: Option<(Side, f64)>,
     /// When `Avoid` was entered, s.
     avoid_since: f64,
+    /// When the dummy point being driven to was planned, s: nothing new in the way replaces
+    /// it for `replan_hold` seconds.
+    planned_at: f64,
     /// Time of the latest tick, s.
     now: f64,
     /// The command of the latest tick and its time, s: the ramp starts from it.
@@ -105,6 +108,7 @@ impl Follower {
             dummy: None,
             gave_up: None,
             avoid_since: 0.0,
+            planned_at: 0.0,
             now: 0.0,
             last_cmd: (WheelCommand::STOP, None),
             fp: safety::Footprint::of(robot),
@@ -394,13 +398,15 @@ impl Follower {
         }
         let cmd = self.goto(here);
         if cmd.v > 0.0 {
-            // Re-plan when something new lies on the way; the obstacle being passed clears
-            // the path by half the width plus the margin, the corridor is narrower.
+            // Re-plan when something new lies on the way (unless a walker crossing it holds
+            // the plan); the obstacle being passed clears the path by half the width plus the
+            // margin, the corridor is narrower.
             let person = self.target_here(odom).filter(|_| self.visible(t));
             let obstacles = avoid::without_person(all, person, self.def.person_radius);
             let corridor = self.half_width + 0.5 * self.def.dummy_margin;
-            if let Some(i) =
-                avoid::path_blocked(&obstacles, here, self.def.obstacle_range, corridor)
+            let range = self.def.obstacle_range;
+            if let Some(i) = avoid::path_blocked(&obstacles, here, range, corridor)
+                && !self.holds_plan(t, odom, &obstacles, here, corridor)
             {
                 let goal = self.target_here(odom);
                 self.start_avoid(t, odom, &obstacles, i, goal);
@@ -408,6 +414,29 @@ impl Follower {
             }
         }
         Some(cmd)
+    }
+
+    /// Whether the plan to go to `here` (robot frame at `odom`) is kept although something
+    /// lies on the way there: planned less than `replan_hold` ago, and something on the way
+    /// has moved over the last two scan periods (a walker crossing it, usually past before
+    /// the time is up; the safety layer keeps the robot short of them meanwhile). What stood
+    /// there before, a wall, is planned round at once.
+    fn holds_plan(
+        &self,
+        t: f64,
+        odom: Pose2,
+        obstacles: &[Return],
+        here: (f64, f64),
+        corridor: f64,
+    ) -> bool {
+        if t - self.planned_at >= self.def.replan_hold {
+            return false;
+        }
+        let Some(on_path) = avoid::on_path(here, self.def.obstacle_range, corridor) else {
+            return false;
+        };
+        let points = obstacles.iter().filter(|r| on_path(r)).map(|r| (r.x, r.y));
+        self.front.moved(odom, points)
     }
 
     /// Plans a dummy point round the obstacle at `obstacles[seed]`, enters (or stays in)
@@ -443,6 +472,7 @@ impl Follower {
             self.enter(t, State::Avoid, cause);
         }
         self.dummy = Some(((x, y), side));
+        self.planned_at = t;
         self.events.push(ControlEvent::DummyPoint { t, x, y });
     }
 

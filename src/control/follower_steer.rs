@@ -191,7 +191,30 @@ impl FrontWatch {
         let closing = (d0 - d2) / (t2 - t0);
         (closing > speed && closing <= MAX_WALKING_PACE && d1 > d2).then_some((q, closing))
     }
+
+    /// Whether any of `points` (robot frame at `odom`) lies farther than [`MOVED_APART`] from
+    /// every point of the oldest kept scan (two scan periods back), in the odometry frame:
+    /// something there has moved (or come into the watch) since. A wall, re-sampled as the
+    /// robot drives, stays within a few millimetres of where it was. `false` while fewer than
+    /// three scans are kept: there is nothing to compare with.
+    pub(super) fn moved(&self, odom: Pose2, mut points: impl Iterator<Item = (f64, f64)>) -> bool {
+        let (Some((_, first)), 3) = (self.scans.front(), self.scans.len()) else {
+            return false;
+        };
+        let apart2 = MOVED_APART * MOVED_APART;
+        points.any(|(x, y)| {
+            let (x, y) = odom.transform_point(x, y);
+            first
+                .iter()
+                .all(|q| (q.0 - x) * (q.0 - x) + (q.1 - y) * (q.1 - y) > apart2)
+        })
+    }
 }
+
+/// A scan point farther than this from every point of the scan two periods back has moved,
+/// m ([`FrontWatch::moved`]): a walker at 0.5 m/s moves 0.1 m in those 0.2 s; the laser's
+/// noise is 1 cm and its rays lie under 1 cm apart on what is within 1 m.
+const MOVED_APART: f64 = 0.05;
 impl Follower {
     /// How far from the laser the front watch keeps scan points, m: `back_off_distance` and
     /// [`WATCH_BEYOND`] more, so that a walker is seen while still a second or two away.

@@ -835,6 +835,117 @@ fn the_front_watch_sees_what_walks_at_the_robot_and_not_what_stands() {
     }
 }
 
+#[test]
+fn the_front_watch_tells_what_moved_from_what_stood() {
+    use super::steer::FrontWatch;
+    // The robot drives 6 cm a scan along a wall 0.5 m to its left, sampled every 2 cm: the
+    // wall's points of the latest scan lie where the scan two periods back saw the wall.
+    let wall = |k: usize| -> Vec<(f64, f64)> {
+        let x0 = 0.06 * k as f64;
+        (0..60)
+            .map(|i| (0.02 * i as f64 - 0.3 + 0.013 * (k % 2) as f64, 0.5))
+            .map(|(x, y)| (x - x0, y))
+            .collect()
+    };
+    let mut w = FrontWatch::default();
+    let pose = |k: usize| Pose2::new(0.06 * k as f64, 0.0, 0.0);
+    for k in 0..2 {
+        w.push(0.1 * k as f64, pose(k), &returns_at(&wall(k)), 1.55);
+        // two scans kept: nothing to compare with yet
+        assert!(!w.moved(pose(k), wall(k).into_iter()), "scan {k}");
+    }
+    for k in 2..6 {
+        w.push(0.1 * k as f64, pose(k), &returns_at(&wall(k)), 1.55);
+        assert!(!w.moved(pose(k), wall(k).into_iter()), "the wall, scan {k}");
+    }
+    // A walker crossing ahead at 1 m/s (0.2 m over two periods) has moved; so has one who
+    // walked in since, and 4 cm (the noise and the sampling of a standing body) has not.
+    let mut w = FrontWatch::default();
+    let odom = Pose2::new(1.0, 2.0, 0.5);
+    for k in 0..3 {
+        let body = [(0.8, -0.3 + 0.1 * k as f64), (0.82, -0.28 + 0.1 * k as f64)];
+        w.push(0.1 * k as f64, odom, &returns_at(&body), 1.55);
+    }
+    assert!(w.moved(odom, [(0.8, -0.1)].into_iter()));
+    assert!(w.moved(odom, [(0.5, 0.4)].into_iter()));
+    assert!(!w.moved(odom, [(0.8, -0.26)].into_iter()));
+    assert!(!w.moved(odom, std::iter::empty()));
+}
+
+/// A walker crossing the way to the dummy point holds the plan (no new point while they
+/// cross, the robot driving on under the safety layer) for `replan_hold`; past that, and for
+/// anything that stood where it is, the robot plans round it at once.
+#[test]
+fn a_walker_crossing_the_way_holds_the_plan_and_what_stands_does_not() {
+    let cross = |hold: f64| {
+        let mut f = follower_with(|d| d.replan_hold = hold);
+        let (x, y) = avoiding(&mut f, (3.0, 0.0), &face(-0.15, 0.15));
+        let facing = Pose2::new(0.0, 0.0, y.atan2(x));
+        let d = det(3.0, 0.0);
+        // at 1 m/s across the way, 0.65 m ahead (its near side 0.31 m from the laser)
+        let mut planned = Vec::new();
+        for k in 0..6 {
+            let t = 0.2 + 0.1 * k as f64;
+            let walker = Shape::Circle((0.65, -0.6 + 0.1 * k as f64), 0.17);
+            let s = scan(t, &[walker]);
+            f.update(&obs(t, facing, Some(&s), Some(t), Some(&d)));
+            assert_eq!(f.state(), State::Avoid);
+            let events: Vec<ControlEvent> = f.drain_events().collect();
+            if !events.is_empty() {
+                assert!(
+                    matches!(events.as_slice(), [ControlEvent::DummyPoint { .. }]),
+                    "{events:?}"
+                );
+                planned.push(t);
+            }
+        }
+        planned
+    };
+    // The walker is on the way from t = 0.4 (its body within the corridor): held through the
+    // crossing, whether or not it is past by then.
+    assert_eq!(cross(2.0), Vec::<f64>::new());
+    // Held for 0.35 s from the plan at t = 0.1, then planned round while still crossing.
+    let after = cross(0.35);
+    assert!(
+        after.first().is_some_and(|&t| (t - 0.5).abs() < 1e-9),
+        "{after:?}"
+    );
+    // With no hold the walker is planned round the moment it is on the way.
+    let at_once = cross(0.0);
+    assert!(
+        at_once.first().is_some_and(|&t| (t - 0.4).abs() < 1e-9),
+        "{at_once:?}"
+    );
+
+    // A post that stood there while the robot turned toward the dummy point: planned round
+    // once it is on the way, hold or not.
+    let mut f = follower();
+    let (x, y) = avoiding(&mut f, (3.0, 0.0), &face(-0.15, 0.15));
+    let heading = y.atan2(x);
+    let post = Pose2::new(0.0, 0.0, heading).transform_point(0.62, 0.0);
+    let d = det(3.0, 0.0);
+    let mut planned = Vec::new();
+    for (k, turned) in [0.6, 0.4, 0.2, 0.0].into_iter().enumerate() {
+        let t = 0.2 + 0.1 * k as f64;
+        let pose = Pose2::new(0.0, 0.0, heading + turned);
+        let s = scan(
+            t,
+            &[Shape::Circle(
+                pose.inverse_transform_point(post.0, post.1),
+                0.1,
+            )],
+        );
+        f.update(&obs(t, pose, Some(&s), Some(t), Some(&d)));
+        if f.drain_events().next().is_some() {
+            planned.push(t);
+        }
+    }
+    assert!(
+        planned.first().is_some_and(|&t| (t - 0.5).abs() < 1e-9),
+        "{planned:?}"
+    );
+}
+
 /// Going round by a dummy point, the robot follows again (and stands) once the person, in
 /// view, is within the follow distance, instead of driving on to a point beside them.
 #[test]

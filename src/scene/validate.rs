@@ -769,6 +769,7 @@ pub fn validate(s: &SceneDef) -> VResult {
     }
     positive("follower.cluster_gap", f.cluster_gap)?;
     positive("follower.avoid_timeout", f.avoid_timeout)?;
+    non_negative("follower.replan_hold", f.replan_hold)?;
     positive("follower.max_accel", f.max_accel)?;
     positive("follower.max_turn_accel", f.max_turn_accel)?;
     // issue 17: the avoidance strategy and the safety layer
