@@ -27,10 +27,10 @@
 //! the target within a few metres of the camera changes every scene's detections a little, so
 //! every scene changed whole. Each still passes its `expect`; the final distances moved by 3 to
 //! 5 mm (1.2057 -> 1.2026 m in most), `closing_walker`'s by more (1.29 -> 1.03 m, the walker
-//! backed off from at another moment). Then, for issue 16, a dummy point is kept for
-//! `follower.replan_hold` (2 s) while what lies on the way to it has moved over the last two
-//! scans (a walker crossing): `crowd_crossing` alone changed (it passes, ending 1.03 m from the
-//! person against 1.01 m; the static scenes re-plan as before).
+//! backed off from at another moment). Then, for issue 16, a dummy point is kept for up to
+//! `follower.replan_hold` (2 s), the robot standing, while what lies on the way to it has moved
+//! over the last two scans (a walker crossing): `crowd_crossing` alone changed (it passes,
+//! ending 1.018 m from the person against 1.011 m; the static scenes re-plan as before).
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet

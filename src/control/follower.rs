@@ -399,15 +399,17 @@ impl Follower {
         let cmd = self.goto(here);
         if cmd.v > 0.0 {
             // Re-plan when something new lies on the way (unless a walker crossing it holds
-            // the plan); the obstacle being passed clears the path by half the width plus the
-            // margin, the corridor is narrower.
+            // the plan: then wait for them); the obstacle being passed clears the path by half
+            // the width plus the margin, the corridor is narrower.
             let person = self.target_here(odom).filter(|_| self.visible(t));
             let obstacles = avoid::without_person(all, person, self.def.person_radius);
             let corridor = self.half_width + 0.5 * self.def.dummy_margin;
             let range = self.def.obstacle_range;
-            if let Some(i) = avoid::path_blocked(&obstacles, here, range, corridor)
-                && !self.holds_plan(t, odom, &obstacles, here, corridor)
-            {
+            if let Some(i) = avoid::path_blocked(&obstacles, here, range, corridor) {
+                if self.holds_plan(t, odom, &obstacles, here, corridor) {
+                    // stand, facing the point, until the walker is past
+                    return Some(WheelCommand { v: 0.0, ..cmd });
+                }
                 let goal = self.target_here(odom);
                 self.start_avoid(t, odom, &obstacles, i, goal);
                 return None;
@@ -419,8 +421,8 @@ impl Follower {
     /// Whether the plan to go to `here` (robot frame at `odom`) is kept although something
     /// lies on the way there: planned less than `replan_hold` ago, and something on the way
     /// has moved over the last two scan periods (a walker crossing it, usually past before
-    /// the time is up; the safety layer keeps the robot short of them meanwhile). What stood
-    /// there before, a wall, is planned round at once.
+    /// the time is up; the robot stands meanwhile). What stood there before, a wall, is
+    /// planned round at once.
     fn holds_plan(
         &self,
         t: f64,

@@ -873,7 +873,7 @@ fn the_front_watch_tells_what_moved_from_what_stood() {
 }
 
 /// A walker crossing the way to the dummy point holds the plan (no new point while they
-/// cross, the robot driving on under the safety layer) for `replan_hold`; past that, and for
+/// cross, the robot standing, facing the point) for `replan_hold`; past that, and for
 /// anything that stood where it is, the robot plans round it at once.
 #[test]
 fn a_walker_crossing_the_way_holds_the_plan_and_what_stands_does_not() {
@@ -888,9 +888,13 @@ fn a_walker_crossing_the_way_holds_the_plan_and_what_stands_does_not() {
             let t = 0.2 + 0.1 * k as f64;
             let walker = Shape::Circle((0.65, -0.6 + 0.1 * k as f64), 0.17);
             let s = scan(t, &[walker]);
-            f.update(&obs(t, facing, Some(&s), Some(t), Some(&d)));
+            let cmd = f.update(&obs(t, facing, Some(&s), Some(t), Some(&d)));
             assert_eq!(f.state(), State::Avoid);
             let events: Vec<ControlEvent> = f.drain_events().collect();
+            if events.is_empty() && k >= 2 && t - 0.1 < hold {
+                // held, the walker on the way: standing, facing the point
+                assert_eq!(cmd.v, 0.0, "t = {t}: {cmd:?}");
+            }
             if !events.is_empty() {
                 assert!(
                     matches!(events.as_slice(), [ControlEvent::DummyPoint { .. }]),

@@ -686,11 +686,11 @@ pub struct FollowerDef {
     /// Longest time a dummy point is kept while something that moves lies on the way there,
     /// s. Default 2.0. Among walkers the way to a point is crossed again and again: a plan
     /// replaced at each crossing means turning in place to face each new point, and the robot
-    /// creeps on alternating sides while the person walks on. Kept, the robot drives on (the
-    /// safety layer slows and stops it short of whoever crosses) and the walker is usually
-    /// past when the time is up. What has not moved over the last two scans (a wall, someone
-    /// standing) is planned round at once, as before. 0: re-plan the moment the way is
-    /// blocked (the behaviour before 2026-12-22).
+    /// creeps on alternating sides while the person walks on. Kept, the robot stands facing
+    /// the point while the walker crosses, and goes on once the way is free (or plans round
+    /// whatever is still on it when the time is up). What has not moved over the last two
+    /// scans (a wall, someone standing) is planned round at once, as before. 0: re-plan the
+    /// moment the way is blocked (the behaviour before 2026-12-22).
     pub replan_hold: f64,
     /// Largest change of forward speed, m/s²: commands ramp at this rate, as the P3-DX's
     /// firmware ramps them (its TransAccel / TransDecel). Default 1.0. A step from standing
