@@ -71,6 +71,7 @@ mod tests {
             scan: None,
             frame_time: Some(0.0),
             detection: det,
+            sonar: &[],
         };
         assert_eq!(c.update(&obs(None)), WheelCommand::STOP);
         assert_eq!(c.state_name(), "Search");

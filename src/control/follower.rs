@@ -79,6 +79,8 @@ pub struct Follower {
     front: steer::FrontWatch,
     // issue 16: what the laser saw beside the robot and no longer sees (turning in place)
     unseen: steer::Unseen,
+    // issue 16: the rear sonar ring's echoes at the latest scan, in the odometry frame
+    sonar: Vec<(f64, f64)>,
 }
 
 impl Follower {
@@ -120,6 +122,7 @@ impl Follower {
             steer_blind: false,
             front: steer::FrontWatch::default(),
             unseen: steer::Unseen::default(),
+            sonar: Vec::new(),
         }
     }
 
@@ -237,6 +240,9 @@ impl Follower {
             );
             self.unseen
                 .push(scan.stamp, odom, scan.frame, view, &returns);
+            self.sonar.clear();
+            self.sonar
+                .extend(obs.sonar.iter().map(|p| odom.transform_point(p.0, p.1)));
         }
         returns
     }

@@ -407,8 +407,14 @@ impl Follower {
             self.track.push_back(odom);
         }
         let mut points: Vec<(f64, f64)> = all.iter().map(|r| (r.x, r.y)).collect();
-        // and what the laser saw near the robot that is out of its view now
+        // and what the laser saw near the robot that is out of its view now, and what the
+        // rear sonar ring hears behind it (the laser's blind sector)
         self.unseen.extend_into(odom, &mut points);
+        points.extend(
+            self.sonar
+                .iter()
+                .map(|p| odom.inverse_transform_point(p.0, p.1)),
+        );
         let person = self.target_here(odom).filter(|_| self.visible(t));
         let track: Vec<Pose2> = self.track.iter().copied().collect();
         // As far as the watch keeps points: how near a walker may come depends on their pace.

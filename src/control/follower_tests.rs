@@ -51,6 +51,7 @@ fn obs<'a>(
         scan,
         frame_time,
         detection,
+        sonar: &[],
     }
 }
 
@@ -1034,4 +1035,46 @@ fn what_left_the_lasers_view_is_remembered_until_seen_again() {
     out.clear();
     later.extend_into(turned, &mut out);
     assert!(out.is_empty(), "{out:?}");
+}
+
+/// Issue 16: the rear sonar ring's echoes reach the safety layer with the scan they came
+/// with, carried through odometry like the scan: a robot that would back off from the person
+/// over the ground it has just covered does not reverse into an echo behind it (someone who
+/// walked in since, in the laser's blind sector).
+#[test]
+fn issue16_an_echo_of_the_rear_ring_keeps_the_robot_from_backing_into_it() {
+    let backing = |echo: &[(f64, f64)]| {
+        let mut f = follower();
+        // 1 m driven straight toward the person, a scan and a frame every tick
+        let mut t = 0.0;
+        for k in 0..=25 {
+            t = 0.1 * k as f64;
+            let odom = Pose2::new(0.04 * k as f64, 0.0, 0.0);
+            let d = det(2.0, 0.0);
+            let s = scan(t, &[]);
+            f.update(&obs(t, odom, Some(&s), Some(t), Some(&d)));
+        }
+        f.drain_events().for_each(drop);
+        // the person steps in to 0.35 m; the echo (if any) comes with this scan and is read
+        // again at the next tick, 2 cm of odometry later
+        let here = Pose2::new(1.0, 0.0, 0.0);
+        let d = det(0.35, 0.0);
+        let body = Shape::Circle((0.35 + 0.25 + 0.17, 0.0), 0.25);
+        let s = scan(t + 0.1, &[body]);
+        let mut cmds = Vec::new();
+        for (k, odom) in [here, Pose2::new(0.98, 0.0, 0.0)].into_iter().enumerate() {
+            let t = t + 0.1 * (k + 1) as f64;
+            let mut o = obs(t, odom, Some(&s), Some(t), Some(&d));
+            // the echoes come with the scan; the second tick has the same scan
+            o.sonar = if k == 0 { echo } else { &[] };
+            cmds.push(f.update(&o));
+        }
+        cmds
+    };
+    let free = backing(&[]);
+    assert!(free.iter().all(|c| c.v < 0.0), "backs off: {free:?}");
+    // someone 6 cm behind the chassis' rear edge (at -0.27 m; the margin is 5 cm): the
+    // robot stays put
+    let blocked = backing(&[(-0.33, 0.05)]);
+    assert!(blocked.iter().all(|c| c.v >= 0.0), "{blocked:?}");
 }

@@ -34,6 +34,9 @@ pub struct Observation<'a> {
     pub frame_time: Option<f64>,
     /// The target found in the latest camera frame, or `None` when that frame showed none.
     pub detection: Option<&'a Detection>,
+    /// The rear sonar ring's echoes at the latest laser scan (robot frame, m; empty without a
+    /// ring, [`crate::sensors::sonar`]).
+    pub sonar: &'a [(f64, f64)],
 }
 
 pub use cause::{AfterAvoid, AvoidEnd, Cause};

@@ -25,7 +25,8 @@
 //!   robot's own recent track straight behind it (ground its body has just covered, see
 //!   [`track_behind`]), cut by any scan point the backward sweep would touch. A robot that has
 //!   not driven forward does not back off; it stands. Something that moved into the blind
-//!   sector since the robot passed is not seen: that is the layer's known limit.
+//!   sector since the robot passed is not seen by the laser; with the rear sonar ring
+//!   (`sonar: (rear: true)`) its echoes are among the points, and cut the way back.
 //!
 //! Every function is pure: scan points and the target in the robot frame, odometry poses.
 
@@ -50,16 +51,11 @@ impl Footprint {
     /// The rectangle that holds the chassis (centred `CHASSIS_OFFSET_X` from the axle) and
     /// both wheels of `robot`; the P3-DX's 0.455 x 0.381 m body when a size is not positive.
     pub fn of(robot: &RobotDef) -> Footprint {
-        use crate::scene::p3dx::{CHASSIS_OFFSET_X, WHEEL_WIDTH};
-        let pos = |v: f64, d: f64| if v.is_finite() && v > 0.0 { v } else { d };
-        let len = pos(robot.body_size[0], 0.455);
-        let width = pos(robot.body_size[1], 0.381);
-        let r = pos(robot.wheel_radius, 0.0975);
-        let track = pos(robot.track, 0.33);
+        let (back, front, half_width) = crate::scene::p3dx::outline(robot);
         Footprint {
-            back: (CHASSIS_OFFSET_X - len / 2.0).min(-r),
-            front: (CHASSIS_OFFSET_X + len / 2.0).max(r),
-            half_width: (width / 2.0).max(track / 2.0 + WHEEL_WIDTH / 2.0),
+            back,
+            front,
+            half_width,
         }
     }
 
@@ -328,7 +324,8 @@ pub enum Action {
 /// What the guard knows besides the command.
 #[derive(Debug, Clone, Copy)]
 pub struct Situation<'a> {
-    /// Every scan point (robot frame), the person's included: the person is not to be touched.
+    /// Every scan point (robot frame), the person's included: the person is not to be touched;
+    /// the follower adds what it remembers out of view and the rear sonar ring's echoes.
     pub points: &'a [(f64, f64)],
     /// The tracked person (robot frame, the shirt's surface) while in view.
     pub person: Option<(f64, f64)>,

@@ -55,6 +55,7 @@ mod tests {
             scan: None,
             frame_time: None,
             detection: None,
+            sonar: &[],
         }
     }
 

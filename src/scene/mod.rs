@@ -69,6 +69,9 @@ pub struct SceneDef {
     /// The Hokuyo URG-04LX laser scanner.
     #[serde(default)]
     pub laser: LaserDef,
+    /// The P3-DX's optional rear sonar ring (off by default, as in the paper).
+    #[serde(default)]
+    pub sonar: SonarDef,
     /// The robot's camera (the paper's vision sensor).
     #[serde(default)]
     pub camera: CameraDef,
@@ -440,6 +443,38 @@ impl Default for MountDef {
             z: 0.0,
             yaw_deg: 0.0,
             pitch_deg: 0.0,
+        }
+    }
+}
+
+/// The P3-DX's optional rear sonar ring: eight beams from the back of the chassis, pointing
+/// 90, 130, 150 and 170 degrees to each side, each read as the nearest echo within its cone.
+/// The laser sees 240 degrees; the ring covers the 120 behind it, where a robot backing off or
+/// turning in place would otherwise meet whoever walked in since it last saw the place.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SonarDef {
+    /// Whether the robot carries the rear ring (its echoes go to the safety layer). Default
+    /// false.
+    pub rear: bool,
+    /// Farthest echo, m. Default 3.0 (the hardware reaches about 5 m; nothing past a few
+    /// metres matters to a robot backing off at under 1 m/s).
+    pub range_max: f64,
+    /// Half the opening of a beam's cone, degrees: each beam is read by three rays, at its
+    /// axis and this far to either side. Default 10.
+    pub half_cone_deg: f64,
+    /// Height of the beams above the floor, m. Default 0.2 (the ring sits on the chassis'
+    /// sides, at a person's shins).
+    pub height: f64,
+}
+
+impl Default for SonarDef {
+    fn default() -> Self {
+        Self {
+            rear: false,
+            range_max: 3.0,
+            half_cone_deg: 10.0,
+            height: 0.2,
         }
     }
 }

@@ -653,6 +653,14 @@ pub fn validate(s: &SceneDef) -> VResult {
         }
     }
 
+    let so = &s.sonar;
+    positive("sonar.range_max", so.range_max)?;
+    at_most("sonar.range_max", so.range_max, 1000.0)?;
+    non_negative("sonar.half_cone_deg", so.half_cone_deg)?;
+    at_most("sonar.half_cone_deg", so.half_cone_deg, 45.0)?;
+    non_negative("sonar.height", so.height)?;
+    at_most("sonar.height", so.height, 10.0)?;
+
     let l = &s.laser;
     mount("laser.mount", &l.mount)?;
     positive("laser.fov_deg", l.fov_deg)?;
@@ -927,6 +935,21 @@ mod tests {
             ..p
         };
         assert_eq!(every.steps_per_push(1.0 / 60.0), 1);
+    }
+
+    #[test]
+    fn the_rear_sonar_ring_is_off_by_default_and_checked() {
+        let s = crate::scene::load_str("(name: \"d\")", Path::new("t.ron")).expect("minimal");
+        assert!(!s.sonar.rear);
+        let e = err("(name: \"d\", sonar: (rear: true, half_cone_deg: 60.0))");
+        assert!(
+            e.contains("sonar.half_cone_deg must be <= 45, got 60"),
+            "{e}"
+        );
+        let e = err("(name: \"d\", sonar: (range_max: 0.0))");
+        assert!(e.contains("sonar.range_max must be > 0, got 0"), "{e}");
+        let e = err("(name: \"d\", sonar: (height: -0.1))");
+        assert!(e.contains("sonar.height must be >= 0"), "{e}");
     }
 
     #[test]

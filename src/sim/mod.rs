@@ -24,6 +24,7 @@ use crate::render::{Backend, Gpu};
 use crate::scene::{SceneDef, VisionSource};
 use crate::sensors::laser::{Laser, LaserScan};
 use crate::sensors::odometry::Odometry;
+use crate::sensors::sonar::Sonar;
 use crate::vision::Detection;
 use crate::world::World;
 use eyes::{Eyes, Seen};
@@ -150,6 +151,10 @@ pub struct Sim<'a> {
     pub odometry: Odometry,
     /// The laser scanner.
     pub laser: Laser,
+    /// The rear sonar ring, when the scene has one.
+    pub sonar: Option<Sonar>,
+    /// Its echoes at the latest laser scan (robot frame, m).
+    pub sonar_echoes: Vec<(f64, f64)>,
     /// The controller.
     pub controller: Box<dyn Controller>,
     /// The command in force.
@@ -227,6 +232,8 @@ impl<'a> Sim<'a> {
             world,
             odometry,
             laser,
+            sonar: Sonar::new(&scene.sonar, &scene.robot),
+            sonar_echoes: Vec::new(),
             controller,
             cmd: WheelCommand::STOP,
             frame_time: None,
@@ -311,6 +318,10 @@ impl<'a> Sim<'a> {
             let t0 = Instant::now();
             self.laser
                 .scan_into(&self.world, self.world.time, &mut self.scan);
+            // the rear ring, read with the scan
+            if let Some(sonar) = &self.sonar {
+                sonar.read_into(&self.world, &mut self.sonar_echoes);
+            }
             self.stages.add(Stage::Laser, t0);
             let t0 = Instant::now();
             for s in &mut self.sinks {
@@ -337,6 +348,7 @@ impl<'a> Sim<'a> {
                 scan: (!self.scan.ranges.is_empty()).then_some(&self.scan),
                 frame_time: self.frame_time,
                 detection: self.detection.as_ref(),
+                sonar: &self.sonar_echoes,
             };
             self.cmd = self.controller.update(&obs);
             self.stages.add(Stage::Control, t0);
