@@ -231,8 +231,9 @@ impl Follower {
         }
         let returns = avoid::place(&self.scan_points, moved.compose(&scan.frame));
         if new_scan {
+            let walkers = self.def.safety.walker_lead > 0.0;
             self.front
-                .push(scan.stamp, odom, &returns, self.watch_reach());
+                .push(scan.stamp, odom, &returns, self.watch_reach(), walkers);
             let view = (
                 f64::from(scan.angle_min),
                 f64::from(scan.angle_max),

@@ -124,11 +124,32 @@ impl Unseen {
 #[derive(Debug, Clone, Default)]
 pub(super) struct FrontWatch {
     scans: std::collections::VecDeque<(f64, Vec<(f64, f64)>)>,
+    /// The walkers of the latest scan: each one's points (a range of the latest scan's) and
+    /// velocity, odometry frame, m/s ([`FrontWatch::walkers_into`]).
+    walkers: Vec<(std::ops::Range<usize>, (f64, f64))>,
 }
 
+/// Consecutive scan points nearer than this belong to one thing, m.
+const CLUSTER_GAP: f64 = 0.15;
+/// A thing wider than this (first to last point) is not a walker, m: a wall, a box's face.
+const WALKER_WIDTH: f64 = 0.8;
+/// A walker's centroid two scan periods back lies within this of where it is, m (2 m/s).
+const WALKER_MATCH: f64 = 0.45;
+/// The slowest pace read as walking, m/s: slower, the centroid's drift is the laser's
+/// sampling of a standing body.
+const WALKER_MIN_PACE: f64 = 0.3;
+
 impl FrontWatch {
-    /// Keeps scan `stamp`'s returns (robot frame at `odom`) within `reach`.
-    pub(super) fn push(&mut self, stamp: f64, odom: Pose2, returns: &[Return], reach: f64) {
+    /// Keeps scan `stamp`'s returns (robot frame at `odom`) within `reach`, and finds its
+    /// walkers when `walkers` is set (the safety layer has a `walker_lead`).
+    pub(super) fn push(
+        &mut self,
+        stamp: f64,
+        odom: Pose2,
+        returns: &[Return],
+        reach: f64,
+        walkers: bool,
+    ) {
         let mut points = if self.scans.len() == 3 {
             self.scans.pop_front().map(|s| s.1).unwrap_or_default()
         } else {
@@ -142,6 +163,87 @@ impl FrontWatch {
                 .map(|r| odom.transform_point(r.x, r.y)),
         );
         self.scans.push_back((stamp, points));
+        self.walkers.clear();
+        if walkers {
+            self.find_walkers();
+        }
+    }
+
+    /// Finds the walkers of the latest scan: runs of consecutive points (in scan order, each
+    /// within [`CLUSTER_GAP`] of the last) no wider than [`WALKER_WIDTH`], whose centroid has
+    /// moved at a walking pace since the scan two periods back (the nearest centroid there,
+    /// within [`WALKER_MATCH`]) and most of whose points lie farther than [`MOVED_APART`] from
+    /// every point of that scan: a surface the robot has just come to see (a box's side as it
+    /// drives by) shifts the centroid but its other points stay where they were seen.
+    fn find_walkers(&mut self) {
+        let (Some((t0, first)), Some((t2, last)), 3) =
+            (self.scans.front(), self.scans.back(), self.scans.len())
+        else {
+            return;
+        };
+        let dt = t2 - t0;
+        if dt <= 0.0 {
+            return;
+        }
+        let old: Vec<(std::ops::Range<usize>, (f64, f64))> = clusters(first)
+            .map(|r| {
+                let c = centroid(&first[r.clone()]);
+                (r, c)
+            })
+            .collect();
+        let apart2 = MOVED_APART * MOVED_APART;
+        for r in clusters(last) {
+            let pts = &last[r.clone()];
+            let (a, b) = (pts[0], pts[pts.len() - 1]);
+            if (a.0 - b.0).hypot(a.1 - b.1) > WALKER_WIDTH {
+                continue;
+            }
+            let c = centroid(pts);
+            let Some((_, c0)) = old
+                .iter()
+                .map(|(_, q)| ((q.0 - c.0).hypot(q.1 - c.1), *q))
+                .filter(|(d, _)| *d <= WALKER_MATCH)
+                .min_by(|x, y| x.0.total_cmp(&y.0))
+            else {
+                continue;
+            };
+            let v = ((c.0 - c0.0) / dt, (c.1 - c0.1) / dt);
+            let pace = v.0.hypot(v.1);
+            if !(WALKER_MIN_PACE..=MAX_WALKING_PACE).contains(&pace) {
+                continue;
+            }
+            let moved = pts
+                .iter()
+                .filter(|p| {
+                    first
+                        .iter()
+                        .all(|q| (q.0 - p.0) * (q.0 - p.0) + (q.1 - p.1) * (q.1 - p.1) > apart2)
+                })
+                .count();
+            if 2 * moved > pts.len() {
+                self.walkers.push((r, v));
+            }
+        }
+    }
+
+    /// The latest scan's walkers' points carried `lead` seconds on at their pace, and half
+    /// that, in the robot frame at `odom`, appended to `out` (nothing when `lead` is 0).
+    pub(super) fn walkers_into(&self, odom: Pose2, lead: f64, out: &mut Vec<(f64, f64)>) {
+        let Some((_, last)) = self.scans.back() else {
+            return;
+        };
+        if lead <= 0.0 {
+            return;
+        }
+        for (r, v) in &self.walkers {
+            for k in [0.5 * lead, lead] {
+                out.extend(
+                    last[r.clone()]
+                        .iter()
+                        .map(|p| odom.inverse_transform_point(p.0 + v.0 * k, p.1 + v.1 * k)),
+                );
+            }
+        }
     }
 
     /// The nearest point ahead (robot frame at `odom`) nearer than `within` m, and how fast
@@ -209,6 +311,29 @@ impl FrontWatch {
                 .all(|q| (q.0 - x) * (q.0 - x) + (q.1 - y) * (q.1 - y) > apart2)
         })
     }
+}
+
+/// Runs of consecutive points each within [`CLUSTER_GAP`] of the one before, as index ranges.
+fn clusters(pts: &[(f64, f64)]) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+    let mut start = 0;
+    (1..=pts.len()).filter_map(move |i| {
+        let split = i == pts.len() || {
+            let (a, b) = (pts[i - 1], pts[i]);
+            (a.0 - b.0).hypot(a.1 - b.1) > CLUSTER_GAP
+        };
+        split.then(|| {
+            let r = start..i;
+            start = i;
+            r
+        })
+    })
+}
+
+/// The mean of `pts` (not empty).
+fn centroid(pts: &[(f64, f64)]) -> (f64, f64) {
+    let n = pts.len().max(1) as f64;
+    let (x, y) = pts.iter().fold((0.0, 0.0), |(x, y), p| (x + p.0, y + p.1));
+    (x / n, y / n)
 }
 
 /// A scan point farther than this from every point of the scan two periods back has moved,
@@ -415,6 +540,10 @@ impl Follower {
                 .iter()
                 .map(|p| odom.inverse_transform_point(p.0, p.1)),
         );
+        // where the walkers in view are going, for the sweep ahead
+        let mut walkers = Vec::new();
+        self.front
+            .walkers_into(odom, self.def.safety.walker_lead, &mut walkers);
         let person = self.target_here(odom).filter(|_| self.visible(t));
         let track: Vec<Pose2> = self.track.iter().copied().collect();
         // As far as the watch keeps points: how near a walker may come depends on their pace.
@@ -443,6 +572,7 @@ impl Follower {
                 0.0
             },
             approaching,
+            walkers: &walkers,
         };
         let (mut out, action) = safety::guard(&self.def.safety, &self.fp, cmd, &situation);
         if let Action::BackOff { .. } | Action::Reverse = action {

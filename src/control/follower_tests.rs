@@ -800,7 +800,7 @@ fn the_front_watch_sees_what_walks_at_the_robot_and_not_what_stands() {
         let wall: Vec<(f64, f64)> = (-3..=3)
             .map(|i| (0.6 - 0.05 * k as f64, 0.1 * i as f64))
             .collect();
-        w.push(0.1 * k as f64, odom, &returns_at(&wall), 1.55);
+        w.push(0.1 * k as f64, odom, &returns_at(&wall), 1.55, false);
         assert_eq!(w.approaching(odom, 0.55, 0.3, None), None, "scan {k}");
     }
     // Standing still, a person walks at the robot at 0.5 m/s: seen once three scans show
@@ -810,7 +810,7 @@ fn the_front_watch_sees_what_walks_at_the_robot_and_not_what_stands() {
     let mut seen = None;
     for k in 0..10 {
         let x = 0.8 - 0.05 * k as f64;
-        w.push(0.1 * k as f64, odom, &returns_at(&[(x, 0.02)]), 1.55);
+        w.push(0.1 * k as f64, odom, &returns_at(&[(x, 0.02)]), 1.55, false);
         if let Some((p, closing)) = w.approaching(odom, 0.55, 0.3, None) {
             seen = seen.or(Some((k, p, closing)));
         }
@@ -831,6 +831,7 @@ fn the_front_watch_sees_what_walks_at_the_robot_and_not_what_stands() {
             odom,
             &returns_at(&[(0.4 + noise, 0.0)]),
             1.55,
+            false,
         );
         assert_eq!(w.approaching(odom, 0.55, 0.3, None), None, "scan {k}");
     }
@@ -851,12 +852,12 @@ fn the_front_watch_tells_what_moved_from_what_stood() {
     let mut w = FrontWatch::default();
     let pose = |k: usize| Pose2::new(0.06 * k as f64, 0.0, 0.0);
     for k in 0..2 {
-        w.push(0.1 * k as f64, pose(k), &returns_at(&wall(k)), 1.55);
+        w.push(0.1 * k as f64, pose(k), &returns_at(&wall(k)), 1.55, false);
         // two scans kept: nothing to compare with yet
         assert!(!w.moved(pose(k), wall(k).into_iter()), "scan {k}");
     }
     for k in 2..6 {
-        w.push(0.1 * k as f64, pose(k), &returns_at(&wall(k)), 1.55);
+        w.push(0.1 * k as f64, pose(k), &returns_at(&wall(k)), 1.55, false);
         assert!(!w.moved(pose(k), wall(k).into_iter()), "the wall, scan {k}");
     }
     // A walker crossing ahead at 1 m/s (0.2 m over two periods) has moved; so has one who
@@ -865,7 +866,7 @@ fn the_front_watch_tells_what_moved_from_what_stood() {
     let odom = Pose2::new(1.0, 2.0, 0.5);
     for k in 0..3 {
         let body = [(0.8, -0.3 + 0.1 * k as f64), (0.82, -0.28 + 0.1 * k as f64)];
-        w.push(0.1 * k as f64, odom, &returns_at(&body), 1.55);
+        w.push(0.1 * k as f64, odom, &returns_at(&body), 1.55, false);
     }
     assert!(w.moved(odom, [(0.8, -0.1)].into_iter()));
     assert!(w.moved(odom, [(0.5, 0.4)].into_iter()));
@@ -1077,4 +1078,89 @@ fn issue16_an_echo_of_the_rear_ring_keeps_the_robot_from_backing_into_it() {
     // robot stays put
     let blocked = backing(&[(-0.33, 0.05)]);
     assert!(blocked.iter().all(|c| c.v >= 0.0), "{blocked:?}");
+}
+
+/// Issue 16: the front watch reads a walker's pace from its centroid over two scan periods;
+/// a wall, a standing body and something too wide are not walkers; `walker_lead` carries the
+/// walker's points on at that pace.
+#[test]
+fn issue16_the_front_watch_reads_a_walkers_pace_and_carries_it_on() {
+    use super::steer::FrontWatch;
+    // A body's near side (9 points over 0.3 m) 1 m ahead, crossing to the left at 1 m/s.
+    let body = |k: usize, dx: f64| -> Vec<(f64, f64)> {
+        (0..9)
+            .map(|i| (1.0 + dx, -0.15 + 0.0375 * i as f64 + 0.1 * k as f64))
+            .collect()
+    };
+    let odom = Pose2::new(0.5, -1.0, 0.3);
+    let mut w = FrontWatch::default();
+    let mut out = Vec::new();
+    for k in 0..3 {
+        w.push(0.1 * k as f64, odom, &returns_at(&body(k, 0.0)), 1.55, true);
+        out.clear();
+        w.walkers_into(odom, 0.5, &mut out);
+        if k < 2 {
+            assert!(out.is_empty(), "scan {k}: nothing to compare with yet");
+        }
+    }
+    // the latest points carried 0.25 s and 0.5 s on at 1 m/s to the left
+    assert_eq!(out.len(), 18, "{out:?}");
+    for (i, p) in out.iter().enumerate() {
+        let q = body(2, 0.0)[i % 9];
+        let ahead = if i < 9 { 0.25 } else { 0.5 };
+        assert!(
+            (p.0 - q.0).abs() < 1e-9 && (p.1 - (q.1 + ahead)).abs() < 1e-9,
+            "{i}: {p:?}"
+        );
+    }
+    // no lead: nothing
+    out.clear();
+    w.walkers_into(odom, 0.0, &mut out);
+    assert!(out.is_empty());
+    // scans taken without looking for walkers (a follower with no lead) hold none
+    let mut off = FrontWatch::default();
+    for k in 0..3 {
+        off.push(
+            0.1 * k as f64,
+            odom,
+            &returns_at(&body(k, 0.0)),
+            1.55,
+            false,
+        );
+    }
+    off.walkers_into(odom, 0.5, &mut out);
+    assert!(out.is_empty());
+
+    // A standing body re-sampled with 1 cm of noise, and a wall, are not walkers.
+    let mut w = FrontWatch::default();
+    for k in 0..3 {
+        let mut pts = body(0, 0.01 * (k % 2) as f64);
+        pts.extend((0..60).map(|i| (2.0, -1.0 + 0.02 * i as f64 + 0.013 * k as f64)));
+        w.push(0.1 * k as f64, odom, &returns_at(&pts), 2.5, true);
+    }
+    out.clear();
+    w.walkers_into(odom, 0.5, &mut out);
+    assert!(out.is_empty(), "{out:?}");
+    // A post's face coming into view as the robot drives by (0.15 m of it, then 0.3 m): its
+    // centroid moves at 0.375 m/s, but two thirds of its points lie where they were seen.
+    let mut w = FrontWatch::default();
+    for k in 0..3 {
+        let n = 5 + 2 * k;
+        let pts: Vec<(f64, f64)> = (0..n).map(|i| (1.2, -0.15 + 0.0375 * i as f64)).collect();
+        w.push(0.1 * k as f64, odom, &returns_at(&pts), 2.5, true);
+    }
+    out.clear();
+    w.walkers_into(odom, 0.5, &mut out);
+    assert!(out.is_empty(), "{out:?}");
+    // A 1.2 m wide thing moving at 1 m/s is not a walker either (a wall seen past a corner).
+    let mut w = FrontWatch::default();
+    for k in 0..3 {
+        let pts: Vec<(f64, f64)> = (0..40)
+            .map(|i| (1.5, -0.6 + 0.03 * i as f64 + 0.1 * k as f64))
+            .collect();
+        w.push(0.1 * k as f64, odom, &returns_at(&pts), 2.5, true);
+    }
+    out.clear();
+    w.walkers_into(odom, 0.5, &mut out);
+    assert!(out.is_empty(), "{out:?}");
 }

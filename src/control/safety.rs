@@ -340,6 +340,9 @@ pub struct Situation<'a> {
     /// how fast it closes in (m/s): a bystander closing in (issue 16). It is backed off from
     /// once nearer than `back_off_distance` plus [`WALKER_LEAD`] of its pace.
     pub approaching: Option<((f64, f64), f64)>,
+    /// Walkers' points where they will be (robot frame, `walker_lead` on at their pace): the
+    /// sweep ahead keeps off them as off `points`; turns and backing off do not look at them.
+    pub walkers: &'a [(f64, f64)],
 }
 
 /// The command let through, and what was done to it.
@@ -387,6 +390,9 @@ pub fn guard(
                 .max(stop_time)
                 .max(def.slow_distance / v.max(0.05));
             free = free_length(s.points, v, w, fp, def.margin, t_max);
+            if !s.walkers.is_empty() {
+                free = free.min(free_length(s.walkers, v, w, fp, def.margin, t_max));
+            }
             let l = def.latency;
             let v_stop = a * (-l + (l * l + 2.0 * free / a).sqrt());
             let v_slow = if def.slow_distance > 0.0 {

@@ -16,6 +16,7 @@ fn situation(points: &[(f64, f64)]) -> Situation<'_> {
         max_speed: 1.2,
         closing: 0.0,
         approaching: None,
+        walkers: &[],
     }
 }
 
@@ -287,4 +288,32 @@ fn skipping_samples_finds_the_same_first_contact() {
         hits > 500 && misses > 500,
         "{hits} contacts, {misses} clear"
     );
+}
+
+/// Issue 16: where walkers will be (`Situation::walkers`) bounds the sweep ahead like a scan
+/// point, and only the sweep ahead: a turn in place is not withheld for it.
+#[test]
+fn walkers_where_they_will_be_slow_the_robot_ahead_and_leave_turns_alone() {
+    let def = SafetyDef::default();
+    let drive = WheelCommand { v: 1.0, w: 0.0 };
+    let s = situation(&[]);
+    assert_eq!(guard(&def, &fp(), drive, &s).1, Action::Clear);
+    // a walker about to cross 0.6 m ahead of the front
+    let ahead = [(fp().front + 0.6, 0.0), (fp().front + 0.6, 0.1)];
+    let mut s = situation(&[]);
+    s.walkers = &ahead;
+    let (out, action) = guard(&def, &fp(), drive, &s);
+    assert!(matches!(action, Action::Slowed { .. }), "{action:?}");
+    assert!(out.v < 0.9, "{out:?}");
+    // the same as scan points slows it alike
+    let same = situation(&ahead);
+    assert_eq!(guard(&def, &fp(), drive, &same).0, out);
+    // a walker's future place right beside the chassis does not withhold a turn in place
+    let beside = [(0.0, fp().half_width + 0.02)];
+    let turn = WheelCommand { v: 0.0, w: 1.0 };
+    let mut s = situation(&[]);
+    s.walkers = &beside;
+    assert_eq!(guard(&def, &fp(), turn, &s), (turn, Action::Clear));
+    let as_points = situation(&beside);
+    assert_ne!(guard(&def, &fp(), turn, &as_points).1, Action::Clear);
 }

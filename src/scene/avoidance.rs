@@ -145,6 +145,10 @@ pub struct SafetyDef {
     pub yield_distance: f64,
     /// Closing speed of the person's own walk above which the robot yields, m/s. Default 0.3.
     pub yield_speed: f64,
+    /// Walkers the laser sees are swept against where they will be this far ahead as well as
+    /// where they are, s (their pace read from the last scans; 0: where they are only).
+    /// Default 0.
+    pub walker_lead: f64,
 }
 
 impl Default for SafetyDef {
@@ -160,6 +164,7 @@ impl Default for SafetyDef {
             back_speed: 0.3,
             yield_distance: 5.0,
             yield_speed: 0.3,
+            walker_lead: 0.0,
         }
     }
 }

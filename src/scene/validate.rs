@@ -824,6 +824,8 @@ pub fn validate(s: &SceneDef) -> VResult {
     non_negative("follower.safety.back_speed", g.back_speed)?;
     non_negative("follower.safety.yield_distance", g.yield_distance)?;
     non_negative("follower.safety.yield_speed", g.yield_speed)?;
+    non_negative("follower.safety.walker_lead", g.walker_lead)?;
+    at_most("follower.safety.walker_lead", g.walker_lead, 10.0)?;
 
     if let Some(e) = &s.expect {
         if let Some(v) = e.min_clearance {
@@ -950,6 +952,11 @@ mod tests {
         assert!(e.contains("sonar.range_max must be > 0, got 0"), "{e}");
         let e = err("(name: \"d\", sonar: (height: -0.1))");
         assert!(e.contains("sonar.height must be >= 0"), "{e}");
+        let e = err("(name: \"d\", follower: (safety: (walker_lead: -0.25)))");
+        assert!(
+            e.contains("follower.safety.walker_lead must be >= 0"),
+            "{e}"
+        );
     }
 
     #[test]
