@@ -1131,36 +1131,35 @@ fn issue16_the_front_watch_reads_a_walkers_pace_and_carries_it_on() {
     off.walkers_into(odom, 0.5, &mut out);
     assert!(out.is_empty());
 
+    // What three scans of `scan(k)` leave the watch as walkers' points.
+    let walkers_of = |scan: &dyn Fn(usize) -> Vec<(f64, f64)>| {
+        let mut w = FrontWatch::default();
+        for k in 0..3 {
+            w.push(0.1 * k as f64, odom, &returns_at(&scan(k)), 2.5, true);
+        }
+        let mut out = Vec::new();
+        w.walkers_into(odom, 0.5, &mut out);
+        out
+    };
     // A standing body re-sampled with 1 cm of noise, and a wall, are not walkers.
-    let mut w = FrontWatch::default();
-    for k in 0..3 {
+    let standing = walkers_of(&|k| {
         let mut pts = body(0, 0.01 * (k % 2) as f64);
         pts.extend((0..60).map(|i| (2.0, -1.0 + 0.02 * i as f64 + 0.013 * k as f64)));
-        w.push(0.1 * k as f64, odom, &returns_at(&pts), 2.5, true);
-    }
-    out.clear();
-    w.walkers_into(odom, 0.5, &mut out);
-    assert!(out.is_empty(), "{out:?}");
+        pts
+    });
+    assert!(standing.is_empty(), "{standing:?}");
     // A post's face coming into view as the robot drives by (0.15 m of it, then 0.3 m): its
     // centroid moves at 0.375 m/s, but two thirds of its points lie where they were seen.
-    let mut w = FrontWatch::default();
-    for k in 0..3 {
+    let post = walkers_of(&|k| {
         let n = 5 + 2 * k;
-        let pts: Vec<(f64, f64)> = (0..n).map(|i| (1.2, -0.15 + 0.0375 * i as f64)).collect();
-        w.push(0.1 * k as f64, odom, &returns_at(&pts), 2.5, true);
-    }
-    out.clear();
-    w.walkers_into(odom, 0.5, &mut out);
-    assert!(out.is_empty(), "{out:?}");
+        (0..n).map(|i| (1.2, -0.15 + 0.0375 * i as f64)).collect()
+    });
+    assert!(post.is_empty(), "{post:?}");
     // A 1.2 m wide thing moving at 1 m/s is not a walker either (a wall seen past a corner).
-    let mut w = FrontWatch::default();
-    for k in 0..3 {
-        let pts: Vec<(f64, f64)> = (0..40)
+    let wide = walkers_of(&|k| {
+        (0..40)
             .map(|i| (1.5, -0.6 + 0.03 * i as f64 + 0.1 * k as f64))
-            .collect();
-        w.push(0.1 * k as f64, odom, &returns_at(&pts), 2.5, true);
-    }
-    out.clear();
-    w.walkers_into(odom, 0.5, &mut out);
-    assert!(out.is_empty(), "{out:?}");
+            .collect()
+    });
+    assert!(wide.is_empty(), "{wide:?}");
 }
