@@ -123,6 +123,24 @@ fn issue16_a_walker_closing_in_gets_room_instead_of_a_contact() {
     );
 }
 
+#[test]
+fn issue16_the_rear_sonar_ring_keeps_a_back_off_off_someone_behind() {
+    // Backing off from a walker closing in, with a bystander standing in the way it came, in
+    // the laser's blind sector: the ring's echo ends the back-off before them.
+    let s = scene("crowd_behind");
+    assert!(s.sonar.rear && s.crowd.as_ref().is_some_and(|c| c.count >= 20));
+    passes("crowd_behind");
+    // Without the ring the robot reverses into them.
+    let mut off = s.clone();
+    off.sonar.rear = false;
+    let m = gpu_common::run(&off, &RunOptions::default()).expect("run");
+    assert!(
+        m.collisions.bystanders > 0 && m.collisions.robot_on_person > 0,
+        "no robot-on-person touch without the ring: {:?}",
+        m.collisions
+    );
+}
+
 /// Pixels the people of `s` change in the robot camera's image at `pose` (against the same
 /// scene without them) and the pixels its labels give someone: (both, either, per id).
 fn drawn_and_labelled(

@@ -31,6 +31,8 @@
 //! `follower.replan_hold` (2 s), the robot standing, while what lies on the way to it has moved
 //! over the last two scans (a walker crossing): `crowd_crossing` alone changed (it passes,
 //! ending 1.018 m from the person against 1.011 m; the static scenes re-plan as before).
+//! Then `crowd_behind` added (issue 16: the rear sonar ring keeps a back-off off a bystander in
+//! the laser's blind sector); the ring is off by default, so no other scene changed.
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet
