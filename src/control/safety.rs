@@ -5,7 +5,8 @@
 //!   longer; the first instant a scan point comes nearer the rectangle than the margin gives
 //!   the free length ahead. When something is already nearer than the margin (a wall
 //!   alongside), the bound is the clearance it has now: the robot may drive on along it, but
-//!   not turn into it.
+//!   not turn into it. Driving forward, the walkers' future places (`walker_lead`, issue 16;
+//!   [`Situation::walkers`]) bound the free length too.
 //! - **Stopping distance.** The forward speed is cut to the largest v with
 //!   `v * latency + v^2 / (2 decel)` within the free length, and in proportion to the free
 //!   length under `slow_distance` (slowing near obstacles). A turn in place whose swept
