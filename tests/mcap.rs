@@ -175,6 +175,7 @@ fn issue_19_the_recording_matches_the_run_and_changes_nothing_else() {
         ("/detections", "foxglove.ImageAnnotations", "protobuf"),
         ("/follower", "followbot.Follower", "json"),
         ("/truth", "followbot.Truth", "json"),
+        ("/sonar", "foxglove.SceneUpdate", "protobuf"),
     ];
     for (topic, schema, enc) in want {
         let (name, schema_enc, msg_enc) = channels
@@ -213,6 +214,8 @@ fn issue_19_the_recording_matches_the_run_and_changes_nothing_else() {
         ("/follower", ticks),
         ("/obstacles", 1),
         ("/paths", ticks.div_ceil(30)),
+        // the default robot has no rear sonar ring
+        ("/sonar", 0),
     ] {
         assert_eq!(on(&msgs, topic).len(), n, "{topic}");
     }
@@ -368,4 +371,55 @@ fn issue_19_oracle_runs_record_every_nth_image_without_depth() {
     assert_eq!(on(&msgs, "/camera/depth").len(), 0);
     assert_eq!(on(&msgs, "/detections").len(), 15);
     assert_eq!(on(&msgs, "/tf").len(), 30);
+}
+
+#[test]
+fn issue16_the_rear_sonar_ring_is_recorded_with_every_scan() {
+    use foxglove::messages::SceneUpdate;
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/crowd_behind.ron");
+    let out = tmp.path().join("behind");
+    followbot(&[
+        "run",
+        s(&scene),
+        "--out",
+        s(&out),
+        "--mcap",
+        "--mcap-every",
+        "1000",
+        "--quiet",
+    ]);
+    let (msgs, channels) = read(&out.join("run.mcap"));
+    assert_eq!(channels["/sonar"].0, "foxglove.SceneUpdate");
+    let scans = on(&msgs, "/scan");
+    let sonar = on(&msgs, "/sonar");
+    // 30 s of scans at 10 Hz, each with the ring's echoes at the same time
+    assert!(scans.len() >= 300, "{} scans", scans.len());
+    assert_eq!(sonar.len(), scans.len());
+    let mut most = 0;
+    for (m, scan) in sonar.iter().zip(&scans) {
+        assert_eq!(m.log_time, scan.log_time);
+        let u = SceneUpdate::decode(m.data.as_slice()).expect("a SceneUpdate");
+        let [e] = u.entities.as_slice() else {
+            panic!("one entity: {:?}", u.entities)
+        };
+        assert_eq!((e.id.as_str(), e.frame_id.as_str()), ("sonar", "base_link"));
+        // at most one echo a beam, each at the ring's height, within its 3 m, and no farther
+        // forward than the side beams' cones reach (they start 0.2 m behind the axle and open
+        // 10 degrees to either side of abeam)
+        assert!(e.cubes.len() <= 8, "{}", e.cubes.len());
+        for c in &e.cubes {
+            let p = c
+                .pose
+                .as_ref()
+                .and_then(|p| p.position.as_ref())
+                .expect("a position");
+            assert!((p.z - 0.2).abs() < 1e-9, "{p:?}");
+            assert!(p.x.hypot(p.y) < 3.3, "{p:?}");
+            assert!(p.x < -0.19 + p.y.abs() * 10f64.to_radians().tan(), "{p:?}");
+        }
+        most = most.max(e.cubes.len());
+    }
+    // the bystanders behind the robot are heard
+    assert!(most > 0);
 }

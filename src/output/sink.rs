@@ -109,6 +109,13 @@ pub trait Sink {
         Ok(())
     }
 
+    /// The rear sonar ring's echoes at time `t` (robot base frame, m), read with each scan in
+    /// runs whose robot has the ring.
+    fn sonar(&mut self, t: f64, echoes: &[(f64, f64)]) -> Result<()> {
+        let _ = (t, echoes);
+        Ok(())
+    }
+
     /// A camera frame read back and detected.
     fn camera(&mut self, seen: &CameraSeen) -> Result<()> {
         let _ = seen;
@@ -160,6 +167,9 @@ impl<S: Sink + ?Sized> Sink for &mut S {
     }
     fn scan(&mut self, scan: &LaserScan) -> Result<()> {
         (**self).scan(scan)
+    }
+    fn sonar(&mut self, t: f64, echoes: &[(f64, f64)]) -> Result<()> {
+        (**self).sonar(t, echoes)
     }
     fn camera(&mut self, seen: &CameraSeen) -> Result<()> {
         (**self).camera(seen)

@@ -326,6 +326,9 @@ impl<'a> Sim<'a> {
             let t0 = Instant::now();
             for s in &mut self.sinks {
                 s.scan(&self.scan)?;
+                if self.sonar.is_some() {
+                    s.sonar(self.world.time, &self.sonar_echoes)?;
+                }
             }
             self.stages.add(Stage::Record, t0);
         }

@@ -21,6 +21,7 @@
 //! | `/obstacles` | foxglove.SceneUpdate | once, at t = 0: the floor and the obstacles |
 //! | `/paths` | foxglove.SceneUpdate | every [`PATH_EVERY_TICKS`] control ticks: the paths so far |
 //! | `/follower` | JSON `followbot.Follower` | every control tick: state, reason, target, D, θ, dummy point, last seen |
+//! | `/sonar` | foxglove.SceneUpdate, frame `base_link` | every scan, in runs with the rear sonar ring: a cube at each echo |
 
 pub mod schemas;
 pub mod writer;
@@ -135,6 +136,11 @@ impl Sink for McapSink<'_> {
     fn scan(&mut self, scan: &LaserScan) -> Result<()> {
         let data = schemas::encode(&schemas::laser_scan(scan));
         self.send(Topic::Scan, scan.stamp, data)
+    }
+
+    fn sonar(&mut self, t: f64, echoes: &[(f64, f64)]) -> Result<()> {
+        let data = schemas::encode(&schemas::sonar(t, echoes, self.scene.sonar.height));
+        self.send(Topic::Sonar, t, data)
     }
 
     fn camera(&mut self, seen: &CameraSeen) -> Result<()> {

@@ -69,11 +69,14 @@ pub enum Topic {
     Detections,
     /// `/truth`: JSON, the ground-truth label of every camera frame.
     Truth,
+    /// `/sonar`: foxglove.SceneUpdate, the rear sonar ring's echoes in `base_link`, with
+    /// every scan (runs with the ring; an empty channel otherwise).
+    Sonar,
 }
 
 impl Topic {
     /// Every channel, in the order they are registered (channel id = index + 1).
-    pub const ALL: [Topic; 13] = [
+    pub const ALL: [Topic; 14] = [
         Topic::Scan,
         Topic::Image,
         Topic::Depth,
@@ -87,6 +90,7 @@ impl Topic {
         Topic::Follower,
         Topic::Detections,
         Topic::Truth,
+        Topic::Sonar,
     ];
 
     /// The topic's name.
@@ -105,6 +109,7 @@ impl Topic {
             Topic::Follower => "/follower",
             Topic::Detections => "/detections",
             Topic::Truth => "/truth",
+            Topic::Sonar => "/sonar",
         }
     }
 
@@ -136,7 +141,7 @@ impl Topic {
             Topic::Calibration => of::<CameraCalibration>(),
             Topic::Tf => of::<FrameTransforms>(),
             Topic::Odom | Topic::RobotPose => of::<PoseInFrame>(),
-            Topic::People | Topic::Obstacles | Topic::Paths => of::<SceneUpdate>(),
+            Topic::People | Topic::Obstacles | Topic::Paths | Topic::Sonar => of::<SceneUpdate>(),
             Topic::Detections => of::<ImageAnnotations>(),
             Topic::Follower => json("followbot.Follower", FOLLOWER_SCHEMA),
             Topic::Truth => json("followbot.Truth", TRUTH_SCHEMA),
@@ -596,6 +601,25 @@ fn strip(points: &[(f64, f64)], z: f64, c: Color) -> LinePrimitive {
         color: Some(c),
         colors: Vec::new(),
         indices: Vec::new(),
+    }
+}
+
+/// `/sonar`: a 4 cm cube at each echo of the rear sonar ring (robot base frame, at the
+/// ring's `height`), in one entity `sonar` that replaces the last.
+pub fn sonar(t: f64, echoes: &[(f64, f64)], height: f64) -> SceneUpdate {
+    let mut e = entity(t, BASE, "sonar");
+    let orange = [1.0, 0.55, 0.0];
+    e.cubes.extend(echoes.iter().map(|p| {
+        cube(
+            DVec3::new(p.0, p.1, height),
+            0.0,
+            DVec3::splat(0.04),
+            orange,
+        )
+    }));
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
     }
 }
 
