@@ -688,6 +688,6 @@ mod tests {
                 _ => assert_eq!(encoding, "protobuf"),
             }
         }
-        assert_eq!(Topic::Truth.index(), Topic::ALL.len() - 1);
+        assert_eq!(Topic::Sonar.index(), Topic::ALL.len() - 1);
     }
 }
