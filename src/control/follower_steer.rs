@@ -191,7 +191,6 @@ impl FrontWatch {
                 (r, c)
             })
             .collect();
-        let apart2 = MOVED_APART * MOVED_APART;
         for r in clusters(last) {
             let pts = &last[r.clone()];
             let (a, b) = (pts[0], pts[pts.len() - 1]);
@@ -212,14 +211,7 @@ impl FrontWatch {
             if !(WALKER_MIN_PACE..=MAX_WALKING_PACE).contains(&pace) {
                 continue;
             }
-            let moved = pts
-                .iter()
-                .filter(|p| {
-                    first
-                        .iter()
-                        .all(|q| (q.0 - p.0) * (q.0 - p.0) + (q.1 - p.1) * (q.1 - p.1) > apart2)
-                })
-                .count();
+            let moved = pts.iter().filter(|&&p| apart_from(first, p)).count();
             if 2 * moved > pts.len() {
                 self.walkers.push((r, v));
             }
@@ -303,13 +295,7 @@ impl FrontWatch {
         let (Some((_, first)), 3) = (self.scans.front(), self.scans.len()) else {
             return false;
         };
-        let apart2 = MOVED_APART * MOVED_APART;
-        points.any(|(x, y)| {
-            let (x, y) = odom.transform_point(x, y);
-            first
-                .iter()
-                .all(|q| (q.0 - x) * (q.0 - x) + (q.1 - y) * (q.1 - y) > apart2)
-        })
+        points.any(|(x, y)| apart_from(first, odom.transform_point(x, y)))
     }
 }
 
@@ -327,6 +313,14 @@ fn clusters(pts: &[(f64, f64)]) -> impl Iterator<Item = std::ops::Range<usize>> 
             r
         })
     })
+}
+
+/// Whether `p` lies farther than [`MOVED_APART`] from every point of `scan` (both in the
+/// odometry frame): it has moved, or come into view, since that scan.
+fn apart_from(scan: &[(f64, f64)], p: (f64, f64)) -> bool {
+    let apart2 = MOVED_APART * MOVED_APART;
+    scan.iter()
+        .all(|q| (q.0 - p.0) * (q.0 - p.0) + (q.1 - p.1) * (q.1 - p.1) > apart2)
 }
 
 /// The mean of `pts` (not empty).

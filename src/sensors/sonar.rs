@@ -13,16 +13,18 @@ use crate::scene::{RobotDef, SonarDef};
 use crate::sensors::laser::ray_groups;
 use crate::world::World;
 
-/// Where each beam of the ring starts (robot base frame, m) and where it points (rad, from
-/// ahead, counter-clockwise), worked out from the chassis' outline.
+/// The ring: where each beam starts (robot base frame, m) and the unit directions of its
+/// three rays in that frame (its axis and half the cone to either side), worked out once
+/// from the chassis' outline.
 #[derive(Debug, Clone)]
 pub struct Sonar {
-    beams: Vec<((f64, f64), f64)>,
-    /// (cos, sin) of the cone's side rays' offsets: 0, +half and -half.
-    offsets: [(f64, f64); 3],
+    beams: Vec<Beam>,
     range_max: f64,
     height: f64,
 }
+
+/// A beam: where it starts and its three rays' unit directions (robot base frame).
+type Beam = ((f64, f64), [(f64, f64); 3]);
 
 /// The ring's beam directions, degrees from ahead on the left side (mirrored on the right),
 /// with each beam's place along the footprint: 90 on the side near the back, 130 at the back
@@ -60,13 +62,13 @@ impl Sonar {
                     Place::Corner => (back, half_width),
                     Place::Back(y) => (back, y.min(half_width)),
                 };
-                beams.push(((x, side * y), side * deg.to_radians()));
+                let (axis, h) = (side * deg.to_radians(), def.half_cone_deg.to_radians());
+                let ray = |a: f64| (a.cos(), a.sin());
+                beams.push(((x, side * y), [ray(axis), ray(axis + h), ray(axis - h)]));
             }
         }
-        let h = def.half_cone_deg.to_radians();
         Some(Sonar {
             beams,
-            offsets: [(1.0, 0.0), (h.cos(), h.sin()), (h.cos(), -h.sin())],
             range_max: def.range_max,
             height: def.height,
         })
@@ -84,20 +86,21 @@ impl Sonar {
         let base = world.robot_pose();
         let qp = world.query_pipeline(QueryFilter::default().groups(ray_groups()));
         let z = self.height as Real;
-        for &((x, y), a) in &self.beams {
+        let (cy, sy) = (base.yaw.cos(), base.yaw.sin());
+        for &((x, y), rays) in &self.beams {
             let (wx, wy) = base.transform_point(x, y);
             let origin = Vector::new(wx as Real, wy as Real, z);
             let mut nearest: Option<(f64, (f64, f64))> = None;
-            for (c, s) in self.offsets {
-                // the ray's direction in the robot frame, then in the world's
-                let (ca, sa) = (a.cos(), a.sin());
-                let (dx, dy) = (ca * c - sa * s, sa * c + ca * s);
-                let (wdx, wdy) = (
-                    base.yaw.cos() * dx - base.yaw.sin() * dy,
-                    base.yaw.sin() * dx + base.yaw.cos() * dy,
+            for (dx, dy) in rays {
+                // the ray's direction turned from the robot's frame into the world's
+                let dir = Vector::new(
+                    (cy * dx - sy * dy) as Real,
+                    (sy * dx + cy * dy) as Real,
+                    0.0,
                 );
-                let ray = Ray::new(origin, Vector::new(wdx as Real, wdy as Real, 0.0));
-                let Some((_, t)) = qp.cast_ray(&ray, self.range_max as Real, true) else {
+                let Some((_, t)) =
+                    qp.cast_ray(&Ray::new(origin, dir), self.range_max as Real, true)
+                else {
                     continue;
                 };
                 let t = f64::from(t);
