@@ -69,6 +69,20 @@ impl Shape {
     /// True when the two footprints overlap by more than [`TOUCH`]. Non-finite geometry
     /// (overflowing coordinates) counts as apart: the range checks speak for it.
     pub(crate) fn overlaps(&self, other: &Shape) -> bool {
+        // Bounding discs farther apart than their radii (with room for rounding, far more
+        // than the exact tests' own and far less than [`TOUCH`]) cannot overlap: most pairs a
+        // crowd's placing tries end here, without a square root or a turn.
+        let ((ca, ba), (cb, bb)) = (self.bound(), other.bound());
+        let (dx, dy) = (ca[0] - cb[0], ca[1] - cb[1]);
+        let reach = ba + bb;
+        if dx * dx + dy * dy > reach * reach * (1.0 + 1e-9) && reach >= 0.0 {
+            return false;
+        }
+        self.overlaps_exactly(other)
+    }
+
+    /// [`Shape::overlaps`] without the bounding discs' shortcut.
+    fn overlaps_exactly(&self, other: &Shape) -> bool {
         match (*self, *other) {
             (Shape::Disc { c: a, r: ra }, Shape::Disc { c: b, r: rb }) => {
                 (a[0] - b[0]).hypot(a[1] - b[1]) < ra + rb - TOUCH
@@ -110,6 +124,17 @@ impl Shape {
     }
 }
 
+impl Shape {
+    /// A disc holding the shape: its centre and a radius no smaller than its farthest point's
+    /// distance (a rectangle's half extents summed).
+    fn bound(&self) -> ([f64; 2], f64) {
+        match *self {
+            Shape::Disc { c, r } => (c, r),
+            Shape::Rect { c, half, .. } => (c, half[0].abs() + half[1].abs()),
+        }
+    }
+}
+
 fn axes(yaw: f64) -> [[f64; 2]; 2] {
     let (s, c) = yaw.sin_cos();
     [[c, s], [-s, c]]
@@ -133,6 +158,37 @@ mod tests {
 
     fn disc(x: f64, y: f64, r: f64) -> Shape {
         Shape::Disc { c: [x, y], r }
+    }
+
+    #[test]
+    fn the_bounding_discs_shortcut_agrees_with_the_exact_tests() {
+        // Shapes a little apart, touching, and a little into each other, at every turn.
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut shortcuts = 0;
+        for _ in 0..20_000 {
+            let mut shape = |next: &mut dyn FnMut() -> f64| {
+                let c = [4.0 * next() - 2.0, 4.0 * next() - 2.0];
+                if next() < 0.5 {
+                    disc(c[0], c[1], 0.05 + next())
+                } else {
+                    rect(c[0], c[1], 0.05 + next(), 0.05 + next(), 360.0 * next())
+                }
+            };
+            let (a, b) = (shape(&mut next), shape(&mut next));
+            assert_eq!(a.overlaps(&b), a.overlaps_exactly(&b), "{a:?} {b:?}");
+            assert_eq!(b.overlaps(&a), b.overlaps_exactly(&a), "{b:?} {a:?}");
+            let ((ca, ra), (cb, rb)) = (a.bound(), b.bound());
+            shortcuts += usize::from((ca[0] - cb[0]).hypot(ca[1] - cb[1]) > ra + rb);
+        }
+        // The shortcut is taken often enough for the comparison to mean something.
+        assert!(shortcuts > 2000, "{shortcuts}");
+        // Discs exactly touching and a hair apart.
+        assert!(!disc(0.0, 0.0, 1.0).overlaps(&disc(2.0 + 1e-12, 0.0, 1.0)));
+        assert!(disc(0.0, 0.0, 1.0).overlaps(&disc(2.0 - 1e-5, 0.0, 1.0)));
     }
 
     #[test]
