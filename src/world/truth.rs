@@ -237,13 +237,64 @@ pub fn person_on_blob(
     is_red: impl Fn(&crate::scene::Rgb) -> bool,
 ) -> Option<u32> {
     let qp = occluders(world, None);
+    let [x0, y0, x1, y1] = bbox.map(|v| v as f64);
+    // Every ray passes through the box's pixels or the centroid: only the shapes whose boxes
+    // in the tree meet the pyramid of those rays can be hit, nearest box first.
+    let mut us = (x0, x1 + 1.0);
+    let mut vs = (y0, y1 + 1.0);
+    if centroid.0.is_finite() && centroid.1.is_finite() {
+        us = (us.0.min(centroid.0), us.1.max(centroid.0));
+        vs = (vs.0.min(centroid.1), vs.1.max(centroid.1));
+    }
+    let candidates = in_view(&qp, cam, k, us, vs);
+    vote_on_blob(world, cam, k, bbox, centroid, is_red, |ray| {
+        nearest_of(&candidates, ray)
+    })
+}
+
+/// The nearest hit within [`BLOB_RAY_MAX`] of a ray among `candidates` (from [`in_view`],
+/// nearest box first), as the pipeline's cast finds it; the first found of equals.
+fn nearest_of(
+    candidates: &[(Real, ColliderHandle, &Collider)],
+    ray: &Ray,
+) -> Option<(ColliderHandle, Real)> {
+    let mut best: Option<(ColliderHandle, Real)> = None;
+    for &(nearest, h, c) in candidates {
+        let max = best.map_or(BLOB_RAY_MAX, |b| b.1);
+        if nearest >= max {
+            break;
+        }
+        if let Some(t) = c.shape().cast_ray(c.position(), ray, max, true)
+            && t < max
+        {
+            best = Some((h, t));
+        }
+    }
+    best
+}
+
+/// How far [`person_on_blob`]'s rays reach, m.
+const BLOB_RAY_MAX: Real = 1.0e4;
+
+/// [`person_on_blob`]'s vote, each ray's nearest hit found by `cast`.
+fn vote_on_blob(
+    world: &World,
+    cam: &Pose,
+    k: &Intrinsics,
+    bbox: [u32; 4],
+    centroid: (f64, f64),
+    is_red: impl Fn(&crate::scene::Rgb) -> bool,
+    cast: impl Fn(&Ray) -> Option<(ColliderHandle, Real)>,
+) -> Option<u32> {
+    let [x0, y0, x1, y1] = bbox.map(|v| v as f64);
+    let f = |a: f64, b: f64, n: usize| a + (b + 1.0 - a) * (n as f64 + 0.5) / BLOB_GRID as f64;
     let shirt_hit = |u: f64, v: f64| -> Option<u32> {
         if !(u.is_finite() && v.is_finite()) {
             return None;
         }
         let (left, up) = k.slopes(u, v);
         let dir = cam.rotation * Vector::new(1.0, left as Real, up as Real).normalize();
-        let (h, t) = qp.cast_ray(&Ray::new(cam.translation, dir), 1.0e4, true)?;
+        let (h, t) = cast(&Ray::new(cam.translation, dir))?;
         let id = world.person_of(h)?;
         let p = world.people.iter().find(|p| p.id == id)?;
         let z = (cam.translation.z + dir.z * t) as f64 - super::human::FOOT_CLEARANCE;
@@ -253,11 +304,8 @@ pub fn person_on_blob(
     };
     let mut votes: Vec<(u32, u32)> = Vec::new();
     let centre = shirt_hit(centroid.0, centroid.1);
-    let [x0, y0, x1, y1] = bbox.map(|v| v as f64);
     for i in 0..BLOB_GRID {
         for j in 0..BLOB_GRID {
-            let f =
-                |a: f64, b: f64, n: usize| a + (b + 1.0 - a) * (n as f64 + 0.5) / BLOB_GRID as f64;
             if let Some(id) = shirt_hit(f(x0, x1, i), f(y0, y1, j)) {
                 match votes.iter_mut().find(|e| e.0 == id) {
                     Some(e) => e.1 += 1,
@@ -274,6 +322,62 @@ pub fn person_on_blob(
     }
     votes.sort_by_key(|&(id, n)| (std::cmp::Reverse(n), Some(id) != centre, id));
     votes.first().map(|e| e.0)
+}
+
+/// Slack of [`in_view`]'s planes, m at 1 m from the eye: the rays' directions are rounded to
+/// single precision, some parts in ten million.
+const VIEW_SLACK: Real = 1e-4;
+
+/// The colliders of `qp` (with their handles) whose boxes in its tree are not wholly outside
+/// the pyramid of rays from the camera at `cam` through continuous pixels `u.0..=u.1` by
+/// `v.0..=v.1` (the four planes through the eye that bound those rays, a little widened),
+/// each with the least distance from the eye to its box, nearest first: a ray through those
+/// pixels meets only these, and none nearer than its box.
+fn in_view<'a>(
+    qp: &QueryPipeline<'a>,
+    cam: &Pose,
+    k: &Intrinsics,
+    u: (f64, f64),
+    v: (f64, f64),
+) -> Vec<(Real, ColliderHandle, &'a Collider)> {
+    // Slopes fall as u and v grow (left and up positive).
+    let (left_min, up_min) = k.slopes(u.1, v.1);
+    let (left_max, up_max) = k.slopes(u.0, v.0);
+    let (l0, l1) = (left_min as Real, left_max as Real);
+    let (b0, b1) = (up_min as Real, up_max as Real);
+    // Inward normals in the camera frame (x forward): y >= l0 x, y <= l1 x, z >= b0 x,
+    // z <= b1 x; then in the world.
+    let normals = [
+        Vector::new(-l0, 1.0, 0.0),
+        Vector::new(l1, -1.0, 0.0),
+        Vector::new(-b0, 0.0, 1.0),
+        Vector::new(b1, 0.0, -1.0),
+    ]
+    .map(|n| cam.rotation * n.normalize());
+    let eye = cam.translation;
+    let meets = |b: &Aabb| {
+        normals.iter().all(|n| {
+            // The box's corner farthest along the normal.
+            let far = Vector::select(n.cmpge(Vector::ZERO), b.maxs, b.mins);
+            let reach = (far - eye).length().max(1.0);
+            n.dot(far - eye) >= -VIEW_SLACK * reach
+        })
+    };
+    let mut out: Vec<(Real, ColliderHandle, &'a Collider)> = qp
+        .bvh
+        .leaves(|node| meets(&node.aabb()))
+        .filter_map(|leaf| {
+            let (co, handle) = qp.colliders.get_unknown_gen(leaf)?;
+            if !qp.filter.test(qp.bodies, handle, co) {
+                return None;
+            }
+            let b = qp.bvh.leaf_node(leaf)?.aabb();
+            let gap = (b.mins - eye).max(eye - b.maxs).max(Vector::ZERO);
+            Some(((gap.length() - REGION_SLACK).max(0.0), handle, co))
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
 }
 
 /// The id of the person seen at pixel (u, v) (continuous coordinates) of the camera at `cam`:
@@ -361,6 +465,80 @@ mod tests {
             "shirt at {mid} m is above the camera: cy {} must be above centre",
             t.cy
         );
+    }
+
+    #[test]
+    fn issue16_a_blobs_rays_tried_on_the_shapes_in_view_find_what_the_whole_tree_finds() {
+        // A crowd, half of it in red, among boxes, seen from the robot turned every way.
+        let text = "(name: \"t\", obstacles: [Box(center: (3.0, 1.0), size: (0.6, 0.6, 1.0)), \
+             Box(center: (-2.0, -2.5), size: (1.0, 0.4, 2.0), yaw_deg: 30.0)], \
+             human: (start: (x: 2.0, y: 0.0)), controller: Script([]), \
+             crowd: (count: 60, area: ((-6.0, -6.0), (6.0, 6.0)), seed: 11, look_alike: 0.5))";
+        let scene = load_str(text, Path::new("t.ron")).expect("scene");
+        let w = World::build(&scene).expect("world");
+        let def = crate::scene::CameraDef::default();
+        let k = def.intrinsics();
+        let eye = w.mount_pose(&def.mount);
+        let is_red = |c: &crate::scene::Rgb| c[0] > 0.5 && c[1] < 0.3 && c[2] < 0.3;
+        let qp = occluders(&w, None);
+        let mut seed = 3u64;
+        let mut next = |n: u32| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) % n as u64) as u32
+        };
+        let (mut found, mut culled, mut all, mut hits) = (0, 0, 0, 0);
+        for turn in 0..36 {
+            let yaw = Rotation::from_rotation_z((turn as Real * 10.0).to_radians());
+            let cam = Pose::from_parts(yaw * eye.translation, yaw * eye.rotation);
+            for _ in 0..40 {
+                let (x0, y0) = (next(k.width), next(k.height));
+                let (x1, y1) = (
+                    x0 + next(80).min(k.width - 1 - x0),
+                    y0 + next(120).min(k.height - 1 - y0),
+                );
+                let centroid = (
+                    x0 as f64 + (x1 - x0) as f64 * 0.4,
+                    y0 as f64 + (y1 - y0) as f64 * 0.6,
+                );
+                let bbox = [x0, y0, x1, y1];
+                let fast = person_on_blob(&w, &cam, &k, bbox, centroid, is_red);
+                let whole = vote_on_blob(&w, &cam, &k, bbox, centroid, is_red, |ray| {
+                    qp.cast_ray(ray, BLOB_RAY_MAX, true)
+                });
+                assert_eq!(fast, whole, "turn {turn}, box {bbox:?}");
+                found += usize::from(fast.is_some());
+                let u = (x0 as f64, x1 as f64 + 1.0);
+                let v = (y0 as f64, y1 as f64 + 1.0);
+                let candidates = in_view(&qp, &cam, &k, u, v);
+                // Ray by ray too: the same shape at the same distance, to the bit.
+                for i in 0..=8 {
+                    for j in 0..=8 {
+                        let uu = u.0 + (u.1 - u.0) * i as f64 / 8.0;
+                        let vv = v.0 + (v.1 - v.0) * j as f64 / 8.0;
+                        let (left, up) = k.slopes(uu, vv);
+                        let dir =
+                            cam.rotation * Vector::new(1.0, left as Real, up as Real).normalize();
+                        let ray = Ray::new(cam.translation, dir);
+                        let expected = qp.cast_ray(&ray, BLOB_RAY_MAX, true);
+                        assert_eq!(
+                            nearest_of(&candidates, &ray),
+                            expected,
+                            "turn {turn}, ({uu}, {vv})"
+                        );
+                        hits += usize::from(expected.is_some());
+                    }
+                }
+                culled += candidates.len();
+                all += qp
+                    .intersect_aabb_conservative(Aabb::new(Vector::splat(-1e3), Vector::splat(1e3)))
+                    .count();
+            }
+        }
+        // Enough boxes lie on red shirts to mean something, and the pyramid leaves most out.
+        assert!(found > 100 && hits > 20_000, "{found} {hits}");
+        assert!(culled * 4 < all, "{culled} of {all}");
     }
 
     #[test]
