@@ -19,11 +19,16 @@ pub struct Return {
     pub x: f64,
     /// Position in the robot frame, m (left).
     pub y: f64,
-    /// Bearing from the robot's heading, rad, counter-clockwise positive.
-    pub bearing: f64,
 }
 
 impl Return {
+    /// Bearing from the robot's heading, rad, counter-clockwise positive: worked out when
+    /// asked for (most returns are never asked, and re-placing a scan each tick would
+    /// otherwise take an arctangent per point).
+    pub fn bearing(&self) -> f64 {
+        self.y.atan2(self.x)
+    }
+
     /// Distance from the robot's origin, m.
     pub fn norm(&self) -> f64 {
         self.x.hypot(self.y)
@@ -98,7 +103,6 @@ pub fn place(points: &[LaserPoint], laser: Pose2) -> Vec<Return> {
             range: (x - laser.x).hypot(y - laser.y),
             x,
             y,
-            bearing: y.atan2(x),
         });
     }
     out
@@ -120,7 +124,7 @@ pub fn without_person(returns: &[Return], person: Option<(f64, f64)>, radius: f6
 /// The nearest return within `range` of the laser and within `sector` rad of the heading: the
 /// obstacle in the way of a robot driving forward. Its index into `returns`.
 pub fn blocking(returns: &[Return], range: f64, sector: f64) -> Option<usize> {
-    nearest(returns, |r| r.range <= range && r.bearing.abs() <= sector)
+    nearest(returns, |r| r.range <= range && r.bearing().abs() <= sector)
 }
 
 /// The nearest return within `range` of the laser that lies within `half_width` of the
@@ -202,7 +206,7 @@ impl Obstacle {
     /// Bearing of a point, unwrapped around the seed's bearing so that an obstacle never
     /// straddles the +-pi seam.
     fn unwrapped(&self, r: &Return) -> f64 {
-        self.seed.bearing + wrap_angle(r.bearing - self.seed.bearing)
+        self.seed.bearing() + wrap_angle(r.bearing() - self.seed.bearing())
     }
 
     /// The edge points: the returns of smallest (rightmost) and largest (leftmost) bearing
@@ -265,7 +269,7 @@ pub fn choose_side(obstacle: &Obstacle, goal: Option<(f64, f64)>, all: &[Return]
     let free = |from: f64, sign: f64| {
         all.iter()
             .filter(|r| {
-                let d = sign * wrap_angle(r.bearing - from);
+                let d = sign * wrap_angle(r.bearing() - from);
                 d > 0.0 && d <= window
             })
             .map(Return::norm)
@@ -424,8 +428,8 @@ mod tests {
             let (right, left) = ob.edges();
             let b = d.1.atan2(d.0);
             match side {
-                Side::Left => assert!(b > left.bearing),
-                Side::Right => assert!(b < right.bearing),
+                Side::Left => assert!(b > left.bearing()),
+                Side::Right => assert!(b < right.bearing()),
             }
         }
     }

@@ -474,7 +474,7 @@ impl Follower {
         if self.state != State::Avoid {
             let cause = Cause::Obstacle {
                 range: ob.seed.range,
-                bearing: ob.seed.bearing,
+                bearing: ob.seed.bearing(),
                 side,
                 dummy: (x, y),
             };

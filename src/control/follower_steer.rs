@@ -376,7 +376,7 @@ impl Follower {
         };
         let cause = Cause::Steer {
             range: seed.range,
-            bearing: seed.bearing,
+            bearing: seed.bearing(),
             by: name,
         };
         self.vfh = vfh::VfhMemory::default();

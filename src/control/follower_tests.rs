@@ -331,17 +331,25 @@ fn dummy_point_is_on_the_side_nearer_the_target_and_clears_the_edge() {
         let d = avoiding(&mut f, target, &s);
         let pts = points(&s);
         let edge = if left {
-            pts.iter().max_by(|a, b| a.bearing.total_cmp(&b.bearing))
+            pts.iter()
+                .max_by(|a, b| a.bearing().total_cmp(&b.bearing()))
         } else {
-            pts.iter().min_by(|a, b| a.bearing.total_cmp(&b.bearing))
+            pts.iter()
+                .min_by(|a, b| a.bearing().total_cmp(&b.bearing()))
         }
         .copied()
         .expect("the face is seen");
         let b = d.1.atan2(d.0);
         if left {
-            assert!(d.1 > 0.0 && b > edge.bearing, "{d:?} not left of {edge:?}");
+            assert!(
+                d.1 > 0.0 && b > edge.bearing(),
+                "{d:?} not left of {edge:?}"
+            );
         } else {
-            assert!(d.1 < 0.0 && b < edge.bearing, "{d:?} not right of {edge:?}");
+            assert!(
+                d.1 < 0.0 && b < edge.bearing(),
+                "{d:?} not right of {edge:?}"
+            );
         }
         assert!(
             edge.distance_to(d) >= clearance,
@@ -784,7 +792,6 @@ fn returns_at(pts: &[(f64, f64)]) -> Vec<crate::control::avoid::Return> {
             range: x.hypot(y),
             x,
             y,
-            bearing: y.atan2(x),
         })
         .collect()
 }
@@ -984,7 +991,6 @@ fn ret(x: f64, y: f64) -> Return {
         range: lx.hypot(ly),
         x,
         y,
-        bearing: y.atan2(x),
     }
 }
 

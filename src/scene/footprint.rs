@@ -172,7 +172,7 @@ mod tests {
         };
         let mut shortcuts = 0;
         for _ in 0..20_000 {
-            let mut shape = |next: &mut dyn FnMut() -> f64| {
+            let shape = |next: &mut dyn FnMut() -> f64| {
                 let c = [4.0 * next() - 2.0, 4.0 * next() - 2.0];
                 if next() < 0.5 {
                     disc(c[0], c[1], 0.05 + next())
