@@ -71,6 +71,10 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
 /// that one of them meets.
 const REGION_SLACK: Real = 0.01;
 
+/// How much wider than its shape's box [`shirt_truth_of`] takes an occluder's box when it tries
+/// a ray on the box before the shape, m.
+const BOX_SLACK: Real = 1e-3;
+
 /// What blocks the camera's view: obstacles and people (the one looked at excluded).
 fn occluders(world: &World, except: Option<ColliderHandle>) -> QueryPipeline<'_> {
     let filter = QueryFilter::default().groups(InteractionGroups::new(
@@ -109,9 +113,11 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
     )
     .loosened(REGION_SLACK);
     let qp = occluders(world, Some(human.collider));
-    let candidates: Vec<&Collider> = qp
+    // Each with its box a millimetre wider: a ray that misses the box (rounding aside) misses
+    // the shape, and the box's slab test costs a fraction of the shape's cast.
+    let candidates: Vec<(Aabb, &Collider)> = qp
         .intersect_aabb_conservative(region)
-        .map(|(_, c)| c)
+        .map(|(_, c)| (c.compute_aabb().loosened(BOX_SLACK), c))
         .collect();
 
     let da = std::f64::consts::TAU / AROUND as f64;
@@ -156,9 +162,10 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
             facing_area += w;
             let ray = Ray::new(eye, (p - eye) / dist as Real);
             let max = (dist - 1e-3) as Real;
-            let blocked = candidates
-                .iter()
-                .any(|c| c.shape().cast_ray(c.position(), &ray, max, true).is_some());
+            let blocked = candidates.iter().any(|(b, c)| {
+                b.cast_local_ray(&ray, max + BOX_SLACK, true).is_some()
+                    && c.shape().cast_ray(c.position(), &ray, max, true).is_some()
+            });
             if blocked {
                 continue;
             }
@@ -187,16 +194,25 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
         // Grazing the silhouette: fall back to the distance to the axis minus the radius.
         (((hx - eye.x as f64).powi(2) + (hy - eye.y as f64).powi(2)).sqrt() - r).max(0.0)
     });
-    let seen = &mut seen[..n_seen];
-    seen.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let seen = &seen[..n_seen];
+    // Nearest first, equal distances in sample order (as a stable sort by distance leaves
+    // them, so the weights add up in the same order), by integer keys: the distances' total
+    // order as signed integers, then the sample's place.
+    let mut order = [(0i64, 0u16); AROUND * UP];
+    for (k, (slot, &(d, _))) in order.iter_mut().zip(seen.iter()).enumerate() {
+        *slot = (total_key(d), k as u16);
+    }
+    let order = &mut order[..n_seen];
+    order.sort_unstable();
     let mut acc = 0.0;
-    let range = seen
+    let range = order
         .iter()
+        .map(|&(_, k)| seen[k as usize])
         .find(|(_, w)| {
             acc += w;
             acc >= seen_area / 2.0
         })
-        .map_or(surface_range, |(d, _)| *d);
+        .map_or(surface_range, |(d, _)| d);
     let hit = eye + dir * surface_range as Real;
     let base = world.robot_base_pose();
     let local = base.inverse_transform_point(hit);
@@ -394,6 +410,13 @@ pub fn person_at(world: &World, cam: &Pose, k: &Intrinsics, u: f64, v: f64) -> O
     world.person_of(h)
 }
 
+/// An integer whose order is `f64::total_cmp`'s: the bits, the magnitude's flipped for
+/// negative numbers.
+fn total_key(d: f64) -> i64 {
+    let bits = d.to_bits() as i64;
+    bits ^ (((bits >> 63) as u64) >> 1) as i64
+}
+
 /// Distance along a ray (unit `dir`) to its first entry into the infinite vertical cylinder of
 /// radius `r` about `axis`.
 fn ray_cylinder(o: Vector, dir: Vector, axis: (f64, f64), r: f64) -> Option<f64> {
@@ -539,6 +562,28 @@ mod tests {
         // Enough boxes lie on red shirts to mean something, and the pyramid leaves most out.
         assert!(found > 100 && hits > 20_000, "{found} {hits}");
         assert!(culled * 4 < all, "{culled} of {all}");
+    }
+
+    #[test]
+    fn the_integer_keys_order_distances_as_total_cmp_does() {
+        let values = [
+            -f64::INFINITY,
+            -3.5,
+            -1e-300,
+            -0.0,
+            0.0,
+            1e-300,
+            0.25,
+            0.25,
+            1.0,
+            7.0,
+            f64::INFINITY,
+        ];
+        for a in values {
+            for b in values {
+                assert_eq!(total_key(a).cmp(&total_key(b)), a.total_cmp(&b), "{a} {b}");
+            }
+        }
     }
 
     #[test]
