@@ -48,8 +48,35 @@ impl Return {
 /// `range_min`; finite ranges under `range_min` are treated the same way.
 pub fn returns(scan: &LaserScan, laser: Pose2) -> Vec<Return> {
     let mut local = Vec::new();
-    laser_points(scan, &mut local);
+    laser_points(scan, &mut RayTrig::default(), &mut local);
     place(&local, laser)
+}
+
+/// The cosine and sine of every ray's angle in a scan's layout, kept from scan to scan: a
+/// laser's scans share their angles, so the follower works them out once, not per point per
+/// scan.
+#[derive(Debug, Clone, Default)]
+pub struct RayTrig {
+    /// The layout the table is for: first angle's and increment's bits, rays.
+    layout: (u32, u32, usize),
+    table: Vec<(f64, f64)>,
+}
+
+impl RayTrig {
+    /// (cos, sin) of each ray's angle of `scan` (NaN for a non-finite angle).
+    fn of(&mut self, scan: &LaserScan) -> &[(f64, f64)] {
+        let n = scan.ranges.len();
+        let layout = (scan.angle_min.to_bits(), scan.angle_increment.to_bits(), n);
+        if layout != self.layout || self.table.len() != n {
+            self.layout = layout;
+            self.table.clear();
+            self.table.extend((0..n).map(|i| {
+                let a = f64::from(scan.angle(i));
+                (a.cos(), a.sin())
+            }));
+        }
+        &self.table
+    }
 }
 
 /// A usable return in the laser's own frame: (ray index, x, y), m. A scan's are the same at
@@ -57,8 +84,8 @@ pub fn returns(scan: &LaserScan, laser: Pose2) -> Vec<Return> {
 pub type LaserPoint = (usize, f64, f64);
 
 /// The first half of [`returns`]: the usable rays of `scan` as points in the laser's frame,
-/// into `out` (cleared first).
-pub fn laser_points(scan: &LaserScan, out: &mut Vec<LaserPoint>) {
+/// into `out` (cleared first); `trig` keeps the rays' directions between calls.
+pub fn laser_points(scan: &LaserScan, trig: &mut RayTrig, out: &mut Vec<LaserPoint>) {
     out.clear();
     let range_min = if scan.range_min.is_finite() {
         f64::from(scan.range_min).max(0.0)
@@ -71,7 +98,8 @@ pub fn laser_points(scan: &LaserScan, out: &mut Vec<LaserPoint>) {
         f64::from(scan.range_max)
     };
     out.reserve(scan.ranges.len());
-    for (i, &r) in scan.ranges.iter().enumerate() {
+    let trig = trig.of(scan);
+    for (i, (&r, &(cos, sin))) in scan.ranges.iter().zip(trig).enumerate() {
         let r = f64::from(r);
         let r = if r.is_nan() || r == f64::INFINITY || r > range_max {
             continue;
@@ -81,11 +109,11 @@ pub fn laser_points(scan: &LaserScan, out: &mut Vec<LaserPoint>) {
         } else {
             r
         };
-        let a = f64::from(scan.angle(i));
-        if !a.is_finite() {
+        // A finite angle's cosine is finite; a non-finite angle's is NaN.
+        if !cos.is_finite() {
             continue;
         }
-        out.push((i, r * a.cos(), r * a.sin()));
+        out.push((i, r * cos, r * sin));
     }
 }
 

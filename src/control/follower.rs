@@ -53,6 +53,8 @@ pub struct Follower {
     scan_ref: Option<(f64, Pose2)>,
     /// That scan's usable rays in the laser frame, worked out when it is first seen.
     scan_points: Vec<avoid::LaserPoint>,
+    /// The scan layout's ray directions, for `scan_points`.
+    ray_trig: avoid::RayTrig,
     /// The dummy point being driven to (odometry frame) and the side it passes on.
     dummy: Option<((f64, f64), Side)>,
     /// The side of the last plan given up on and when: the next plans within
@@ -107,6 +109,7 @@ impl Follower {
             search_dir: 1.0,
             scan_ref: None,
             scan_points: Vec::new(),
+            ray_trig: avoid::RayTrig::default(),
             dummy: None,
             gave_up: None,
             avoid_since: 0.0,
@@ -227,7 +230,7 @@ impl Follower {
         let (x, y) = odom.inverse_transform_point(at.x, at.y);
         let moved = Pose2::new(x, y, wrap_angle(at.yaw - odom.yaw));
         if new_scan {
-            avoid::laser_points(scan, &mut self.scan_points);
+            avoid::laser_points(scan, &mut self.ray_trig, &mut self.scan_points);
         }
         let returns = avoid::place(&self.scan_points, moved.compose(&scan.frame));
         if new_scan {
