@@ -12,6 +12,24 @@ pub fn wrap_angle(a: f64) -> f64 {
     r
 }
 
+/// `dx.hypot(dy)` compared with `limit`, as `partial_cmp` compares them, mostly without the
+/// square root: where the squares differ by more than a part in a billion (their rounding is
+/// a few parts in 10^16, the hypotenuse's under one unit in the last place), they decide;
+/// near the limit, and for limits too small or large to square, the hypotenuse does.
+pub fn hypot_cmp(dx: f64, dy: f64, limit: f64) -> Option<std::cmp::Ordering> {
+    let d2 = dx * dx + dy * dy;
+    if (1e-145..=1e145).contains(&limit) && d2.is_finite() {
+        let l2 = limit * limit;
+        if d2 < l2 * (1.0 - 1e-9) {
+            return Some(std::cmp::Ordering::Less);
+        }
+        if d2 > l2 * (1.0 + 1e-9) {
+            return Some(std::cmp::Ordering::Greater);
+        }
+    }
+    dx.hypot(dy).partial_cmp(&limit)
+}
+
 /// A pose on the floor: position (m) and heading (rad, counter-clockwise from +x).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Pose2 {
@@ -56,6 +74,53 @@ impl Pose2 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_squares_compare_hypotenuses_as_the_square_root_does() {
+        let mut seed = 5u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..200_000 {
+            let (dx, dy) = (20.0 * next() - 10.0, 20.0 * next() - 10.0);
+            // Limits far off, near and at the hypotenuse itself (one ulp either side).
+            let h = dx.hypot(dy);
+            let far = 15.0 * next();
+            for limit in [
+                far,
+                h,
+                h.next_up(),
+                h.next_down(),
+                h * (1.0 + 1e-10),
+                0.0,
+                -1.0,
+            ] {
+                assert_eq!(
+                    hypot_cmp(dx, dy, limit),
+                    h.partial_cmp(&limit),
+                    "{dx} {dy} {limit}"
+                );
+            }
+        }
+        for (dx, dy, limit) in [
+            (f64::NAN, 0.0, 1.0),
+            (f64::INFINITY, 0.0, 1.0),
+            (1e200, 1e200, 1e201),
+            (1e-200, 0.0, 1e-201),
+            (1e-160, 0.0, 1e-160),
+            (3.0, 4.0, f64::INFINITY),
+            (3.0, 4.0, f64::NAN),
+        ] {
+            assert_eq!(
+                hypot_cmp(dx, dy, limit),
+                dx.hypot(dy).partial_cmp(&limit),
+                "{dx} {dy} {limit}"
+            );
+        }
+    }
+
     use super::*;
     use std::f64::consts::PI;
 

@@ -5,23 +5,50 @@
 //! y left, REP 103). Bearings are counter-clockwise positive, measured from the robot's heading
 //! at the robot's origin; ranges used against thresholds are measured from the laser.
 
-use crate::geom::{Pose2, wrap_angle};
+use crate::geom::{Pose2, hypot_cmp, wrap_angle};
 use crate::types::LaserScan;
+use std::cmp::Ordering;
 
 /// One usable laser return, moved into the robot's current base frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Return {
     /// Index of the ray in the scan.
     pub index: usize,
-    /// Distance from the laser's current position, m.
-    pub range: f64,
     /// Position in the robot frame, m (forward).
     pub x: f64,
     /// Position in the robot frame, m (left).
     pub y: f64,
+    /// The offset from the laser's current position, m (robot frame): its length is the
+    /// range.
+    pub from_laser: (f64, f64),
 }
 
 impl Return {
+    /// A return at robot-frame (x, y) seen by a laser at robot-frame `laser`.
+    pub fn new(index: usize, x: f64, y: f64, laser: (f64, f64)) -> Self {
+        Return {
+            index,
+            x,
+            y,
+            from_laser: (x - laser.0, y - laser.1),
+        }
+    }
+
+    /// Distance from the laser's current position, m: worked out when asked for (most
+    /// returns are only compared with a distance: [`Return::within`]).
+    pub fn range(&self) -> f64 {
+        self.from_laser.0.hypot(self.from_laser.1)
+    }
+
+    /// Whether the range is at most `limit` (`range() <= limit`, mostly without its square
+    /// root).
+    pub fn within(&self, limit: f64) -> bool {
+        matches!(
+            hypot_cmp(self.from_laser.0, self.from_laser.1, limit),
+            Some(Ordering::Less | Ordering::Equal)
+        )
+    }
+
     /// Bearing from the robot's heading, rad, counter-clockwise positive: worked out when
     /// asked for (most returns are never asked, and re-placing a scan each tick would
     /// otherwise take an arctangent per point).
@@ -126,12 +153,7 @@ pub fn place(points: &[LaserPoint], laser: Pose2) -> Vec<Return> {
         if !(x.is_finite() && y.is_finite()) {
             continue;
         }
-        out.push(Return {
-            index,
-            range: (x - laser.x).hypot(y - laser.y),
-            x,
-            y,
-        });
+        out.push(Return::new(index, x, y, (laser.x, laser.y)));
     }
     out
 }
@@ -142,7 +164,7 @@ pub fn without_person(returns: &[Return], person: Option<(f64, f64)>, radius: f6
     match person {
         Some(p) => returns
             .iter()
-            .filter(|r| r.distance_to(p) > radius)
+            .filter(|r| hypot_cmp(r.x - p.0, r.y - p.1, radius) == Some(Ordering::Greater))
             .copied()
             .collect(),
         None => returns.to_vec(),
@@ -152,7 +174,7 @@ pub fn without_person(returns: &[Return], person: Option<(f64, f64)>, radius: f6
 /// The nearest return within `range` of the laser and within `sector` rad of the heading: the
 /// obstacle in the way of a robot driving forward. Its index into `returns`.
 pub fn blocking(returns: &[Return], range: f64, sector: f64) -> Option<usize> {
-    nearest(returns, |r| r.range <= range && r.bearing().abs() <= sector)
+    nearest(returns, |r| r.within(range) && r.bearing().abs() <= sector)
 }
 
 /// The nearest return within `range` of the laser that lies within `half_width` of the
@@ -179,7 +201,7 @@ pub fn on_path(to: (f64, f64), range: f64, half_width: f64) -> Option<impl Fn(&R
     Some(move |r: &Return| {
         let along = r.x * ux + r.y * uy;
         let across = (-r.x * uy + r.y * ux).abs();
-        r.range <= range && along > 0.0 && along <= len + half_width && across < half_width
+        r.within(range) && along > 0.0 && along <= len + half_width && across < half_width
     })
 }
 
@@ -188,14 +210,17 @@ pub fn on_path(to: (f64, f64), range: f64, half_width: f64) -> Option<impl Fn(&R
 pub fn hard_stop(returns: &[Return], stop_distance: f64, half_width: f64) -> bool {
     returns
         .iter()
-        .any(|r| r.range <= stop_distance && r.x > 0.0 && r.y.abs() <= half_width)
+        .any(|r| r.within(stop_distance) && r.x > 0.0 && r.y.abs() <= half_width)
 }
 
 fn nearest(returns: &[Return], pred: impl Fn(&Return) -> bool) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for (i, r) in returns.iter().enumerate() {
-        if pred(r) && best.is_none_or(|(_, d)| r.range < d) {
-            best = Some((i, r.range));
+        if pred(r) {
+            let range = r.range();
+            if best.is_none_or(|(_, d)| range < d) {
+                best = Some((i, range));
+            }
         }
     }
     best.map(|b| b.0)
@@ -396,7 +421,7 @@ mod tests {
         let got = returns(&scan(r), Pose2::default());
         assert_eq!(got.len(), 2);
         assert_eq!(got[0].index, 20);
-        assert!((got[0].range - 0.02).abs() < 1e-6);
+        assert!((got[0].range() - 0.02).abs() < 1e-6);
         assert_eq!(got[1].index, 40);
         assert!(got.iter().all(|p| p.x.is_finite() && p.y.is_finite()));
     }
@@ -407,7 +432,7 @@ mod tests {
         r[90] = 1.0; // straight ahead of the laser
         let got = returns(&scan(r), Pose2::new(0.17, 0.0, 0.0));
         assert!((got[0].x - 1.17).abs() < 1e-6 && got[0].y.abs() < 1e-6);
-        assert!((got[0].range - 1.0).abs() < 1e-6);
+        assert!((got[0].range() - 1.0).abs() < 1e-6);
     }
 
     #[test]

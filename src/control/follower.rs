@@ -476,7 +476,7 @@ impl Follower {
         let (x, y) = odom.transform_point(px, py);
         if self.state != State::Avoid {
             let cause = Cause::Obstacle {
-                range: ob.seed.range,
+                range: ob.seed.range(),
                 bearing: ob.seed.bearing(),
                 side,
                 dummy: (x, y),

@@ -159,7 +159,7 @@ impl FrontWatch {
         points.extend(
             returns
                 .iter()
-                .filter(|r| r.range <= reach)
+                .filter(|r| r.within(reach))
                 .map(|r| odom.transform_point(r.x, r.y)),
         );
         self.scans.push_back((stamp, points));
@@ -351,12 +351,11 @@ impl Follower {
         let mut best: Option<(usize, f64)> = None;
         for (i, r) in returns.iter().enumerate() {
             let ahead = r.x - fp.front;
-            if r.y.abs() <= fp.half_width
-                && r.x > fp.back
-                && ahead <= range
-                && best.is_none_or(|(_, d)| r.range < d)
-            {
-                best = Some((i, r.range));
+            if r.y.abs() <= fp.half_width && r.x > fp.back && ahead <= range {
+                let range = r.range();
+                if best.is_none_or(|(_, d)| range < d) {
+                    best = Some((i, range));
+                }
             }
         }
         best.map(|b| b.0)
@@ -375,7 +374,7 @@ impl Follower {
             _ => "the potential field",
         };
         let cause = Cause::Steer {
-            range: seed.range,
+            range: seed.range(),
             bearing: seed.bearing(),
             by: name,
         };

@@ -787,12 +787,7 @@ fn issue_7_commands_ramp_but_the_hard_stop_does_not() {
 fn returns_at(pts: &[(f64, f64)]) -> Vec<crate::control::avoid::Return> {
     pts.iter()
         .enumerate()
-        .map(|(index, &(x, y))| crate::control::avoid::Return {
-            index,
-            range: x.hypot(y),
-            x,
-            y,
-        })
+        .map(|(index, &(x, y))| crate::control::avoid::Return::new(index, x, y, (0.0, 0.0)))
         .collect()
 }
 
@@ -985,13 +980,7 @@ fn avoid_ends_when_the_target_comes_within_the_follow_distance() {
 
 /// A return at robot-frame `(x, y)` seen from a laser at (0.17, 0).
 fn ret(x: f64, y: f64) -> Return {
-    let (lx, ly) = (x - 0.17, y);
-    Return {
-        index: 0,
-        range: lx.hypot(ly),
-        x,
-        y,
-    }
+    Return::new(0, x, y, (0.17, 0.0))
 }
 
 #[test]
