@@ -6,6 +6,9 @@
 //! one-pixel linear ramp across the edge.
 
 use image::{Rgb, RgbImage};
+use std::cmp::Ordering;
+
+use crate::geom::hypot_cmp;
 
 /// An axis-aligned pixel rectangle, `x0..x1` by `y0..y1` (exclusive ends).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,6 +85,13 @@ impl Rect {
 
 /// Distance from `(px, py)` to the segment `a`-`b`, px.
 pub fn seg_dist(px: f64, py: f64, a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (ex, ey) = seg_offset(px, py, a, b);
+    ex.hypot(ey)
+}
+
+/// The offset from the nearest point of segment a-b to (px, py): its length is
+/// [`seg_dist`].
+fn seg_offset(px: f64, py: f64, a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 {
@@ -89,7 +99,7 @@ pub fn seg_dist(px: f64, py: f64, a: (f64, f64), b: (f64, f64)) -> f64 {
     } else {
         0.0
     };
-    (px - a.0 - t * dx).hypot(py - a.1 - t * dy)
+    (px - a.0 - t * dx, py - a.1 - t * dy)
 }
 
 /// Signed distance to a convex polygon (either winding), px: exact near the edges, an
@@ -229,9 +239,14 @@ impl Mask {
                 if !self.clip.contains(x, y) {
                     continue;
                 }
-                let d = seg_dist(x as f64 + 0.5, y as f64 + 0.5, a, b);
-                let c = (reach - d).clamp(0.0, 1.0) as f32;
                 let i = ((y - self.clip.y0) * self.clip.w() + (x - self.clip.x0)) as usize;
+                // Covered already, or at least `reach` off (no coverage): nothing to add, and
+                // no square root taken to find it out.
+                let (ex, ey) = seg_offset(x as f64 + 0.5, y as f64 + 0.5, a, b);
+                if self.cov[i] >= 1.0 || hypot_cmp(ex, ey, reach) != Some(Ordering::Less) {
+                    continue;
+                }
+                let c = (reach - ex.hypot(ey)).clamp(0.0, 1.0) as f32;
                 if c > self.cov[i] {
                     self.cov[i] = c;
                 }
