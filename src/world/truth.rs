@@ -72,8 +72,10 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
 const REGION_SLACK: Real = 0.01;
 
 /// How much wider than its shape's box [`shirt_truth_of`] takes an occluder's box when it tries
-/// a ray on the box before the shape, m.
-const BOX_SLACK: Real = 1e-3;
+/// a ray on the box before the shape, m: parry casts rays on cylinders by GJK, which can
+/// report a hit some millimetres past a post's rim (5 mm seen in `slalom_posts`), and the box
+/// must never overrule the cast.
+const BOX_SLACK: Real = 0.02;
 
 /// What blocks the camera's view: obstacles and people (the one looked at excluded).
 fn occluders(world: &World, except: Option<ColliderHandle>) -> QueryPipeline<'_> {
@@ -113,8 +115,8 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
     )
     .loosened(REGION_SLACK);
     let qp = occluders(world, Some(human.collider));
-    // Each with its box a millimetre wider: a ray that misses the box (rounding aside) misses
-    // the shape, and the box's slab test costs a fraction of the shape's cast.
+    // Each with its box a little wider ([`BOX_SLACK`]): a ray that misses that box misses the
+    // shape, and the box's slab test costs a fraction of the shape's cast.
     let candidates: Vec<(Aabb, &Collider)> = qp
         .intersect_aabb_conservative(region)
         .map(|(_, c)| (c.compute_aabb().loosened(BOX_SLACK), c))
@@ -562,6 +564,70 @@ mod tests {
         // Enough boxes lie on red shirts to mean something, and the pyramid leaves most out.
         assert!(found > 100 && hits > 20_000, "{found} {hits}");
         assert!(culled * 4 < all, "{culled} of {all}");
+    }
+
+    #[test]
+    fn an_occluders_widened_box_never_overrules_its_shapes_cast() {
+        // Rays from the camera's height at a post's rim and a box's edges from all round:
+        // whenever the shape's cast hits, so does the widened box's.
+        // Cylinders stood up on z as the world's are (parry's stand along y).
+        let up = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        let shapes = [
+            (
+                SharedShape::cylinder(0.5, 0.125),
+                Pose::from_parts(Vector::new(2.0, 0.0, 0.5), up),
+            ),
+            (
+                SharedShape::cylinder(0.9, 0.3),
+                Pose::from_parts(Vector::new(2.0, 0.0, 0.9), up),
+            ),
+            (
+                SharedShape::cuboid(0.3, 0.2, 0.5),
+                Pose::from_translation(Vector::new(2.0, 0.0, 0.5)),
+            ),
+        ];
+        let mut seed = 9u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as Real / (1u64 << 53) as Real
+        };
+        let (mut hits, mut past_box, mut worst) = (0, 0, 0.0 as Real);
+        for (shape, pose) in &shapes {
+            let (pose, at) = (*pose, &pose.translation);
+            let aabb = shape.compute_aabb(&pose);
+            for _ in 0..20_000 {
+                let a = next() * std::f32::consts::TAU;
+                let far = 0.5 + 2.5 * next();
+                let origin =
+                    *at + Vector::new(far * a.cos(), far * a.sin(), 0.2 + 0.4 * next() - at.z);
+                // Aimed at a point near the top rim or an edge, within a few centimetres.
+                let top = aabb.maxs.z + 0.05 * (next() - 0.5);
+                let side = aabb.mins.x + (aabb.maxs.x - aabb.mins.x) * next();
+                let target = Vector::new(side, at.y + 0.4 * (next() - 0.5), top);
+                let dir = (target - origin).normalize();
+                let ray = Ray::new(origin, dir);
+                let max = (target - origin).length() + 0.3;
+                if let Some(t) = shape.cast_ray(&pose, &ray, max, true) {
+                    hits += 1;
+                    let p = ray.point_at(t);
+                    past_box += usize::from(!aabb.contains_local_point(p));
+                    worst = worst.max((p.z - aabb.maxs.z).max(0.0));
+                    let wide = aabb.loosened(BOX_SLACK);
+                    assert!(
+                        wide.cast_local_ray(&ray, max + BOX_SLACK, true).is_some(),
+                        "{ray:?} hits the shape at {p:?} outside {wide:?}"
+                    );
+                }
+            }
+        }
+        // parry's cylinder casts land millimetres past the rim (6 mm here): a box widened by a
+        // millimetre would overrule them.
+        assert!(
+            hits > 10_000 && past_box > 0 && worst > 2e-3,
+            "{hits} {past_box} {worst}"
+        );
     }
 
     #[test]
