@@ -8,7 +8,7 @@ use crate::control::avoid::{self, Return};
 use crate::control::cause::{AvoidEnd, Cause};
 use crate::control::safety::{self, Action, Situation};
 use crate::control::{WheelCommand, potential, vfh};
-use crate::geom::{Pose2, wrap_angle};
+use crate::geom::{Pose2, hypot_cmp, wrap_angle};
 use crate::scene::AvoidanceDef;
 
 /// The person's last position (odometry frame), velocity (m/s) and frame time (s).
@@ -255,13 +255,39 @@ impl FrontWatch {
         if self.scans.len() < 3 {
             return None;
         }
-        let not_person =
-            |q: &(f64, f64)| person.is_none_or(|((x, y), apart)| (q.0 - x).hypot(q.1 - y) > apart);
+        let not_person = |q: &(f64, f64)| {
+            person.is_none_or(|((x, y), apart)| {
+                hypot_cmp(q.0 - x, q.1 - y, apart) == Some(std::cmp::Ordering::Greater)
+            })
+        };
+        // In the sector: ahead, and within the half angle. Ahead (x > 0) an arctangent lies
+        // within (-pi/2, pi/2) and rounds to no more than FRAC_PI_2: with a half angle that
+        // wide only a NaN is outside, and no arctangent is needed.
+        let in_sector = |q: &(f64, f64)| {
+            q.0 > 0.0
+                && if WATCH_HALF_ANGLE >= std::f64::consts::FRAC_PI_2 {
+                    !q.1.is_nan()
+                } else {
+                    q.1.atan2(q.0).abs() <= WATCH_HALF_ANGLE
+                }
+        };
         let nearest = |pts: &[(f64, f64)]| {
-            pts.iter()
-                .map(|p| odom.inverse_transform_point(p.0, p.1))
-                .filter(|q| q.0 > 0.0 && q.1.atan2(q.0).abs() <= WATCH_HALF_ANGLE)
-                .filter(not_person)
+            let seen = || {
+                pts.iter()
+                    .map(|p| odom.inverse_transform_point(p.0, p.1))
+                    .filter(in_sector)
+                    .filter(not_person)
+            };
+            // The least square first; then the distances (square roots) of only those whose
+            // squares are within a part in a billion of it, in scan order, the first of
+            // equals kept: the same nearest as taking every distance (the squares' rounding
+            // is some parts in 10^16).
+            let least = seen()
+                .map(|q| q.0 * q.0 + q.1 * q.1)
+                .fold(f64::INFINITY, f64::min);
+            let near = least * (1.0 + 1e-9) + 1e-300;
+            seen()
+                .filter(|q| !(q.0 * q.0 + q.1 * q.1 > near))
                 .map(|q| (q.0.hypot(q.1), q))
                 .fold(None, |best: Option<(f64, (f64, f64))>, c| {
                     if best.is_none_or(|b| c.0 < b.0) {
