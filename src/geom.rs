@@ -30,6 +30,14 @@ pub fn hypot_cmp(dx: f64, dy: f64, limit: f64) -> Option<std::cmp::Ordering> {
     dx.hypot(dy).partial_cmp(&limit)
 }
 
+/// `dx.hypot(dy) <= limit`, by [`hypot_cmp`] (mostly without the square root).
+pub fn hypot_at_most(dx: f64, dy: f64, limit: f64) -> bool {
+    matches!(
+        hypot_cmp(dx, dy, limit),
+        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+    )
+}
+
 /// A pose on the floor: position (m) and heading (rad, counter-clockwise from +x).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Pose2 {

@@ -5,7 +5,7 @@
 //! y left, REP 103). Bearings are counter-clockwise positive, measured from the robot's heading
 //! at the robot's origin; ranges used against thresholds are measured from the laser.
 
-use crate::geom::{Pose2, hypot_cmp, wrap_angle};
+use crate::geom::{Pose2, hypot_at_most, hypot_cmp, wrap_angle};
 use crate::types::LaserScan;
 use std::cmp::Ordering;
 
@@ -43,10 +43,7 @@ impl Return {
     /// Whether the range is at most `limit` (`range() <= limit`, mostly without its square
     /// root).
     pub fn within(&self, limit: f64) -> bool {
-        matches!(
-            hypot_cmp(self.from_laser.0, self.from_laser.1, limit),
-            Some(Ordering::Less | Ordering::Equal)
-        )
+        hypot_at_most(self.from_laser.0, self.from_laser.1, limit)
     }
 
     /// Bearing from the robot's heading, rad, counter-clockwise positive: worked out when

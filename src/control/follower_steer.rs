@@ -8,7 +8,7 @@ use crate::control::avoid::{self, Return};
 use crate::control::cause::{AvoidEnd, Cause};
 use crate::control::safety::{self, Action, Situation};
 use crate::control::{WheelCommand, potential, vfh};
-use crate::geom::{Pose2, hypot_cmp, wrap_angle};
+use crate::geom::{Pose2, hypot_at_most, hypot_cmp, wrap_angle};
 use crate::scene::AvoidanceDef;
 
 /// The person's last position (odometry frame), velocity (m/s) and frame time (s).
@@ -74,10 +74,18 @@ impl Unseen {
         returns: &[Return],
     ) {
         let laser = odom.compose(&mount);
+        // In front of the laser (x > 0) the arctangent lies within +-FRAC_PI_2 (rounded): a
+        // view at least that wide holds it without working it out.
+        let wide =
+            angle_min <= -std::f64::consts::FRAC_PI_2 && angle_max >= std::f64::consts::FRAC_PI_2;
         let in_view = |p: &(f64, f64)| {
             let (x, y) = laser.inverse_transform_point(p.0, p.1);
-            let a = y.atan2(x);
-            x.hypot(y) <= range_max && a >= angle_min && a <= angle_max
+            hypot_at_most(x, y, range_max) && {
+                (wide && x > 0.0 && !y.is_nan()) || {
+                    let a = y.atan2(x);
+                    a >= angle_min && a <= angle_max
+                }
+            }
         };
         // the expired scans go first (the last one's buffer is reused), then what this scan
         // sees goes from the rest
@@ -96,7 +104,7 @@ impl Unseen {
         points.extend(
             returns
                 .iter()
-                .filter(|r| r.x.hypot(r.y) <= UNSEEN_REACH)
+                .filter(|r| hypot_at_most(r.x, r.y, UNSEEN_REACH))
                 .map(|r| odom.transform_point(r.x, r.y)),
         );
         self.scans.push_back((stamp, points));
