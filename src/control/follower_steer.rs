@@ -295,7 +295,9 @@ impl FrontWatch {
                 .fold(f64::INFINITY, f64::min);
             let near = least * (1.0 + 1e-9) + 1e-300;
             seen()
-                .filter(|q| !(q.0 * q.0 + q.1 * q.1 > near))
+                .filter(|q| {
+                    (q.0 * q.0 + q.1 * q.1).partial_cmp(&near) != Some(std::cmp::Ordering::Greater)
+                })
                 .map(|q| (q.0.hypot(q.1), q))
                 .fold(None, |best: Option<(f64, (f64, f64))>, c| {
                     if best.is_none_or(|b| c.0 < b.0) {

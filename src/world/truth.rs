@@ -593,7 +593,7 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as Real / (1u64 << 53) as Real
         };
-        let (mut hits, mut past_box, mut worst) = (0, 0, 0.0 as Real);
+        let (mut hits, mut past_box, mut worst): (usize, usize, Real) = (0, 0, 0.0);
         for (shape, pose) in &shapes {
             let (pose, at) = (*pose, &pose.translation);
             let aabb = shape.compute_aabb(&pose);
