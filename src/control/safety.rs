@@ -156,10 +156,12 @@ fn sweep_of(
 }
 
 /// `x.floor()`, by the CPU's truncation to an integer where that is the same (x non-negative
-/// and below 2^52): without SSE4.1 the sweep's floors are calls into the runtime.
+/// and below 2^52): without SSE4.1 the sweep's floors are calls into the runtime. Through a
+/// signed integer, which x86-64 converts in one instruction each way (an unsigned one takes
+/// several).
 fn floor(x: f64) -> f64 {
     if (0.0..4.5e15).contains(&x) {
-        (x as u64) as f64
+        (x as i64) as f64
     } else {
         x.floor()
     }
@@ -208,7 +210,9 @@ pub fn first_contact(
         // sample early, so that rounding never starts it late).
         let mut k = if v != 0.0 {
             let ahead = (p.0 - reach - limit) / v.abs();
-            (floor(ahead * per_second) - 1.0).max(1.0) as usize
+            // (at least 1; through a signed integer, which only a sample past every other
+            // could tell apart, and the loop stops before those)
+            (floor(ahead * per_second) - 1.0).max(1.0) as i64 as usize
         } else {
             1
         };
@@ -247,7 +251,8 @@ pub fn first_contact(
             let lead = (c2.sqrt() - limit - 1e-9) / speed;
             let next = floor(k as f64 + lead * per_second);
             k = if next > k as f64 {
-                next.min(first as f64) as usize
+                // non-negative and whole, at most `first`: exact through a signed integer
+                next.min(first as f64) as i64 as usize
             } else {
                 k + 1
             };
