@@ -32,7 +32,10 @@
 //! over the last two scans (a walker crossing): `crowd_crossing` alone changed (it passes,
 //! ending 1.018 m from the person against 1.011 m; the static scenes re-plan as before).
 //! Then `crowd_behind` added (issue 16: the rear sonar ring keeps a back-off off a bystander in
-//! the laser's blind sector); the ring is off by default, so no other scene changed.
+//! the laser's blind sector); the ring is off by default, so no other scene changed. Then the
+//! camera's ground truth casts rays on cylinders exactly (`world::rays`, as the laser did;
+//! parry's GJK cast lands millimetres past a post's rim): `slalom_posts`' `vision.csv` changed
+//! in the ground-truth columns of 33 rows (its path, detections and metrics did not).
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet

@@ -60,6 +60,7 @@ use serde::ser::{SerializeSeq, Serializer};
 use crate::geom::Pose2;
 use crate::scene::LaserDef;
 pub use crate::types::LaserScan;
+use crate::world::rays::cast_cylinder;
 use crate::world::{GROUP_HUMAN, GROUP_OBSTACLE, GROUP_ROBOT, World};
 
 /// Mixed into the scene seed so that the laser's noise stream differs from every other user of
@@ -316,40 +317,6 @@ impl Laser {
             };
         }
     }
-}
-
-/// The first time a ray (in the cylinder's local frame, where its axis is y) meets the solid
-/// cylinder, within `max`: 0 when the ray starts inside, else the nearer of the side and the
-/// cap it enters through. Exact, in place of parry's iterative (GJK) cast.
-pub fn cast_cylinder(cyl: &Cylinder, ray: &Ray, max: Real) -> Option<Real> {
-    let (o, d) = (ray.origin, ray.dir);
-    let (h, r) = (cyl.half_height, cyl.radius);
-    let c = o.x * o.x + o.z * o.z - r * r;
-    if c <= 0.0 && o.y.abs() <= h {
-        return Some(0.0);
-    }
-    let mut best: Option<Real> = None;
-    // The side: |(o + t d)_xz| = r, the nearer root, where the point lies between the caps.
-    let a = d.x * d.x + d.z * d.z;
-    if a > 0.0 && c > 0.0 {
-        let b = o.x * d.x + o.z * d.z;
-        let disc = b * b - a * c;
-        if b < 0.0 && disc >= 0.0 {
-            let t = (-b - disc.sqrt()) / a;
-            if t <= max && (o.y + t * d.y).abs() <= h {
-                best = Some(t);
-            }
-        }
-    }
-    // The cap facing the origin, when the origin is beyond it.
-    if o.y.abs() > h && d.y != 0.0 && d.y * o.y < 0.0 {
-        let t = (h.copysign(o.y) - o.y) / d.y;
-        let (px, pz) = (o.x + t * d.x, o.z + t * d.z);
-        if t <= max && px * px + pz * pz <= r * r && best.is_none_or(|b| t < b) {
-            best = Some(t);
-        }
-    }
-    best
 }
 
 /// The arc of bearings (start, length; rad) that holds every bearing in `b`, when they fit in

@@ -12,6 +12,7 @@ use rapier3d::prelude::*;
 use crate::scene::{RobotDef, SonarDef};
 use crate::sensors::laser::ray_groups;
 use crate::world::World;
+use crate::world::rays::cast_nearest;
 
 /// The ring: where each beam starts (robot base frame, m) and the unit directions of its
 /// three rays in that frame (its axis and half the cone to either side), worked out once
@@ -99,7 +100,7 @@ impl Sonar {
                     0.0,
                 );
                 let Some((_, t)) =
-                    qp.cast_ray(&Ray::new(origin, dir), self.range_max as Real, true)
+                    cast_nearest(&qp, &Ray::new(origin, dir), self.range_max as Real)
                 else {
                     continue;
                 };

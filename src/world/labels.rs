@@ -65,7 +65,7 @@ pub fn label_image(world: &World, cam: &Pose, k: &Intrinsics) -> Vec<u16> {
             }
             if id != 0 {
                 let ray = Ray::new(eye, d);
-                if qp.cast_ray(&ray, best as Real, true).is_some() {
+                if super::rays::cast_nearest(&qp, &ray, best as Real).is_some() {
                     id = 0;
                 }
             }

@@ -8,6 +8,7 @@ pub mod build;
 pub mod crowd;
 pub mod human;
 pub mod labels;
+pub mod rays;
 pub mod robot;
 pub mod statics;
 pub mod tiles;

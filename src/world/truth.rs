@@ -5,6 +5,7 @@
 use rapier3d::prelude::*;
 use serde::Serialize;
 
+use super::rays::{cast_collider, cast_nearest};
 use super::{BodyParts, GROUP_HUMAN, GROUP_OBSTACLE, Human, World};
 use crate::types::Intrinsics;
 
@@ -72,10 +73,9 @@ pub fn shirt_truth(world: &World, cam: &Pose, k: &Intrinsics) -> Option<ShirtTru
 const REGION_SLACK: Real = 0.01;
 
 /// How much wider than its shape's box [`shirt_truth_of`] takes an occluder's box when it tries
-/// a ray on the box before the shape, m: parry casts rays on cylinders by GJK, which can
-/// report a hit some millimetres past a post's rim (5 mm seen in `slalom_posts`), and the box
-/// must never overrule the cast.
-const BOX_SLACK: Real = 0.02;
+/// a ray on the box before the shape, m: the casts ([`cast_collider`]) land within rounding of
+/// the shape, and the box must never overrule them.
+const BOX_SLACK: Real = 1e-3;
 
 /// What blocks the camera's view: obstacles and people (the one looked at excluded).
 fn occluders(world: &World, except: Option<ColliderHandle>) -> QueryPipeline<'_> {
@@ -116,7 +116,8 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
     .loosened(REGION_SLACK);
     let qp = occluders(world, Some(human.collider));
     // Each with its box a little wider ([`BOX_SLACK`]): a ray that misses that box misses the
-    // shape, and the box's slab test costs a fraction of the shape's cast.
+    // shape, and the box's slab test costs a fraction of the shape's cast (cylinders cast
+    // exactly: `rays`).
     let candidates: Vec<(Aabb, &Collider)> = qp
         .intersect_aabb_conservative(region)
         .map(|(_, c)| (c.compute_aabb().loosened(BOX_SLACK), c))
@@ -166,7 +167,7 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
             let max = (dist - 1e-3) as Real;
             let blocked = candidates.iter().any(|(b, c)| {
                 b.cast_local_ray(&ray, max + BOX_SLACK, true).is_some()
-                    && c.shape().cast_ray(c.position(), &ray, max, true).is_some()
+                    && cast_collider(c, &ray, max).is_some()
             });
             if blocked {
                 continue;
@@ -282,7 +283,7 @@ fn nearest_of(
         if nearest >= max {
             break;
         }
-        if let Some(t) = c.shape().cast_ray(c.position(), ray, max, true)
+        if let Some(t) = cast_collider(c, ray, max)
             && t < max
         {
             best = Some((h, t));
@@ -408,7 +409,7 @@ pub fn person_at(world: &World, cam: &Pose, k: &Intrinsics, u: f64, v: f64) -> O
     let (left, up) = k.slopes(u, v);
     let dir = cam.rotation * Vector::new(1.0, left as Real, up as Real).normalize();
     let qp = occluders(world, None);
-    let (h, _) = qp.cast_ray(&Ray::new(cam.translation, dir), 1.0e4, true)?;
+    let (h, _) = cast_nearest(&qp, &Ray::new(cam.translation, dir), 1.0e4)?;
     world.person_of(h)
 }
 
@@ -530,7 +531,7 @@ mod tests {
                 let bbox = [x0, y0, x1, y1];
                 let fast = person_on_blob(&w, &cam, &k, bbox, centroid, is_red);
                 let whole = vote_on_blob(&w, &cam, &k, bbox, centroid, is_red, |ray| {
-                    qp.cast_ray(ray, BLOB_RAY_MAX, true)
+                    cast_nearest(&qp, ray, BLOB_RAY_MAX)
                 });
                 assert_eq!(fast, whole, "turn {turn}, box {bbox:?}");
                 found += usize::from(fast.is_some());
@@ -546,7 +547,7 @@ mod tests {
                         let dir =
                             cam.rotation * Vector::new(1.0, left as Real, up as Real).normalize();
                         let ray = Ray::new(cam.translation, dir);
-                        let expected = qp.cast_ray(&ray, BLOB_RAY_MAX, true);
+                        let expected = cast_nearest(&qp, &ray, BLOB_RAY_MAX);
                         assert_eq!(
                             nearest_of(&candidates, &ray),
                             expected,
@@ -567,24 +568,20 @@ mod tests {
     }
 
     #[test]
-    fn an_occluders_widened_box_never_overrules_its_shapes_cast() {
-        // Rays from the camera's height at a post's rim and a box's edges from all round:
-        // whenever the shape's cast hits, so does the widened box's.
+    fn the_exact_casts_stay_in_an_occluders_box_where_parrys_cylinder_casts_do_not() {
+        // Rays from the camera's heights at posts' rims and a box's edges from all round.
         // Cylinders stood up on z as the world's are (parry's stand along y).
         let up = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
-        let shapes = [
-            (
-                SharedShape::cylinder(0.5, 0.125),
-                Pose::from_parts(Vector::new(2.0, 0.0, 0.5), up),
-            ),
-            (
-                SharedShape::cylinder(0.9, 0.3),
-                Pose::from_parts(Vector::new(2.0, 0.0, 0.9), up),
-            ),
-            (
-                SharedShape::cuboid(0.3, 0.2, 0.5),
-                Pose::from_translation(Vector::new(2.0, 0.0, 0.5)),
-            ),
+        let colliders = [
+            ColliderBuilder::cylinder(0.5, 0.125)
+                .position(Pose::from_parts(Vector::new(2.0, 0.0, 0.5), up))
+                .build(),
+            ColliderBuilder::cylinder(0.9, 0.3)
+                .position(Pose::from_parts(Vector::new(2.0, 0.0, 0.9), up))
+                .build(),
+            ColliderBuilder::cuboid(0.3, 0.2, 0.5)
+                .translation(Vector::new(2.0, 0.0, 0.5))
+                .build(),
         ];
         let mut seed = 9u64;
         let mut next = || {
@@ -593,40 +590,48 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as Real / (1u64 << 53) as Real
         };
-        let (mut hits, mut past_box, mut worst): (usize, usize, Real) = (0, 0, 0.0);
-        for (shape, pose) in &shapes {
-            let (pose, at) = (*pose, &pose.translation);
-            let aabb = shape.compute_aabb(&pose);
+        let past = |aabb: &Aabb, p: Vector| {
+            (aabb.mins - p)
+                .max(p - aabb.maxs)
+                .max(Vector::ZERO)
+                .max_element()
+        };
+        let (mut hits, mut parry_worst, mut exact_worst): (usize, Real, Real) = (0, 0.0, 0.0);
+        for co in &colliders {
+            let (pose, at) = (co.position(), co.translation());
+            let aabb = co.compute_aabb();
             for _ in 0..20_000 {
                 let a = next() * std::f32::consts::TAU;
                 let far = 0.5 + 2.5 * next();
                 let origin =
-                    *at + Vector::new(far * a.cos(), far * a.sin(), 0.2 + 0.4 * next() - at.z);
+                    at + Vector::new(far * a.cos(), far * a.sin(), 0.2 + 0.4 * next() - at.z);
                 // Aimed at a point near the top rim or an edge, within a few centimetres.
                 let top = aabb.maxs.z + 0.05 * (next() - 0.5);
                 let side = aabb.mins.x + (aabb.maxs.x - aabb.mins.x) * next();
                 let target = Vector::new(side, at.y + 0.4 * (next() - 0.5), top);
-                let dir = (target - origin).normalize();
-                let ray = Ray::new(origin, dir);
+                let ray = Ray::new(origin, (target - origin).normalize());
                 let max = (target - origin).length() + 0.3;
-                if let Some(t) = shape.cast_ray(&pose, &ray, max, true) {
+                if let Some(t) = co.shape().cast_ray(pose, &ray, max, true) {
+                    parry_worst = parry_worst.max(past(&aabb, ray.point_at(t)));
+                }
+                if let Some(t) = cast_collider(co, &ray, max) {
                     hits += 1;
                     let p = ray.point_at(t);
-                    past_box += usize::from(!aabb.contains_local_point(p));
-                    worst = worst.max((p.z - aabb.maxs.z).max(0.0));
+                    exact_worst = exact_worst.max(past(&aabb, p));
                     let wide = aabb.loosened(BOX_SLACK);
                     assert!(
                         wide.cast_local_ray(&ray, max + BOX_SLACK, true).is_some(),
-                        "{ray:?} hits the shape at {p:?} outside {wide:?}"
+                        "{ray:?} meets the collider at {p:?} outside {wide:?}"
                     );
                 }
             }
         }
-        // parry's cylinder casts land millimetres past the rim (6 mm here): a box widened by a
-        // millimetre would overrule them.
+        // parry's GJK casts land millimetres past a cylinder's rim (6 mm here, 5 mm above a
+        // post in `slalom_posts`); the exact ones within rounding of the box.
+        assert!(hits > 10_000, "{hits}");
         assert!(
-            hits > 10_000 && past_box > 0 && worst > 2e-3,
-            "{hits} {past_box} {worst}"
+            parry_worst > 2e-3 && exact_worst < 1e-4,
+            "{parry_worst} {exact_worst}"
         );
     }
 
