@@ -22,12 +22,27 @@ pub struct ObstacleGrid {
     starts: Vec<u32>,
     items: Vec<u32>,
     obstacles: Vec<ColliderHandle>,
+    /// Each obstacle's box, [`BOX_SLACK`] wider (they never move).
+    boxes: Vec<Aabb>,
     reach: f64,
 }
+
+/// How much wider than an obstacle's box the grid keeps it, m: a point farther than that from
+/// the box is farther from the obstacle than from the box, rounding aside.
+const BOX_SLACK: Real = 1e-3;
 
 impl ObstacleGrid {
     /// Indexes `obstacles` (fixed colliders in `physics`) for queries of at most `reach` m.
     pub fn build(physics: &PhysicsWorld, obstacles: &[ColliderHandle], reach: f64) -> ObstacleGrid {
+        let aabbs: Vec<Aabb> = obstacles
+            .iter()
+            .map(|&h| {
+                physics.colliders.get(h).map_or(
+                    Aabb::new(Vector::splat(Real::MAX), Vector::splat(Real::MAX)),
+                    |c| c.compute_aabb().loosened(BOX_SLACK),
+                )
+            })
+            .collect();
         let boxes: Vec<(usize, [f64; 4])> = obstacles
             .iter()
             .enumerate()
@@ -47,6 +62,7 @@ impl ObstacleGrid {
             .collect();
         let mut grid = ObstacleGrid {
             obstacles: obstacles.to_vec(),
+            boxes: aabbs,
             reach,
             cell: CELL,
             ..ObstacleGrid::default()
@@ -129,6 +145,14 @@ impl ObstacleGrid {
         let (from, to) = (self.starts[c] as usize, self.starts[c + 1] as usize);
         let mut best: Option<(Real, PointProjection)> = None;
         for &i in &self.items[from..to] {
+            // An obstacle whose (widened) box lies beyond the limit, or beyond the nearest
+            // found so far, is no nearer than its box: it cannot be the answer, and its
+            // projection is not worked out.
+            let b = &self.boxes[i as usize];
+            let off = (b.mins - at).max(at - b.maxs).max(Vector::ZERO).length();
+            if off > max || best.is_some_and(|(d, _)| off > d) {
+                continue;
+            }
             let Some(col) = physics.colliders.get(self.obstacles[i as usize]) else {
                 continue;
             };
