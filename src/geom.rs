@@ -38,6 +38,19 @@ pub fn hypot_at_most(dx: f64, dy: f64, limit: f64) -> bool {
     )
 }
 
+/// A repeatable stream of numbers in [0, 1) for tests: a 64-bit linear congruential generator
+/// (Knuth's MMIX constants), the top 53 bits of each state.
+#[cfg(test)]
+pub(crate) fn test_stream(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 /// A pose on the floor: position (m) and heading (rad, counter-clockwise from +x).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Pose2 {
@@ -84,13 +97,7 @@ impl Pose2 {
 mod tests {
     #[test]
     fn the_squares_compare_hypotenuses_as_the_square_root_does() {
-        let mut seed = 5u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = super::test_stream(5);
         for _ in 0..200_000 {
             let (dx, dy) = (20.0 * next() - 10.0, 20.0 * next() - 10.0);
             // Limits far off, near and at the hypotenuse itself (one ulp either side).

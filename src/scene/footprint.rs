@@ -163,13 +163,7 @@ mod tests {
     #[test]
     fn the_bounding_discs_shortcut_agrees_with_the_exact_tests() {
         // Shapes a little apart, touching, and a little into each other, at every turn.
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::geom::test_stream(7);
         let mut shortcuts = 0;
         for _ in 0..20_000 {
             let shape = |next: &mut dyn FnMut() -> f64| {

@@ -507,13 +507,8 @@ mod tests {
         let eye = w.mount_pose(&def.mount);
         let is_red = |c: &crate::scene::Rgb| c[0] > 0.5 && c[1] < 0.3 && c[2] < 0.3;
         let qp = occluders(&w, None);
-        let mut seed = 3u64;
-        let mut next = |n: u32| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 33) % n as u64) as u32
-        };
+        let mut u = crate::geom::test_stream(3);
+        let mut next = |n: u32| (u() * n as f64) as u32;
         let (mut found, mut culled, mut all, mut hits) = (0, 0, 0, 0);
         for turn in 0..36 {
             let yaw = Rotation::from_rotation_z((turn as Real * 10.0).to_radians());
@@ -583,13 +578,8 @@ mod tests {
                 .translation(Vector::new(2.0, 0.0, 0.5))
                 .build(),
         ];
-        let mut seed = 9u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as Real / (1u64 << 53) as Real
-        };
+        let mut u = crate::geom::test_stream(9);
+        let mut next = || u() as Real;
         let past = |aabb: &Aabb, p: Vector| {
             (aabb.mins - p)
                 .max(p - aabb.maxs)
