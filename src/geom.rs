@@ -38,6 +38,16 @@ pub fn hypot_at_most(dx: f64, dy: f64, limit: f64) -> bool {
     )
 }
 
+/// `dx.hypot(dy) > limit`, by [`hypot_cmp`].
+pub fn hypot_exceeds(dx: f64, dy: f64, limit: f64) -> bool {
+    hypot_cmp(dx, dy, limit) == Some(std::cmp::Ordering::Greater)
+}
+
+/// `dx.hypot(dy) < limit`, by [`hypot_cmp`].
+pub fn hypot_under(dx: f64, dy: f64, limit: f64) -> bool {
+    hypot_cmp(dx, dy, limit) == Some(std::cmp::Ordering::Less)
+}
+
 /// A repeatable stream of numbers in [0, 1) for tests: a 64-bit linear congruential generator
 /// (Knuth's MMIX constants), the top 53 bits of each state.
 #[cfg(test)]

@@ -5,9 +5,8 @@
 //! y left, REP 103). Bearings are counter-clockwise positive, measured from the robot's heading
 //! at the robot's origin; ranges used against thresholds are measured from the laser.
 
-use crate::geom::{Pose2, hypot_at_most, hypot_cmp, wrap_angle};
+use crate::geom::{Pose2, hypot_at_most, hypot_exceeds, wrap_angle};
 use crate::types::LaserScan;
-use std::cmp::Ordering;
 
 /// One usable laser return, moved into the robot's current base frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -161,7 +160,7 @@ pub fn without_person(returns: &[Return], person: Option<(f64, f64)>, radius: f6
     match person {
         Some(p) => returns
             .iter()
-            .filter(|r| hypot_cmp(r.x - p.0, r.y - p.1, radius) == Some(Ordering::Greater))
+            .filter(|r| hypot_exceeds(r.x - p.0, r.y - p.1, radius))
             .copied()
             .collect(),
         None => returns.to_vec(),

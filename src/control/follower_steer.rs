@@ -8,7 +8,7 @@ use crate::control::avoid::{self, Return};
 use crate::control::cause::{AvoidEnd, Cause};
 use crate::control::safety::{self, Action, Situation};
 use crate::control::{WheelCommand, potential, vfh};
-use crate::geom::{Pose2, hypot_at_most, hypot_cmp, wrap_angle};
+use crate::geom::{Pose2, hypot_at_most, hypot_exceeds, wrap_angle};
 use crate::scene::AvoidanceDef;
 
 /// The person's last position (odometry frame), velocity (m/s) and frame time (s).
@@ -39,6 +39,8 @@ const MAX_WALKING_PACE: f64 = 3.0;
 /// Half the sector ahead watched for something walking at the robot, rad (90 degrees: the
 /// front half, front corners included, where a walker meets a standing robot).
 const WATCH_HALF_ANGLE: f64 = std::f64::consts::FRAC_PI_2;
+// `FrontWatch::approaching` takes everything ahead as within the half angle.
+const _: () = assert!(WATCH_HALF_ANGLE >= std::f64::consts::FRAC_PI_2);
 
 /// How long points that went out of the laser's view are remembered, s.
 const UNSEEN_SECONDS: f64 = 1.0;
@@ -264,21 +266,12 @@ impl FrontWatch {
             return None;
         }
         let not_person = |q: &(f64, f64)| {
-            person.is_none_or(|((x, y), apart)| {
-                hypot_cmp(q.0 - x, q.1 - y, apart) == Some(std::cmp::Ordering::Greater)
-            })
+            person.is_none_or(|((x, y), apart)| hypot_exceeds(q.0 - x, q.1 - y, apart))
         };
         // In the sector: ahead, and within the half angle. Ahead (x > 0) an arctangent lies
-        // within (-pi/2, pi/2) and rounds to no more than FRAC_PI_2: with a half angle that
-        // wide only a NaN is outside, and no arctangent is needed.
-        let in_sector = |q: &(f64, f64)| {
-            q.0 > 0.0
-                && if WATCH_HALF_ANGLE >= std::f64::consts::FRAC_PI_2 {
-                    !q.1.is_nan()
-                } else {
-                    q.1.atan2(q.0).abs() <= WATCH_HALF_ANGLE
-                }
-        };
+        // within (-pi/2, pi/2) and rounds to no more than FRAC_PI_2, and the half angle is
+        // that wide (checked where it is defined): only a NaN is outside.
+        let in_sector = |q: &(f64, f64)| q.0 > 0.0 && !q.1.is_nan();
         let nearest = |pts: &[(f64, f64)]| {
             let seen = || {
                 pts.iter()

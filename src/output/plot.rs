@@ -244,10 +244,8 @@ fn draw_path(
                 last = Some(p);
             }
             // Drop points closer than half a pixel to the last one kept: a run logs every step.
-            Some(q)
-                if crate::geom::hypot_cmp(p.0 - q.0, p.1 - q.1, 0.5)
-                    == Some(std::cmp::Ordering::Less)
-                    && i + 1 < pts.len() => {}
+            Some(q) if crate::geom::hypot_under(p.0 - q.0, p.1 - q.1, 0.5) && i + 1 < pts.len() => {
+            }
             Some(q) => {
                 mask.segment(q, p, 1.0);
                 last = Some(p);

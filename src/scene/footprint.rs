@@ -71,7 +71,9 @@ impl Shape {
     pub(crate) fn overlaps(&self, other: &Shape) -> bool {
         // Bounding discs farther apart than their radii (with room for rounding, far more
         // than the exact tests' own and far less than [`TOUCH`]) cannot overlap: most pairs a
-        // crowd's placing tries end here, without a square root or a turn.
+        // crowd's placing tries end here, without a square root or a turn. (A pre-filter
+        // with the exact test behind it, so plain squares: `geom::hypot_cmp`'s checks cost
+        // more here than they save.)
         let ((ca, ba), (cb, bb)) = (self.bound(), other.bound());
         let (dx, dy) = (ca[0] - cb[0], ca[1] - cb[1]);
         let reach = ba + bb;
@@ -79,6 +81,15 @@ impl Shape {
             return false;
         }
         self.overlaps_exactly(other)
+    }
+
+    /// A disc holding the shape: its centre and a radius no smaller than its farthest point's
+    /// distance (a rectangle's half extents summed).
+    fn bound(&self) -> ([f64; 2], f64) {
+        match *self {
+            Shape::Disc { c, r } => (c, r),
+            Shape::Rect { c, half, .. } => (c, half[0].abs() + half[1].abs()),
+        }
     }
 
     /// [`Shape::overlaps`] without the bounding discs' shortcut.
@@ -120,17 +131,6 @@ impl Shape {
                     dist < ra + rb - TOUCH
                 })
             }
-        }
-    }
-}
-
-impl Shape {
-    /// A disc holding the shape: its centre and a radius no smaller than its farthest point's
-    /// distance (a rectangle's half extents summed).
-    fn bound(&self) -> ([f64; 2], f64) {
-        match *self {
-            Shape::Disc { c, r } => (c, r),
-            Shape::Rect { c, half, .. } => (c, half[0].abs() + half[1].abs()),
         }
     }
 }

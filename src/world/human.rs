@@ -433,7 +433,7 @@ impl Human {
             self.moved = (0.0, 0.0);
             return None;
         }
-        if crate::geom::hypot_cmp(vx, vy, 1e-3) == Some(std::cmp::Ordering::Greater) {
+        if crate::geom::hypot_exceeds(vx, vy, 1e-3) {
             self.facing = Some((vx, vy));
         }
         // With room all round (nothing within the step and a margin), the body moves as

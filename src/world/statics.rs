@@ -149,7 +149,7 @@ impl ObstacleGrid {
             // found so far, is no nearer than its box: it cannot be the answer, and its
             // projection is not worked out.
             let b = &self.boxes[i as usize];
-            let off = (b.mins - at).max(at - b.maxs).max(Vector::ZERO).length();
+            let off = b.distance_to_local_point(at, true);
             if off > max || best.is_some_and(|(d, _)| off > d) {
                 continue;
             }

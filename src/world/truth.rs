@@ -390,9 +390,12 @@ fn in_view<'a>(
             if !qp.filter.test(qp.bodies, handle, co) {
                 return None;
             }
-            let b = qp.bvh.leaf_node(leaf)?.aabb();
-            let gap = (b.mins - eye).max(eye - b.maxs).max(Vector::ZERO);
-            Some(((gap.length() - REGION_SLACK).max(0.0), handle, co))
+            let gap = qp
+                .bvh
+                .leaf_node(leaf)?
+                .aabb()
+                .distance_to_local_point(eye, true);
+            Some(((gap - REGION_SLACK).max(0.0), handle, co))
         })
         .collect();
     out.sort_by(|a, b| a.0.total_cmp(&b.0));

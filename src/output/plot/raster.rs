@@ -6,9 +6,8 @@
 //! one-pixel linear ramp across the edge.
 
 use image::{Rgb, RgbImage};
-use std::cmp::Ordering;
 
-use crate::geom::hypot_cmp;
+use crate::geom::hypot_under;
 
 /// An axis-aligned pixel rectangle, `x0..x1` by `y0..y1` (exclusive ends).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -243,7 +242,7 @@ impl Mask {
                 // Covered already, or at least `reach` off (no coverage): nothing to add, and
                 // no square root taken to find it out.
                 let (ex, ey) = seg_offset(x as f64 + 0.5, y as f64 + 0.5, a, b);
-                if self.cov[i] >= 1.0 || hypot_cmp(ex, ey, reach) != Some(Ordering::Less) {
+                if self.cov[i] >= 1.0 || !hypot_under(ex, ey, reach) {
                     continue;
                 }
                 let c = (reach - ex.hypot(ey)).clamp(0.0, 1.0) as f32;
