@@ -2,24 +2,43 @@
 
 use std::fmt::Write as _;
 
-use super::{BenchReport, Check, Variant, VariantReport, targets};
+use super::{BenchReport, Check, Figure, Variant, VariantReport, targets};
+
+/// `f` of two variants' runs, taken within each round (runs next to each other, on the
+/// machine as it was then), then the median over the rounds; `None` when no round ran both.
+fn per_round(
+    rounds: &[Vec<VariantReport>],
+    a: Variant,
+    b: Variant,
+    f: &dyn Fn(&VariantReport, &VariantReport) -> Option<f64>,
+) -> Option<f64> {
+    let values = rounds
+        .iter()
+        .filter_map(|round| {
+            let find = |v: Variant| round.iter().find(|r| r.variant == v);
+            f(find(a)?, find(b)?)
+        })
+        .collect();
+    median(values)
+}
+
+/// The ratio of `f` between variants `num` and `den`, per round, the median over the rounds.
+fn ratio(
+    rounds: &[Vec<VariantReport>],
+    num: Variant,
+    den: Variant,
+    f: &dyn Fn(&VariantReport) -> Option<f64>,
+) -> Option<f64> {
+    per_round(rounds, num, den, &|n, d| Some(f(n)? / f(d)?))
+}
 
 /// The targets of issue 8 against the variants that ran.
 pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
     use targets::*;
     let rows = median_rows(rounds);
     let get = |v: Variant| rows.iter().find(|r| r.variant == v);
-    // A ratio between two variants, taken within each round (runs next to each other, on the
-    // machine as it was then) and then the median over the rounds.
     let paired = |num: Variant, den: Variant, f: &dyn Fn(&VariantReport) -> Option<f64>| {
-        let ratios = rounds
-            .iter()
-            .filter_map(|round| {
-                let find = |v: Variant| round.iter().find(|r| r.variant == v);
-                Some(f(find(num)?)? / f(find(den)?)?)
-            })
-            .collect();
-        median(ratios)
+        ratio(rounds, num, den, f)
     };
     let mut checks = Vec::new();
     let mut at_least = |what: &str, value: f64, min: f64| {
@@ -102,6 +121,85 @@ pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
     checks
 }
 
+/// What a crowd costs, reported beside the targets and not judged (issue 16): the wall-time
+/// ratios of the crowds run with the oracle (the simulation's own share, nothing rendered),
+/// and what one bystander adds to one physics step, camera on and off: the extra wall time
+/// of the crowd's run over the one-person run of the same round, divided by the bystanders
+/// and the run's physics steps.
+pub fn figures(rounds: &[Vec<VariantReport>]) -> Vec<Figure> {
+    let wall = |r: &VariantReport| Some(r.wall_seconds);
+    let mut out = Vec::new();
+    for (crowd, one, what) in [
+        (
+            Variant::People50Oracle,
+            Variant::Oracle,
+            "50 people / 1, oracle",
+        ),
+        (
+            Variant::People200Oracle,
+            Variant::Oracle,
+            "200 people / 1, oracle",
+        ),
+    ] {
+        if let Some(value) = ratio(rounds, crowd, one, &wall) {
+            out.push(Figure {
+                what: format!("wall time, {what}"),
+                value,
+                unit: "x",
+            });
+        }
+    }
+    for (crowd, one, what) in [
+        (Variant::People50, Variant::Standard, "50 people, camera"),
+        (Variant::People200, Variant::Standard, "200 people, camera"),
+        (
+            Variant::People50Oracle,
+            Variant::Oracle,
+            "50 people, oracle",
+        ),
+        (
+            Variant::People200Oracle,
+            Variant::Oracle,
+            "200 people, oracle",
+        ),
+    ] {
+        let bystanders = crowd.people().unwrap_or(1).saturating_sub(1) as f64;
+        let per_step = |c: &VariantReport, o: &VariantReport| {
+            let steps = c.stages.iter().find(|s| s.stage == "physics")?.calls as f64;
+            (steps > 0.0 && bystanders > 0.0)
+                .then(|| (c.wall_seconds - o.wall_seconds) / (bystanders * steps) * 1e6)
+        };
+        if let Some(value) = per_round(rounds, crowd, one, &per_step) {
+            out.push(Figure {
+                what: format!("wall per bystander-step, {what}"),
+                value,
+                unit: "us",
+            });
+        }
+    }
+    // What the targets leave a bystander per step: the extra wall time they allow over the
+    // one-person run, over the bystanders and the steps.
+    for (crowd, max, what) in [
+        (Variant::People50, targets::PEOPLE_50_RATIO, "50 people"),
+        (Variant::People200, targets::PEOPLE_200_RATIO, "200 people"),
+    ] {
+        let bystanders = crowd.people().unwrap_or(1).saturating_sub(1) as f64;
+        let budget = |c: &VariantReport, o: &VariantReport| {
+            let steps = c.stages.iter().find(|s| s.stage == "physics")?.calls as f64;
+            (steps > 0.0 && bystanders > 0.0)
+                .then(|| (max - 1.0) * o.wall_seconds / (bystanders * steps) * 1e6)
+        };
+        if let Some(value) = per_round(rounds, crowd, Variant::Standard, &budget) {
+            out.push(Figure {
+                what: format!("target's budget per bystander-step, {what}"),
+                value,
+                unit: "us",
+            });
+        }
+    }
+    out
+}
+
 /// The median of `values` (the upper middle one of an even count), `None` when empty.
 fn median(mut values: Vec<f64>) -> Option<f64> {
     values.sort_by(f64::total_cmp);
@@ -150,7 +248,7 @@ impl BenchReport {
         ];
         let _ = write!(
             s,
-            "{:<13} {:>5} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8}",
+            "{:<17} {:>5} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8}",
             "variant", "obst", "camera", "sim s", "wall s", "cpu s", "RTF", "peak MB"
         );
         for st in stages {
@@ -160,7 +258,7 @@ impl BenchReport {
         for r in &self.variants {
             let _ = write!(
                 s,
-                "{:<13} {:>5} {:>7} {:>7.1} {:>7.2} {:>6} {:>7.1} {:>8}",
+                "{:<17} {:>5} {:>7} {:>7.1} {:>7.2} {:>6} {:>7.1} {:>8}",
                 r.variant.name(),
                 r.obstacles,
                 format!("{}x{}", r.camera[0], r.camera[1]),
@@ -181,12 +279,22 @@ impl BenchReport {
         for c in &self.checks {
             let _ = writeln!(
                 s,
-                "{:<44} {:>9.2}  target {:<7} {}",
+                "{:<48} {:>9.2}  target {:<7} {}",
                 c.what,
                 c.value,
                 c.target,
                 if c.pass { "pass" } else { "MISS" }
             );
+        }
+        if !self.figures.is_empty() {
+            let _ = writeln!(s);
+            let _ = writeln!(
+                s,
+                "not judged (what a crowd costs; see README, Performance):"
+            );
+            for f in &self.figures {
+                let _ = writeln!(s, "{:<48} {:>9.2}  {}", f.what, f.value, f.unit);
+            }
         }
         s
     }

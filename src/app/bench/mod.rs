@@ -26,7 +26,7 @@ pub mod sweep;
 pub use boxes::{OBSTACLE_CLEARANCE, PATH_CLEARANCE, add_free_boxes};
 #[cfg(test)]
 use boxes::{obstacle_center, segment_distance};
-pub use judge::{judge, median_rows};
+pub use judge::{figures, judge, median_rows};
 
 use crate::output::mcap::McapOptions;
 use crate::render::Backend;
@@ -90,11 +90,16 @@ pub enum Variant {
     People50,
     /// Two hundred people: the target and 199 bystanders.
     People200,
+    /// `people_50` with the oracle: the simulation's own cost of a crowd, nothing rendered
+    /// (reported beside the targets, not judged).
+    People50Oracle,
+    /// `people_200` with the oracle.
+    People200Oracle,
 }
 
 impl Variant {
     /// Every variant, in the order the bench runs them.
-    pub const ALL: [Variant; 10] = [
+    pub const ALL: [Variant; 12] = [
         Variant::Standard,
         Variant::Frames,
         Variant::Oracle,
@@ -105,6 +110,8 @@ impl Variant {
         Variant::People10,
         Variant::People50,
         Variant::People200,
+        Variant::People50Oracle,
+        Variant::People200Oracle,
     ];
 
     /// The variant's name, as `--variant` takes it.
@@ -120,6 +127,19 @@ impl Variant {
             Variant::People10 => "people_10",
             Variant::People50 => "people_50",
             Variant::People200 => "people_200",
+            Variant::People50Oracle => "people_50_oracle",
+            Variant::People200Oracle => "people_200_oracle",
+        }
+    }
+
+    /// The people in the variant's crowd variants (the target included); `None` for the
+    /// others, which keep the scene's people.
+    pub fn people(self) -> Option<u32> {
+        match self {
+            Variant::People10 => Some(10),
+            Variant::People50 | Variant::People50Oracle => Some(50),
+            Variant::People200 | Variant::People200Oracle => Some(200),
+            _ => None,
         }
     }
 
@@ -263,6 +283,20 @@ pub struct BenchReport {
     pub variants: Vec<VariantReport>,
     /// The targets, pass or miss.
     pub checks: Vec<Check>,
+    /// Figures reported beside the targets and not judged: what a crowd costs without the
+    /// frames, and per bystander and step.
+    pub figures: Vec<Figure>,
+}
+
+/// A figure the bench reports without a target.
+#[derive(Debug, Clone, Serialize)]
+pub struct Figure {
+    /// What is measured.
+    pub what: String,
+    /// The figure.
+    pub value: f64,
+    /// Its unit: `x` for a ratio, `us` for microseconds.
+    pub unit: &'static str,
 }
 
 /// Loads the bench scene: the file, or the built-in standard workload.
@@ -296,6 +330,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         rounds.push(round);
     }
     let checks = judge(&rounds);
+    let figures = figures(&rounds);
     let reports = median_rows(&rounds);
     Ok(BenchReport {
         scene: scene.name,
@@ -307,6 +342,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         repeat,
         variants: reports,
         checks,
+        figures,
     })
 }
 
@@ -389,12 +425,12 @@ pub fn variant_setup(
             let n = scene.obstacles.len();
             add_free_boxes(&mut scene, n.max(1));
         }
-        Variant::People10 | Variant::People50 | Variant::People200 => {
-            let n = match v {
-                Variant::People10 => 10,
-                Variant::People50 => 50,
-                _ => 200,
-            };
+        Variant::People10
+        | Variant::People50
+        | Variant::People200
+        | Variant::People50Oracle
+        | Variant::People200Oracle => {
+            let n = v.people().unwrap_or(1);
             // The target and n - 1 bystanders (none in red) over the floor, 1 m in from
             // its edges, walking cycles of random goals.
             let [sx, sy] = scene.world.floor.size;
@@ -405,6 +441,9 @@ pub fn variant_setup(
                 seed: Some(16),
                 ..Default::default()
             });
+            if matches!(v, Variant::People50Oracle | Variant::People200Oracle) {
+                scene.vision.source = VisionSource::Oracle;
+            }
         }
         Variant::Camera640 => {
             scene.camera.width = 640;

@@ -102,3 +102,122 @@ fn ratios_pair_the_runs_of_a_round() {
     assert_eq!(rows[0].wall_seconds, 1.0);
     assert_eq!(rows[1].wall_seconds, 2.2);
 }
+
+/// `mk` with the physics stage's call count (the run's steps) set.
+fn with_steps(mut r: VariantReport, steps: u64) -> VariantReport {
+    r.stages.push(StageFigures {
+        stage: "physics".into(),
+        calls: steps,
+        median_us: Some(10.0),
+        mean_us: Some(10.0),
+        total_s: 0.0,
+    });
+    r
+}
+
+#[test]
+fn issue16_crowd_figures_are_per_round_ratios_and_costs_per_bystander_step() {
+    // Two rounds of 3600 steps. Round 1: the one-person runs 0.50 s (camera) and 0.10 s
+    // (oracle), 50 people 0.80 s and 0.25 s, 200 people 2.00 s and 1.00 s. Round 2 on a
+    // machine twice as slow: every run takes twice as long.
+    let round = |k: f64| {
+        [
+            (Variant::Standard, 0.50),
+            (Variant::Oracle, 0.10),
+            (Variant::People50, 0.80),
+            (Variant::People200, 2.00),
+            (Variant::People50Oracle, 0.25),
+            (Variant::People200Oracle, 1.00),
+        ]
+        .into_iter()
+        .map(|(v, wall)| with_steps(mk(v, wall * k, 100.0, 100.0), 3600))
+        .collect::<Vec<_>>()
+    };
+    let rounds = vec![round(1.0), round(2.0)];
+    let figures = figures(&rounds);
+    let get = |what: &str| {
+        figures
+            .iter()
+            .find(|f| f.what == what)
+            .unwrap_or_else(|| panic!("no figure `{what}` in {figures:?}"))
+            .value
+    };
+    assert_eq!(figures.len(), 8, "{figures:?}");
+    // Ratios are the same in both rounds: 0.25 / 0.10 and 1.00 / 0.10.
+    assert!((get("wall time, 50 people / 1, oracle") - 2.5).abs() < 1e-9);
+    assert!((get("wall time, 200 people / 1, oracle") - 10.0).abs() < 1e-9);
+    // Per bystander-step: (0.80 - 0.50) s over 49 x 3600 in round 1, twice that in round 2;
+    // the median of two is the upper one.
+    let us = |extra: f64, bystanders: f64| extra / (bystanders * 3600.0) * 1e6;
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-9 * b.abs().max(1.0);
+    assert!(close(
+        get("wall per bystander-step, 50 people, camera"),
+        2.0 * us(0.30, 49.0)
+    ));
+    assert!(close(
+        get("wall per bystander-step, 200 people, camera"),
+        2.0 * us(1.50, 199.0)
+    ));
+    assert!(close(
+        get("wall per bystander-step, 50 people, oracle"),
+        2.0 * us(0.15, 49.0)
+    ));
+    assert!(close(
+        get("wall per bystander-step, 200 people, oracle"),
+        2.0 * us(0.90, 199.0)
+    ));
+    // The targets' budgets: 0.3 and 1.0 times the one-person run (the upper round's 1.0 s)
+    // over the bystanders and the steps.
+    assert!(close(
+        get("target's budget per bystander-step, 50 people"),
+        us(0.3, 49.0)
+    ));
+    assert!(close(
+        get("target's budget per bystander-step, 200 people"),
+        us(1.0, 199.0)
+    ));
+    // Without the oracle crowds only the camera's per-step figure and budget remain;
+    // without a one-person run, none.
+    let camera_only: Vec<Vec<VariantReport>> = rounds
+        .iter()
+        .map(|r| {
+            r.iter()
+                .filter(|x| x.variant.people().is_none() || x.variant == Variant::People50)
+                .cloned()
+                .collect()
+        })
+        .collect();
+    let f = super::figures(&camera_only);
+    assert_eq!(f.len(), 2, "{f:?}");
+    assert_eq!(f[0].what, "wall per bystander-step, 50 people, camera");
+    assert_eq!(f[1].what, "target's budget per bystander-step, 50 people");
+    let crowds_only: Vec<Vec<VariantReport>> = rounds
+        .iter()
+        .map(|r| {
+            r.iter()
+                .filter(|x| x.variant.people().is_some())
+                .cloned()
+                .collect()
+        })
+        .collect();
+    assert!(super::figures(&crowds_only).is_empty());
+}
+
+#[test]
+fn issue16_the_oracle_crowds_are_the_camera_crowds_without_the_camera() {
+    let scene = load_scene(None).expect("standard scene");
+    for (camera, oracle) in [
+        (Variant::People50, Variant::People50Oracle),
+        (Variant::People200, Variant::People200Oracle),
+    ] {
+        let (c, _) = variant_setup(scene.clone(), camera, None, None);
+        let (o, _) = variant_setup(scene.clone(), oracle, None, None);
+        assert_eq!(c.vision.source, VisionSource::Camera);
+        assert_eq!(o.vision.source, VisionSource::Oracle);
+        let (cc, oc) = (c.crowd.expect("crowd"), o.crowd.expect("crowd"));
+        assert_eq!(cc.count, oc.count);
+        assert_eq!(cc.count + 1, camera.people().expect("people"));
+        assert_eq!(cc.seed, oc.seed);
+        assert_eq!(cc.area, oc.area);
+    }
+}
