@@ -2,7 +2,8 @@
 //! the standard workload's scene with the bench's crowds (`followbot bench`'s `people_*`
 //! variants: the target and 0, 49 or 199 bystanders) after 5 s of walking, from the robot's
 //! start: `cargo bench --bench crowd_render -- --warm-up-time 1 --measurement-time 3`.
-//! What a crowd adds to a frame on this renderer (issue 16).
+//! What a crowd adds to a frame on this renderer (issue 16), drawn whole (`whole`) and for the
+//! detector alone (`red_only`, as a run draws the frames it writes nowhere: `render::redcull`).
 
 use std::path::Path;
 
@@ -26,13 +27,17 @@ fn bench(c: &mut Criterion) {
         for _ in 0..300 {
             world.step(s.sim.dt);
         }
-        let mut cam = Camera::new(&gpu, &s).expect("camera");
-        c.bench_function(&format!("camera among people/{}", v.name()), |b| {
-            b.iter(|| {
-                cam.submit(&gpu, &world).expect("submit");
-                cam.read_with(&gpu, |f| f.color.len()).expect("read")
-            })
-        });
+        for red_only in [false, true] {
+            let mut cam = Camera::new(&gpu, &s).expect("camera");
+            cam.set_red_only(red_only);
+            let how = if red_only { "red_only" } else { "whole" };
+            c.bench_function(&format!("camera among people/{}/{how}", v.name()), |b| {
+                b.iter(|| {
+                    cam.submit(&gpu, &world).expect("submit");
+                    cam.read_with(&gpu, |f| f.color.len()).expect("read")
+                })
+            });
+        }
     }
 }
 

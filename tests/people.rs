@@ -303,3 +303,95 @@ fn issue16_far_people_with_the_early_depth_test_are_drawn_as_without_it() {
     eprintln!("{ties} of {pixels} pixels tied; {early_parts} parts early, {exact_parts} exact");
     assert!(ties * 100_000 < pixels, "{ties} of {pixels} pixels tied");
 }
+
+#[test]
+fn issue16_frames_for_the_detector_alone_leave_out_people_and_detect_the_same() {
+    // The bench's crowds in no red (49 and 199 bystanders) and the two look-alike scenes (red
+    // bystanders), seen from a robot turned a little further every half second for 30 s:
+    // each frame drawn whole and for the detector alone (`render::redcull`). The second may
+    // leave people out, but every pixel the detector's rule passes in either frame passes in
+    // both, with the same colour and the same depth to the bit, and the detection is the same.
+    // People must be left out and pictures must differ, or the comparison proves nothing.
+    use followbot::app::bench::{Variant, variant_setup};
+    use followbot::render::Camera;
+    use followbot::vision::{Detector, PixelRule};
+    use followbot::world::World;
+    let gpu = gpu_common::gpu();
+    let (mut left_out, mut differing, mut red_pixels, mut detections) = (0u64, 0u64, 0u64, 0u64);
+    let mut per_scene = Vec::new();
+    let scenes = [
+        variant_setup(scene("bench_standard"), Variant::People50, None, None).0,
+        variant_setup(scene("bench_standard"), Variant::People200, None, None).0,
+        scene("lookalike_crossing"),
+        scene("lookalike_beside"),
+    ];
+    for s in &scenes {
+        let mut world = World::build(s).expect("world");
+        let mut whole = Camera::new(gpu, s).expect("camera");
+        let mut red_only = Camera::new(gpu, s).expect("camera");
+        red_only.set_red_only(true);
+        let rule = PixelRule::from_def(&s.vision);
+        let start = s.robot.start;
+        let (mut scene_left_out, mut scene_red) = (0u64, 0u64);
+        for step in 0..1800u32 {
+            world.step(s.sim.dt);
+            if step % 30 != 0 {
+                continue;
+            }
+            let turn = f64::from(step / 30) * 0.4;
+            world.place_robot(Pose2 {
+                x: start.x,
+                y: start.y,
+                yaw: start.yaw_deg.to_radians() + (turn.sin() * 1.2),
+            });
+            let a = whole.render(gpu, &world).expect("render");
+            let b = red_only.render(gpu, &world).expect("render");
+            scene_left_out += u64::from(red_only.people_left_out());
+            assert_eq!(whole.people_left_out(), 0);
+            for i in 0..a.depth.len() {
+                let (ca, cb) = (&a.rgb[3 * i..3 * i + 3], &b.rgb[3 * i..3 * i + 3]);
+                let (ra, rb) = (
+                    rule.is_red(ca[0], ca[1], ca[2]),
+                    rule.is_red(cb[0], cb[1], cb[2]),
+                );
+                assert_eq!(
+                    ra, rb,
+                    "{}: step {step}, pixel {i}: {ca:?} against {cb:?}",
+                    s.name
+                );
+                if ra {
+                    scene_red += 1;
+                    assert_eq!(ca, cb, "{}: step {step}, pixel {i}", s.name);
+                    assert_eq!(
+                        a.depth[i].to_bits(),
+                        b.depth[i].to_bits(),
+                        "{}: step {step}, pixel {i}",
+                        s.name
+                    );
+                }
+                differing += u64::from(ca != cb);
+            }
+            let mut d = Detector::new(&s.vision, &s.camera);
+            let (da, db) = (d.detect(&a), d.detect(&b));
+            assert_eq!(da, db, "{}: step {step}", s.name);
+            detections += u64::from(da.is_some());
+        }
+        per_scene.push((s.name.clone(), scene_left_out, scene_red));
+        left_out += scene_left_out;
+        red_pixels += scene_red;
+    }
+    eprintln!(
+        "{per_scene:?}: {left_out} people left out, {differing} pixels differ, {red_pixels} red \
+         pixels the same, {detections} detections"
+    );
+    // The crowds in no red leave many out; every scene shows red somewhere.
+    assert!(
+        per_scene[0].1 > 200 && per_scene[1].1 > 1000,
+        "{per_scene:?}"
+    );
+    assert!(per_scene.iter().all(|p| p.2 > 1000), "{per_scene:?}");
+    assert!(
+        differing > 10_000 && detections > 50,
+        "{differing} pixels, {detections} detections"
+    );
+}

@@ -138,6 +138,18 @@ impl Camera {
         self.painter.set_early_far_people(on);
     }
 
+    /// With `on`, the next frames are for the red detector alone: people it could not tell
+    /// from what lies behind them are left out ([`super::redcull`]; the detection is the same,
+    /// the picture is not). Off by default; a run turns it on for each frame it writes nowhere.
+    pub fn set_red_only(&mut self, on: bool) {
+        self.painter.set_red_only(on);
+    }
+
+    /// People left out of the last frame submitted (see [`Camera::set_red_only`]).
+    pub fn people_left_out(&self) -> u32 {
+        self.painter.people_left_out()
+    }
+
     /// Waits for the oldest submitted frame and returns it.
     pub fn read(&mut self, gpu: &Gpu) -> Result<Frame> {
         self.target.read(gpu)

@@ -12,6 +12,7 @@ use wgpu::util::DeviceExt;
 
 use super::gpu::Gpu;
 use super::mesh::{self, BodyLook, Instance, Vertex};
+use super::redcull::RedCull;
 use super::rounds::{FarPeople, Round};
 use super::{Frame, FrameView, Intrinsics};
 use crate::scene::SceneDef;
@@ -157,6 +158,15 @@ pub struct Painter {
     path_count: u32,
     path_scratch: Vec<Vertex>,
     look: BodyLook,
+    /// The detector's rule, for frames only the detector reads ([`super::redcull`]).
+    red: RedCull,
+    /// Whether the next frames leave out the people the detector cannot tell from what is
+    /// behind them.
+    red_only: bool,
+    /// Per obstacle (scene order), whether any of its vertex colours can pass the rule; the
+    /// same for the floor.
+    static_red: Vec<bool>,
+    floor_red: bool,
 }
 
 /// The round-shape pipelines' one buffer, [`Round`]s (each instance's six corners come
@@ -289,6 +299,18 @@ impl Painter {
             })
         };
         let stat = mesh::static_scene(scene);
+        let red = RedCull::new(&scene.vision, scene.camera.width, scene.camera.height);
+        let can_pass = |r: &Range<u32>| {
+            stat.mesh.indices[r.start as usize..r.end as usize]
+                .iter()
+                .any(|&i| !red.never_red(stat.mesh.vertices[i as usize].color))
+        };
+        let static_red = stat
+            .obstacles
+            .iter()
+            .map(|p| can_pass(&p.indices))
+            .collect();
+        let floor_red = can_pass(&stat.floor);
         let (shapes, shape_ranges) = mesh::unit_shapes();
         let capacity = instance_capacity(scene);
         let round_capacity = round_capacity(scene);
@@ -348,6 +370,10 @@ impl Painter {
             path_count: 0,
             path_scratch: Vec::new(),
             look: BodyLook::of(scene),
+            red,
+            red_only: false,
+            static_red,
+            floor_red,
             rgbd,
             rgb,
             layout,
@@ -390,6 +416,24 @@ impl Painter {
         }
         self.scratch.clear();
         self.far.clear();
+        self.red.clear();
+        // A frame for the detector alone: the rectangles round what can pass its rule, the
+        // obstacles' and the floor's first (the people's follow in `body_instances`).
+        let red = match view {
+            Some(v) if self.red_only => {
+                for &i in &self.order {
+                    if self.static_red[i as usize] {
+                        let p = &self.parts[i as usize];
+                        self.red.push_box(&v.view_proj, p.min, p.max);
+                    }
+                }
+                if self.floor_red {
+                    self.red.push_everywhere();
+                }
+                Some(&mut self.red)
+            }
+            _ => None,
+        };
         // Instance 0 draws the static mesh, lit; instance 1 the paths, unlit.
         self.scratch
             .push(Instance::new(Mat4::IDENTITY, [1.0; 3], true));
@@ -399,10 +443,13 @@ impl Painter {
             world,
             &self.look,
             view,
-            &mut self.parts_scratch,
-            &mut self.scratch,
-            &mut self.counts,
-            &mut self.far,
+            red,
+            mesh::Bodies {
+                parts: &mut self.parts_scratch,
+                out: &mut self.scratch,
+                counts: &mut self.counts,
+                far: &mut self.far,
+            },
         );
         self.scratch.truncate(self.capacity);
         gpu.queue
@@ -465,6 +512,18 @@ impl Painter {
     /// with the early depth test.
     pub fn far_parts(&self) -> (u32, u32) {
         self.round_counts
+    }
+
+    /// With `on`, the robot camera's next frames leave out every person who cannot change
+    /// what the red detector finds ([`super::redcull`]): for frames that only the detector
+    /// reads. Off by default; the overview never leaves anyone out.
+    pub fn set_red_only(&mut self, on: bool) {
+        self.red_only = on;
+    }
+
+    /// People left out of the last frame prepared (see [`Painter::set_red_only`]).
+    pub fn people_left_out(&self) -> u32 {
+        self.red.left_out
     }
 
     /// With `on` false, every far person's parts are drawn with depth from the shader, none

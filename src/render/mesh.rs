@@ -8,6 +8,7 @@
 
 use glam::{Mat3, Mat4, Quat, Vec3};
 
+use super::redcull::RedCull;
 use super::rounds::{FarPeople, Round};
 use crate::scene::solid::Footprint;
 use crate::scene::{ObstacleDef, Rgb, SceneDef};
@@ -569,21 +570,37 @@ impl BodyLook {
     }
 }
 
-/// The moving bodies' instances this frame, grouped by shape ([`SHAPES`], [`shape_group`]);
-/// `counts` gets how many of each. `parts` is a scratch buffer (reused, cleared here). With
-/// `view` (the robot camera), people wholly outside its view are left out, far ones go to
-/// `far` to be ray-cast ([`ROUND_BELOW_PX`]), with the boxes of the robot and of the near
-/// people, whose parts get their level of detail; without (the overview), every person is
-/// meshed at the finest. `far` is added to, not cleared.
+/// Where [`body_instances`] puts a frame's moving bodies.
+pub struct Bodies<'a> {
+    /// A scratch buffer (reused, cleared).
+    pub parts: &'a mut Vec<(u8, Instance)>,
+    /// The instances, grouped by shape (appended to).
+    pub out: &'a mut Vec<Instance>,
+    /// How many of each shape.
+    pub counts: &'a mut [u32; SHAPES],
+    /// The far people and the boxes round them (added to, not cleared).
+    pub far: &'a mut FarPeople,
+}
+
+/// The moving bodies' instances this frame, grouped by shape ([`SHAPES`], [`shape_group`]),
+/// into `to`. With `view` (the robot camera), people wholly outside its view are left out, far
+/// ones go to `to.far` to be ray-cast ([`ROUND_BELOW_PX`]), with the boxes of the robot and of
+/// the near people, whose parts get their level of detail; without (the overview), every
+/// person is meshed at the finest. With `red` as well (a frame for the detector alone), the
+/// people it could not tell from what lies behind them are left out ([`RedCull`]).
 pub fn body_instances(
     world: &World,
     look: &BodyLook,
     view: Option<&PersonView>,
-    parts: &mut Vec<(u8, Instance)>,
-    out: &mut Vec<Instance>,
-    counts: &mut [u32; SHAPES],
-    far: &mut FarPeople,
+    mut red: Option<&mut RedCull>,
+    to: Bodies<'_>,
 ) {
+    let Bodies {
+        parts,
+        out,
+        counts,
+        far,
+    } = to;
     parts.clear();
     let put = |parts: &mut Vec<(u8, Instance)>, group: usize, m: Mat4, color: Rgb| {
         parts.push((group as u8, Instance::new(m, color, true)));
@@ -624,8 +641,9 @@ pub fn body_instances(
         WHEEL_COLOR,
     );
     // The robot's box, for the far people's depth test (each unit shape lies within the
-    // cube from -1 to 1).
-    if view.is_some() {
+    // cube from -1 to 1), and as something the detector may see red in where its colours
+    // can pass.
+    if let Some(v) = view {
         let (lo, hi) = parts.iter().fold(
             (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
             |(lo, hi), (_, i)| {
@@ -638,10 +656,31 @@ pub fn body_instances(
             },
         );
         far.push_other(lo, hi);
+        if let Some(red) = red.as_deref_mut()
+            && !(red.never_red(look.robot) && red.never_red(WHEEL_COLOR))
+        {
+            red.push_box(&v.view_proj, lo, hi);
+        }
+    }
+    let person_box = |x: f32, y: f32, r: f32, tall: f32| {
+        (Vec3::new(x - r, y - r, 0.0), Vec3::new(x + r, y + r, tall))
+    };
+    // For a frame the detector alone reads, first the people who may show red.
+    if let (Some(v), Some(red)) = (view, red.as_deref_mut()) {
+        for (i, h) in world.people.iter().enumerate() {
+            let d = &h.def;
+            if !red.person_never_red(i, [d.legs_color, d.shirt_color, d.head_color]) {
+                let (x, y) = h.position(&world.physics);
+                let (min, max) = person_box(x as f32, y as f32, d.radius as f32, d.height as f32);
+                red.push_box(&v.view_proj, min, max);
+            }
+        }
     }
     // Every person in view: legs and shirt (cylinders), head (a sphere); a far one's parts
-    // ray-cast exactly ([`Round`]), a near one's as meshes at their level of detail.
-    for h in &world.people {
+    // ray-cast exactly ([`Round`]), a near one's as meshes at their level of detail. For the
+    // detector alone, one who cannot show red and shares no pixel with anything that can is
+    // left out ([`RedCull`]), arranged among the far people as if drawn.
+    for (i, h) in world.people.iter().enumerate() {
         let (x, y) = h.position(&world.physics);
         let (def, body) = (&h.def, BodyParts::of(&h.def));
         let (xf, yf) = (x as f32, y as f32);
@@ -650,8 +689,19 @@ pub fn body_instances(
             continue;
         }
         let middle = Vec3::new(xf, yf, tall / 2.0);
+        let (min, max) = person_box(xf, yf, radius, tall);
+        let left_out = match (view, red.as_deref_mut()) {
+            (Some(v), Some(red)) => {
+                let out = red
+                    .person_never_red(i, [def.legs_color, def.shirt_color, def.head_color])
+                    && red.clear_of(&v.view_proj, min, max);
+                red.left_out += u32::from(out);
+                out
+            }
+            _ => false,
+        };
         if view.is_some_and(|v| v.drawn_round(middle, radius)) {
-            far.push_person([
+            let round = [
                 Round::cylinder(xf, yf, body.legs, body.legs_radius, def.legs_color).under(),
                 Round::cylinder(xf, yf, body.shirt, body.shirt_radius, def.shirt_color),
                 Round::sphere(
@@ -659,14 +709,19 @@ pub fn body_instances(
                     body.head_radius as f32,
                     def.head_color,
                 ),
-            ]);
+            ];
+            if left_out {
+                far.push_hidden_person(round);
+            } else {
+                far.push_person(round);
+            }
             continue;
         }
         if view.is_some() {
-            far.push_other(
-                Vec3::new(xf - radius, yf - radius, 0.0),
-                Vec3::new(xf + radius, yf + radius, tall),
-            );
+            far.push_other(min, max);
+        }
+        if left_out {
+            continue;
         }
         let (cylinders, head) = view.map_or((0, 0), |v| {
             let widest = body.shirt_radius.max(body.legs_radius) as f32;

@@ -14,9 +14,11 @@ pub mod gpu;
 pub mod gpu_env;
 pub mod mesh;
 pub mod overview;
+pub mod redcull;
 pub mod rounds;
 
 pub use camera::{Camera, ViewPose};
+pub use draw::{AMBIENT, DIFFUSE};
 pub use frame::{Frame, FrameView, Intrinsics};
 pub use gpu::{Backend, Gpu, GpuOptions};
 pub use overview::Overview;

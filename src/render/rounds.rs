@@ -269,6 +269,9 @@ impl Plan {
 pub struct FarPeople {
     /// Every far person's three parts: legs, shirt, head.
     parts: Vec<Round>,
+    /// Per far person: left out of the frame (arranged with the others, so that theirs is
+    /// the same arrangement, but not drawn).
+    hidden: Vec<bool>,
     /// The boxes of everything else drawn (min, max corners, world frame).
     others: Vec<(Vec3, Vec3)>,
     items: Vec<Item>,
@@ -299,6 +302,7 @@ impl FarPeople {
     /// Forgets the last frame's people and boxes.
     pub fn clear(&mut self) {
         self.parts.clear();
+        self.hidden.clear();
         self.others.clear();
         self.exact.clear();
         self.early.clear();
@@ -307,6 +311,14 @@ impl FarPeople {
     /// Adds a far person's parts: legs, shirt, head.
     pub fn push_person(&mut self, parts: [Round; 3]) {
         self.parts.extend_from_slice(&parts);
+        self.hidden.push(false);
+    }
+
+    /// Adds a far person who is arranged with the others but not drawn: the others are then
+    /// arranged as with the person drawn ([`super::redcull`] leaves such people out).
+    pub fn push_hidden_person(&mut self, parts: [Round; 3]) {
+        self.parts.extend_from_slice(&parts);
+        self.hidden.push(true);
     }
 
     /// Adds the box (world frame) of something else drawn: an obstacle, the robot, a meshed
@@ -399,6 +411,9 @@ impl FarPeople {
             self.order_pairs(eye.truncate());
         }
         for p in 0..n {
+            if self.hidden[p] {
+                continue;
+            }
             let parts = &self.parts[3 * p..3 * p + 3];
             if self.exact_person[p] {
                 self.exact.extend_from_slice(parts);

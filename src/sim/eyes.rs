@@ -170,6 +170,9 @@ impl<'g> Eyes<'g> {
     pub fn capture(&mut self, world: &World, step: u64, save: bool, odom: Pose2) -> Result<()> {
         let rendered = match (self.gpu, self.camera.as_mut()) {
             (Some(gpu), Some(cam)) => {
+                // A frame written nowhere is read by the detector alone: it may leave out the
+                // people the detector cannot see (`render::redcull`; the same detection).
+                cam.set_red_only(!save && self.source == VisionSource::Camera);
                 cam.submit(gpu, world)?;
                 true
             }

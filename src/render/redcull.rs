@@ -1,0 +1,254 @@
+//! People a robot-camera frame may leave out when only the red detector will see it
+//! (issue 16).
+//!
+//! The detector ([`crate::vision`]) keeps the pixels that pass its rule (red at least
+//! `r_min`, green and blue at most `g_max` and `b_max`, 8-bit sRGB as stored) and measures
+//! each blob over its own pixels only: their colour, their depth, their columns. A part whose
+//! colour cannot pass the rule under any of the frame's lighting ([`RedCull::never_red`]) and
+//! whose image shares no pixel with anything that can ([`RedCull::clear_of`]) changes none of
+//! those: drawn, it covers pixels that would show something else that cannot pass either
+//! (the only things there, by the second test); left out, they show that thing. So a frame
+//! read by the detector alone, written nowhere (no PNG, no recording, no window), leaves out
+//! every person all of whose parts are so, and the detection is the same to the bit. In a
+//! crowd in no red most bystanders are such people; the frame then costs the rasteriser only
+//! what lies round the red shirts.
+//!
+//! Both tests are conservative. Colours: the three bounds a lit colour's channels keep
+//! (Gouraud colours between a face's corners, ray-cast ones per pixel, all within what the
+//! light's least and greatest factor give, the sRGB encoding rising with both) must miss the
+//! rule by [`LEVEL_MARGIN`] levels, for the GPU's arithmetic. Images: the rectangles round
+//! the projected bounding boxes, grown by [`PIXEL_MARGIN`] pixels; a box reaching behind the
+//! eye counts as the whole view.
+
+use glam::{Mat4, Vec3};
+
+use super::rounds::BoxImage;
+use super::{AMBIENT, DIFFUSE};
+use crate::scene::VisionDef;
+
+/// Levels of 255 by which a colour's bounds must miss the rule.
+pub const LEVEL_MARGIN: f64 = 2.0;
+
+/// Pixels by which every rectangle is grown before the overlap test.
+pub const PIXEL_MARGIN: f32 = 2.0;
+
+/// The detector's rule and this frame's rectangles round what can pass it.
+#[derive(Debug, Clone)]
+pub struct RedCull {
+    r_min: f64,
+    g_max: f64,
+    b_max: f64,
+    /// Rectangles (least x, least y, greatest x, greatest y; normalised device coordinates,
+    /// grown by the margin) round everything drawn that can pass the rule.
+    rects: Vec<[f32; 4]>,
+    /// The margin in normalised device coordinates, x and y.
+    margin: [f32; 2],
+    /// People left out of the last frame.
+    pub left_out: u32,
+    /// Per person (world order), their colours and whether none of them can pass.
+    memo: Vec<Option<([[u32; 3]; 3], bool)>>,
+}
+
+impl RedCull {
+    /// The rule of `vision`, for frames of `width` x `height` pixels.
+    pub fn new(vision: &VisionDef, width: u32, height: u32) -> RedCull {
+        RedCull {
+            r_min: f64::from(vision.r_min),
+            g_max: f64::from(vision.g_max),
+            b_max: f64::from(vision.b_max),
+            rects: Vec::new(),
+            margin: [
+                2.0 * PIXEL_MARGIN / width.max(1) as f32,
+                2.0 * PIXEL_MARGIN / height.max(1) as f32,
+            ],
+            left_out: 0,
+            memo: Vec::new(),
+        }
+    }
+
+    /// True when no pixel of a surface of linear colour `c` can pass the rule: lit by a
+    /// factor from [`AMBIENT`] to `AMBIENT + DIFFUSE`, encoded to sRGB and stored in 8 bits,
+    /// its red stays [`LEVEL_MARGIN`] levels below `r_min`, or its green or blue that far
+    /// above `g_max` or `b_max`.
+    pub fn never_red(&self, c: [f32; 3]) -> bool {
+        let level = |v: f32, k: f32| 255.0 * srgb((f64::from(v) * f64::from(k)).clamp(0.0, 1.0));
+        let (lo, hi) = (AMBIENT, AMBIENT + DIFFUSE);
+        level(c[0], hi) < self.r_min - LEVEL_MARGIN
+            || level(c[1], lo) > self.g_max + LEVEL_MARGIN
+            || level(c[2], lo) > self.b_max + LEVEL_MARGIN
+    }
+
+    /// [`RedCull::never_red`] of all three of person `i`'s colours (legs, shirt, head),
+    /// remembered while they stay the same.
+    pub fn person_never_red(&mut self, i: usize, colors: [[f32; 3]; 3]) -> bool {
+        let key = colors.map(|c| c.map(f32::to_bits));
+        if self.memo.len() <= i {
+            self.memo.resize(i + 1, None);
+        }
+        if let Some((k, v)) = self.memo[i]
+            && k == key
+        {
+            return v;
+        }
+        let v = colors.iter().all(|&c| self.never_red(c));
+        self.memo[i] = Some((key, v));
+        v
+    }
+
+    /// Forgets the last frame's rectangles.
+    pub fn clear(&mut self) {
+        self.rects.clear();
+        self.left_out = 0;
+    }
+
+    /// Adds the image under `m` (projection times view) of the box from `min` to `max` as
+    /// something that can pass the rule; a box with no part in front of the eye adds nothing,
+    /// one reaching behind it the whole view.
+    pub fn push_box(&mut self, m: &Mat4, min: Vec3, max: Vec3) {
+        if let Some(img) = BoxImage::of(m, min, max) {
+            let r = self.grown(&img);
+            self.rects.push(r);
+        }
+    }
+
+    /// Adds the whole view as something that can pass the rule.
+    pub fn push_everywhere(&mut self) {
+        self.rects.push([
+            f32::NEG_INFINITY,
+            f32::NEG_INFINITY,
+            f32::INFINITY,
+            f32::INFINITY,
+        ]);
+    }
+
+    /// True when the image under `m` of the box from `min` to `max` shares no pixel with
+    /// anything added this frame (with the margins); false too where the image cannot be
+    /// worked out (a box reaching behind the eye is treated as the whole view by
+    /// [`BoxImage::of`]'s clipping, a box wholly behind it has no image and so is clear).
+    pub fn clear_of(&self, m: &Mat4, min: Vec3, max: Vec3) -> bool {
+        let Some(img) = BoxImage::of(m, min, max) else {
+            return true;
+        };
+        let a = self.grown(&img);
+        // NaN corners fail every comparison below and so count as overlapping.
+        self.rects
+            .iter()
+            .all(|b| a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1])
+    }
+
+    fn grown(&self, img: &BoxImage) -> [f32; 4] {
+        [
+            img.lo.x - self.margin[0],
+            img.lo.y - self.margin[1],
+            img.hi.x + self.margin[0],
+            img.hi.y + self.margin[1],
+        ]
+    }
+}
+
+/// IEC 61966-2-1's encoding of a linear value in 0..1, as the shader's `encode_srgb`.
+fn srgb(c: f64) -> f64 {
+    if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rule() -> RedCull {
+        RedCull::new(&VisionDef::default(), 320, 240)
+    }
+
+    #[test]
+    fn red_shirts_can_pass_and_the_crowds_colours_cannot() {
+        let r = rule();
+        // The default target's shirt and a red look-alike's.
+        assert!(!r.never_red([0.8, 0.05, 0.05]));
+        assert!(!r.never_red([0.9, 0.1, 0.1]));
+        // Blue, green, grey, white: the rule's green or blue bound is passed at the least
+        // light; black never gets red enough.
+        assert!(r.never_red([0.1, 0.2, 0.8]));
+        assert!(r.never_red([0.1, 0.7, 0.2]));
+        assert!(r.never_red([0.5, 0.5, 0.5]));
+        assert!(r.never_red([1.0, 1.0, 1.0]));
+        assert!(r.never_red([0.02, 0.02, 0.02]));
+    }
+
+    #[test]
+    fn never_red_colours_fail_the_rule_at_every_light_and_between() {
+        // Against the rule itself: colours on a grid, each lit at 200 factors across the
+        // light's span and at every mix of two of them (as Gouraud shading mixes a face's
+        // corners), encoded and rounded as an 8-bit target stores them. A colour said never
+        // to pass must fail everywhere; some of the grid must pass somewhere, or the check
+        // would prove nothing.
+        let r = rule();
+        let def = VisionDef::default();
+        let store = |v: f64| (255.0 * srgb(v.clamp(0.0, 1.0))).round();
+        let passes = |c: [f32; 3], k: f64| {
+            store(f64::from(c[0]) * k) >= f64::from(def.r_min)
+                && store(f64::from(c[1]) * k) <= f64::from(def.g_max)
+                && store(f64::from(c[2]) * k) <= f64::from(def.b_max)
+        };
+        let (lo, hi) = (f64::from(AMBIENT), f64::from(AMBIENT + DIFFUSE));
+        let lights: Vec<f64> = (0..200)
+            .map(|i| lo + (hi - lo) * i as f64 / 199.0)
+            .collect();
+        let (mut never, mut can) = (0, 0);
+        let steps = 24;
+        for ri in 0..=steps {
+            for gi in 0..=steps {
+                for bi in 0..=steps {
+                    let c = [ri, gi, bi].map(|v| v as f32 / steps as f32);
+                    if r.never_red(c) {
+                        never += 1;
+                        for &k in &lights {
+                            assert!(!passes(c, k), "{c:?} passes at light {k}");
+                        }
+                        // Mixes of the stored colours at two lights.
+                        for (i, &k0) in lights.iter().enumerate().step_by(9) {
+                            for &k1 in lights[i..].iter().step_by(9) {
+                                for t in [0.25, 0.5, 0.75] {
+                                    let mix = |ch: usize| {
+                                        let a = store(f64::from(c[ch]) * k0);
+                                        let b = store(f64::from(c[ch]) * k1);
+                                        (a + (b - a) * t).round()
+                                    };
+                                    assert!(
+                                        !(mix(0) >= f64::from(def.r_min)
+                                            && mix(1) <= f64::from(def.g_max)
+                                            && mix(2) <= f64::from(def.b_max)),
+                                        "{c:?} passes mixed between {k0} and {k1}"
+                                    );
+                                }
+                            }
+                        }
+                    } else if lights.iter().any(|&k| passes(c, k)) {
+                        can += 1;
+                    }
+                }
+            }
+        }
+        assert!(never > 10_000, "{never} colours never red");
+        assert!(can > 100, "{can} colours pass somewhere");
+    }
+
+    #[test]
+    fn rectangles_overlap_with_their_margins() {
+        let mut r = rule();
+        let m = Mat4::IDENTITY;
+        // Under the identity, a box's image is its own x and y (for z in 0..1).
+        r.push_box(&m, Vec3::new(-0.5, -0.5, 0.5), Vec3::new(0.0, 0.0, 0.6));
+        assert!(!r.clear_of(&m, Vec3::new(-0.1, -0.1, 0.5), Vec3::new(0.3, 0.3, 0.6)));
+        // 2 px of 320 is 0.0125 in x: clear beyond both margins, not within them.
+        assert!(r.clear_of(&m, Vec3::new(0.03, -0.5, 0.5), Vec3::new(0.3, 0.0, 0.6)));
+        assert!(!r.clear_of(&m, Vec3::new(0.02, -0.5, 0.5), Vec3::new(0.3, 0.0, 0.6)));
+        r.push_everywhere();
+        assert!(!r.clear_of(&m, Vec3::new(0.5, 0.5, 0.5), Vec3::new(0.6, 0.6, 0.6)));
+        r.clear();
+        assert!(r.clear_of(&m, Vec3::new(-0.1, -0.1, 0.5), Vec3::new(0.3, 0.3, 0.6)));
+    }
+}
