@@ -456,7 +456,7 @@ impl Painter {
             .write_buffer(&self.instances, 0, bytemuck::cast_slice(&self.scratch));
         self.round_counts = (0, 0);
         if let (Some(v), Some(eye)) = (view, eye)
-            && self.far.people() > 0
+            && self.far.drawn() > 0
         {
             for &i in &self.order {
                 let p = &self.parts[i as usize];

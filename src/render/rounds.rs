@@ -332,6 +332,11 @@ impl FarPeople {
         self.parts.len() / 3
     }
 
+    /// Far people this frame who are drawn (not left out).
+    pub fn drawn(&self) -> usize {
+        self.hidden.iter().filter(|&&h| !h).count()
+    }
+
     /// The parts to draw with depth from the shader, rectangles set.
     pub fn exact(&self) -> &[Round] {
         &self.exact
@@ -350,6 +355,10 @@ impl FarPeople {
         self.early.clear();
         self.items.clear();
         self.nearest.clear();
+        // With every far person left out there is nothing to arrange for.
+        if self.hidden.iter().all(|&h| h) {
+            return;
+        }
         let n = self.people();
         for p in 0..n {
             // Far parts lie wholly in front of the eye; one that does not is put off the view.
