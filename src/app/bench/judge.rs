@@ -127,77 +127,55 @@ pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
 /// of the crowd's run over the one-person run of the same round, divided by the bystanders
 /// and the run's physics steps.
 pub fn figures(rounds: &[Vec<VariantReport>]) -> Vec<Figure> {
-    let wall = |r: &VariantReport| Some(r.wall_seconds);
+    use Variant::{Oracle, People50, People50Oracle, People200, People200Oracle, Standard};
     let mut out = Vec::new();
-    for (crowd, one, what) in [
-        (
-            Variant::People50Oracle,
-            Variant::Oracle,
-            "50 people / 1, oracle",
-        ),
-        (
-            Variant::People200Oracle,
-            Variant::Oracle,
-            "200 people / 1, oracle",
-        ),
-    ] {
-        if let Some(value) = ratio(rounds, crowd, one, &wall) {
-            out.push(Figure {
-                what: format!("wall time, {what}"),
-                value,
-                unit: "x",
-            });
+    let mut put = |what: String, value: Option<f64>, unit: &'static str| {
+        if let Some(value) = value {
+            out.push(Figure { what, value, unit });
         }
+    };
+    let wall = |r: &VariantReport| Some(r.wall_seconds);
+    for (crowd, what) in [(People50Oracle, "50"), (People200Oracle, "200")] {
+        let value = ratio(rounds, crowd, Oracle, &wall);
+        put(format!("wall time, {what} people / 1, oracle"), value, "x");
     }
     for (crowd, one, what) in [
-        (Variant::People50, Variant::Standard, "50 people, camera"),
-        (Variant::People200, Variant::Standard, "200 people, camera"),
-        (
-            Variant::People50Oracle,
-            Variant::Oracle,
-            "50 people, oracle",
-        ),
-        (
-            Variant::People200Oracle,
-            Variant::Oracle,
-            "200 people, oracle",
-        ),
+        (People50, Standard, "50 people, camera"),
+        (People200, Standard, "200 people, camera"),
+        (People50Oracle, Oracle, "50 people, oracle"),
+        (People200Oracle, Oracle, "200 people, oracle"),
     ] {
-        let bystanders = crowd.people().unwrap_or(1).saturating_sub(1) as f64;
         let per_step = |c: &VariantReport, o: &VariantReport| {
-            let steps = c.stages.iter().find(|s| s.stage == "physics")?.calls as f64;
-            (steps > 0.0 && bystanders > 0.0)
-                .then(|| (c.wall_seconds - o.wall_seconds) / (bystanders * steps) * 1e6)
+            per_bystander_step(crowd, c, c.wall_seconds - o.wall_seconds)
         };
-        if let Some(value) = per_round(rounds, crowd, one, &per_step) {
-            out.push(Figure {
-                what: format!("wall per bystander-step, {what}"),
-                value,
-                unit: "us",
-            });
-        }
+        let value = per_round(rounds, crowd, one, &per_step);
+        put(format!("wall per bystander-step, {what}"), value, "us");
     }
     // What the targets leave a bystander per step: the extra wall time they allow over the
     // one-person run, over the bystanders and the steps.
     for (crowd, max, what) in [
-        (Variant::People50, targets::PEOPLE_50_RATIO, "50 people"),
-        (Variant::People200, targets::PEOPLE_200_RATIO, "200 people"),
+        (People50, targets::PEOPLE_50_RATIO, "50 people"),
+        (People200, targets::PEOPLE_200_RATIO, "200 people"),
     ] {
-        let bystanders = crowd.people().unwrap_or(1).saturating_sub(1) as f64;
         let budget = |c: &VariantReport, o: &VariantReport| {
-            let steps = c.stages.iter().find(|s| s.stage == "physics")?.calls as f64;
-            (steps > 0.0 && bystanders > 0.0)
-                .then(|| (max - 1.0) * o.wall_seconds / (bystanders * steps) * 1e6)
+            per_bystander_step(crowd, c, (max - 1.0) * o.wall_seconds)
         };
-        if let Some(value) = per_round(rounds, crowd, Variant::Standard, &budget) {
-            out.push(Figure {
-                what: format!("target's budget per bystander-step, {what}"),
-                value,
-                unit: "us",
-            });
-        }
+        let value = per_round(rounds, crowd, Standard, &budget);
+        put(
+            format!("target's budget per bystander-step, {what}"),
+            value,
+            "us",
+        );
     }
     out
+}
+
+/// `seconds` of wall time spread over the bystanders of crowd variant `crowd` and the physics
+/// steps of its run `run`, µs; `None` without bystanders or steps.
+fn per_bystander_step(crowd: Variant, run: &VariantReport, seconds: f64) -> Option<f64> {
+    let bystanders = crowd.people()?.saturating_sub(1) as f64;
+    let steps = run.stages.iter().find(|s| s.stage == "physics")?.calls as f64;
+    (steps > 0.0 && bystanders > 0.0).then(|| seconds / (bystanders * steps) * 1e6)
 }
 
 /// The median of `values` (the upper middle one of an even count), `None` when empty.
