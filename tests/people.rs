@@ -307,8 +307,10 @@ fn issue16_far_people_with_the_early_depth_test_are_drawn_as_without_it() {
 #[test]
 fn issue16_frames_for_the_detector_alone_leave_out_people_and_detect_the_same() {
     // The bench's crowds in no red (49 and 199 bystanders) and the two look-alike scenes (red
-    // bystanders), seen from a robot turned a little further every half second for 30 s:
-    // each frame drawn whole and for the detector alone (`render::redcull`). The second may
+    // bystanders), seen every half second for 30 s from a robot at its start turned a little
+    // further each time and, every other time, from 1.2 m behind the target facing it (as it
+    // follows: people beyond the target overlap its image, wholly behind it): each frame
+    // drawn whole and for the detector alone (`render::redcull`). The second may
     // leave people out, but every pixel the detector's rule passes in either frame passes in
     // both, with the same colour and the same depth to the bit, and the detection is the same.
     // People must be left out and pictures must differ, or the comparison proves nothing.
@@ -338,12 +340,21 @@ fn issue16_frames_for_the_detector_alone_leave_out_people_and_detect_the_same() 
             if step % 30 != 0 {
                 continue;
             }
-            let turn = f64::from(step / 30) * 0.4;
-            world.place_robot(Pose2 {
+            let k = step / 30;
+            let behind = world.human_position().filter(|_| k % 2 == 1).map(|(x, y)| {
+                let a = 0.3 * f64::from(k);
+                Pose2 {
+                    x: x - 1.2 * a.cos(),
+                    y: y - 1.2 * a.sin(),
+                    yaw: a,
+                }
+            });
+            let turn = f64::from(k) * 0.4;
+            world.place_robot(behind.unwrap_or(Pose2 {
                 x: start.x,
                 y: start.y,
                 yaw: start.yaw_deg.to_radians() + (turn.sin() * 1.2),
-            });
+            }));
             let a = whole.render(gpu, &world).expect("render");
             let b = red_only.render(gpu, &world).expect("render");
             scene_left_out += u64::from(red_only.people_left_out());

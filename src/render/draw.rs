@@ -164,7 +164,7 @@ pub struct Painter {
     /// behind them.
     red_only: bool,
     /// Per obstacle (scene order), whether any of its vertex colours can pass the rule; the
-    /// same for the floor.
+    /// same for the floor or the sky (either makes everything in the way).
     static_red: Vec<bool>,
     floor_red: bool,
 }
@@ -310,7 +310,8 @@ impl Painter {
             .iter()
             .map(|p| can_pass(&p.indices))
             .collect();
-        let floor_red = can_pass(&stat.floor);
+        // The sky, where nothing is drawn, counts as the floor does: everywhere.
+        let floor_red = can_pass(&stat.floor) || !red.never_red_unlit(SKY);
         let (shapes, shape_ranges) = mesh::unit_shapes();
         let capacity = instance_capacity(scene);
         let round_capacity = round_capacity(scene);
@@ -424,7 +425,7 @@ impl Painter {
                 for &i in &self.order {
                     if self.static_red[i as usize] {
                         let p = &self.parts[i as usize];
-                        self.red.push_box(&v.view_proj, p.min, p.max);
+                        self.red.push_box(&v.view_proj, &v.view, p.min, p.max);
                     }
                 }
                 if self.floor_red {

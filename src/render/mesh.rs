@@ -659,7 +659,7 @@ pub fn body_instances(
         if let Some(red) = red.as_deref_mut()
             && !(red.never_red(look.robot) && red.never_red(WHEEL_COLOR))
         {
-            red.push_box(&v.view_proj, lo, hi);
+            red.push_box(&v.view_proj, &v.view, lo, hi);
         }
     }
     let person_box = |x: f32, y: f32, r: f32, tall: f32| {
@@ -672,7 +672,7 @@ pub fn body_instances(
             if !red.person_never_red(i, [d.legs_color, d.shirt_color, d.head_color]) {
                 let (x, y) = h.position(&world.physics);
                 let (min, max) = person_box(x as f32, y as f32, d.radius as f32, d.height as f32);
-                red.push_box(&v.view_proj, min, max);
+                red.push_box(&v.view_proj, &v.view, min, max);
             }
         }
     }
@@ -694,7 +694,7 @@ pub fn body_instances(
             (Some(v), Some(red)) => {
                 let out = red
                     .person_never_red(i, [def.legs_color, def.shirt_color, def.head_color])
-                    && red.clear_of(&v.view_proj, min, max);
+                    && red.clear_of(&v.view_proj, &v.view, min, max);
                 red.left_out += u32::from(out);
                 out
             }

@@ -18,7 +18,7 @@ pub mod redcull;
 pub mod rounds;
 
 pub use camera::{Camera, ViewPose};
-pub use draw::{AMBIENT, DIFFUSE};
+pub use draw::{AMBIENT, DIFFUSE, SKY};
 pub use frame::{Frame, FrameView, Intrinsics};
 pub use gpu::{Backend, Gpu, GpuOptions};
 pub use overview::Overview;

@@ -5,9 +5,12 @@
 //! `r_min`, green and blue at most `g_max` and `b_max`, 8-bit sRGB as stored) and measures
 //! each blob over its own pixels only: their colour, their depth, their columns. A part whose
 //! colour cannot pass the rule under any of the frame's lighting ([`RedCull::never_red`]) and
-//! whose image shares no pixel with anything that can ([`RedCull::clear_of`]) changes none of
-//! those: drawn, it covers pixels that would show something else that cannot pass either
-//! (the only things there, by the second test); left out, they show that thing. So a frame
+//! whose image shares pixels with nothing that can unless it lies wholly behind it
+//! ([`RedCull::clear_of`]) changes none of those. Left out, a pixel it covered shows what lay
+//! behind it there: the sky, something that cannot pass, or something that can, whose image
+//! then shares that pixel and which therefore lies wholly in front of it, so it was not there
+//! to be covered. A pixel that passes shows something that can, in front of it wherever both
+//! are. So a frame
 //! read by the detector alone, written nowhere (no PNG, no recording, no window), leaves out
 //! every person all of whose parts are so, and the detection is the same to the bit. In a
 //! crowd in no red most bystanders are such people; the frame then costs the rasteriser only
@@ -17,8 +20,10 @@
 //! (Gouraud colours between a face's corners, ray-cast ones per pixel, all within what the
 //! light's least and greatest factor give, the sRGB encoding rising with both) must miss the
 //! rule by [`LEVEL_MARGIN`] levels, for the GPU's arithmetic. Images: the rectangles round
-//! the projected bounding boxes, grown by [`PIXEL_MARGIN`] pixels; a box reaching behind the
-//! eye counts as the whole view.
+//! the projected bounding boxes, grown by [`PIXEL_MARGIN`] pixels. Depths: along the optical
+//! axis, a box's nearest and farthest corners (every drawn point of a part lies in its box;
+//! a far part drawn at a constant depth is drawn nearer, never farther), apart by
+//! [`DEPTH_MARGIN`] and [`DEPTH_MARGIN_PER_M`].
 
 use glam::{Mat4, Vec3};
 
@@ -32,6 +37,14 @@ pub const LEVEL_MARGIN: f64 = 2.0;
 /// Pixels by which every rectangle is grown before the overlap test.
 pub const PIXEL_MARGIN: f32 = 2.0;
 
+/// A box lies wholly behind another when its nearest corner is farther than the other's
+/// farthest by this, m, plus [`DEPTH_MARGIN_PER_M`] of that depth (far beyond the depth
+/// buffer's resolution at any distance the camera draws).
+pub const DEPTH_MARGIN: f32 = 0.02;
+
+/// See [`DEPTH_MARGIN`]: per metre of depth.
+pub const DEPTH_MARGIN_PER_M: f32 = 0.02;
+
 /// The detector's rule and this frame's rectangles round what can pass it.
 #[derive(Debug, Clone)]
 pub struct RedCull {
@@ -39,8 +52,9 @@ pub struct RedCull {
     g_max: f64,
     b_max: f64,
     /// Rectangles (least x, least y, greatest x, greatest y; normalised device coordinates,
-    /// grown by the margin) round everything drawn that can pass the rule.
-    rects: Vec<[f32; 4]>,
+    /// grown by the margin) round everything drawn that can pass the rule, each with its
+    /// farthest depth along the optical axis, m.
+    rects: Vec<([f32; 4], f32)>,
     /// The margin in normalised device coordinates, x and y.
     margin: [f32; 2],
     /// People left out of the last frame.
@@ -78,6 +92,15 @@ impl RedCull {
             || level(c[2], lo) > self.b_max + LEVEL_MARGIN
     }
 
+    /// True when an unlit colour (linear `c`, as the sky is cleared to) cannot pass the rule,
+    /// by [`LEVEL_MARGIN`] levels.
+    pub fn never_red_unlit(&self, c: [f64; 3]) -> bool {
+        let level = |v: f64| 255.0 * srgb(v.clamp(0.0, 1.0));
+        level(c[0]) < self.r_min - LEVEL_MARGIN
+            || level(c[1]) > self.g_max + LEVEL_MARGIN
+            || level(c[2]) > self.b_max + LEVEL_MARGIN
+    }
+
     /// [`RedCull::never_red`] of all three of person `i`'s colours (legs, shirt, head),
     /// remembered while they stay the same.
     pub fn person_never_red(&mut self, i: usize, colors: [[f32; 3]; 3]) -> bool {
@@ -101,39 +124,45 @@ impl RedCull {
         self.left_out = 0;
     }
 
-    /// Adds the image under `m` (projection times view) of the box from `min` to `max` as
-    /// something that can pass the rule; a box with no part in front of the eye adds nothing,
-    /// one reaching behind it the whole view.
-    pub fn push_box(&mut self, m: &Mat4, min: Vec3, max: Vec3) {
+    /// Adds the image under `m` (projection times view; `view` is the view alone) of the box
+    /// from `min` to `max` as something that can pass the rule; a box with no part in front
+    /// of the eye adds nothing.
+    pub fn push_box(&mut self, m: &Mat4, view: &Mat4, min: Vec3, max: Vec3) {
         if let Some(img) = BoxImage::of(m, min, max) {
             let r = self.grown(&img);
-            self.rects.push(r);
+            let (_, far) = depths(view, min, max);
+            self.rects.push((r, far));
         }
     }
 
-    /// Adds the whole view as something that can pass the rule.
+    /// Adds the whole view, at every depth, as something that can pass the rule.
     pub fn push_everywhere(&mut self) {
-        self.rects.push([
-            f32::NEG_INFINITY,
-            f32::NEG_INFINITY,
+        self.rects.push((
+            [
+                f32::NEG_INFINITY,
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                f32::INFINITY,
+            ],
             f32::INFINITY,
-            f32::INFINITY,
-        ]);
+        ));
     }
 
-    /// True when the image under `m` of the box from `min` to `max` shares no pixel with
-    /// anything added this frame (with the margins); false too where the image cannot be
-    /// worked out (a box reaching behind the eye is treated as the whole view by
-    /// [`BoxImage::of`]'s clipping, a box wholly behind it has no image and so is clear).
-    pub fn clear_of(&self, m: &Mat4, min: Vec3, max: Vec3) -> bool {
+    /// True when the image under `m` (projection times view; `view` the view alone) of the
+    /// box from `min` to `max` shares pixels (with the margins) only with things added this
+    /// frame that lie wholly in front of it. A box with no part in front of the eye has no
+    /// image and is clear.
+    pub fn clear_of(&self, m: &Mat4, view: &Mat4, min: Vec3, max: Vec3) -> bool {
         let Some(img) = BoxImage::of(m, min, max) else {
             return true;
         };
         let a = self.grown(&img);
-        // NaN corners fail every comparison below and so count as overlapping.
-        self.rects
-            .iter()
-            .all(|b| a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1])
+        let (near, _) = depths(view, min, max);
+        // NaN corners or depths fail every comparison below and so count as in the way.
+        self.rects.iter().all(|(b, far)| {
+            let apart = a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1];
+            apart || near > far + DEPTH_MARGIN + DEPTH_MARGIN_PER_M * far.abs()
+        })
     }
 
     fn grown(&self, img: &BoxImage) -> [f32; 4] {
@@ -144,6 +173,24 @@ impl RedCull {
             img.hi.y + self.margin[1],
         ]
     }
+}
+
+/// The nearest and farthest depths along the optical axis (view z pointing backward) of the
+/// corners of the box from `min` to `max`, m.
+fn depths(view: &Mat4, min: Vec3, max: Vec3) -> (f32, f32) {
+    let (mut near, mut far) = (f32::INFINITY, f32::NEG_INFINITY);
+    for i in 0..8 {
+        let pick = |bit: usize, a: f32, b: f32| if i & bit == 0 { a } else { b };
+        let c = Vec3::new(
+            pick(1, min.x, max.x),
+            pick(2, min.y, max.y),
+            pick(4, min.z, max.z),
+        );
+        let d = -view.transform_point3(c).z;
+        near = near.min(d);
+        far = far.max(d);
+    }
+    (near, far)
 }
 
 /// IEC 61966-2-1's encoding of a linear value in 0..1, as the shader's `encode_srgb`.
@@ -176,6 +223,9 @@ mod tests {
         assert!(r.never_red([0.5, 0.5, 0.5]));
         assert!(r.never_red([1.0, 1.0, 1.0]));
         assert!(r.never_red([0.02, 0.02, 0.02]));
+        // The sky the frames are cleared to; a red one would pass.
+        assert!(r.never_red_unlit(crate::render::SKY));
+        assert!(!r.never_red_unlit([0.8, 0.02, 0.02]));
     }
 
     #[test]
@@ -237,18 +287,37 @@ mod tests {
     }
 
     #[test]
-    fn rectangles_overlap_with_their_margins() {
+    fn rectangles_overlap_with_their_margins_unless_wholly_behind() {
         let mut r = rule();
-        let m = Mat4::IDENTITY;
-        // Under the identity, a box's image is its own x and y (for z in 0..1).
-        r.push_box(&m, Vec3::new(-0.5, -0.5, 0.5), Vec3::new(0.0, 0.0, 0.6));
-        assert!(!r.clear_of(&m, Vec3::new(-0.1, -0.1, 0.5), Vec3::new(0.3, 0.3, 0.6)));
+        // Under this projection a box's image is its own x and y, its depth -z (in front for
+        // z in -1..0); under this view depth is -z too.
+        let m = Mat4::from_scale(Vec3::new(1.0, 1.0, -1.0));
+        let view = Mat4::IDENTITY;
+        let b = |x0: f32, y0: f32, x1: f32, y1: f32, z0: f32, z1: f32| {
+            (Vec3::new(x0, y0, z0), Vec3::new(x1, y1, z1))
+        };
+        // Depths 0.4 to 0.5 m.
+        let (lo, hi) = b(-0.5, -0.5, 0.0, 0.0, -0.5, -0.4);
+        r.push_box(&m, &view, lo, hi);
+        // Overlapping and nearer, at the same depths, or only a little farther: in the way.
+        for (z0, z1) in [(-0.3, -0.2), (-0.5, -0.4), (-0.53, -0.52)] {
+            let (lo, hi) = b(-0.1, -0.1, 0.3, 0.3, z0, z1);
+            assert!(!r.clear_of(&m, &view, lo, hi), "{z0} {z1}");
+        }
+        // Wholly behind by more than the margins (0.5 + 0.02 + 0.01): clear.
+        let (lo, hi) = b(-0.1, -0.1, 0.3, 0.3, -0.6, -0.54);
+        assert!(r.clear_of(&m, &view, lo, hi));
         // 2 px of 320 is 0.0125 in x: clear beyond both margins, not within them.
-        assert!(r.clear_of(&m, Vec3::new(0.03, -0.5, 0.5), Vec3::new(0.3, 0.0, 0.6)));
-        assert!(!r.clear_of(&m, Vec3::new(0.02, -0.5, 0.5), Vec3::new(0.3, 0.0, 0.6)));
+        let (lo, hi) = b(0.03, -0.5, 0.3, 0.0, -0.3, -0.2);
+        assert!(r.clear_of(&m, &view, lo, hi));
+        let (lo, hi) = b(0.02, -0.5, 0.3, 0.0, -0.3, -0.2);
+        assert!(!r.clear_of(&m, &view, lo, hi));
+        // The whole view at every depth is in the way of everything.
         r.push_everywhere();
-        assert!(!r.clear_of(&m, Vec3::new(0.5, 0.5, 0.5), Vec3::new(0.6, 0.6, 0.6)));
+        let (lo, hi) = b(0.5, 0.5, 0.6, 0.6, -0.9, -0.8);
+        assert!(!r.clear_of(&m, &view, lo, hi));
         r.clear();
-        assert!(r.clear_of(&m, Vec3::new(-0.1, -0.1, 0.5), Vec3::new(0.3, 0.3, 0.6)));
+        let (lo, hi) = b(-0.1, -0.1, 0.3, 0.3, -0.3, -0.2);
+        assert!(r.clear_of(&m, &view, lo, hi));
     }
 }
