@@ -678,8 +678,9 @@ pub fn body_instances(
     }
     // Every person in view: legs and shirt (cylinders), head (a sphere); a far one's parts
     // ray-cast exactly ([`Round`]), a near one's as meshes at their level of detail. For the
-    // detector alone, one who cannot show red and shares no pixel with anything that can is
-    // left out ([`RedCull`]), arranged among the far people as if drawn.
+    // detector alone, one who cannot show red and shares pixels with nothing that can but
+    // what lies wholly in front is left out ([`RedCull`]), arranged among the far people as
+    // if drawn.
     for (i, h) in world.people.iter().enumerate() {
         let (x, y) = h.position(&world.physics);
         let (def, body) = (&h.def, BodyParts::of(&h.def));
