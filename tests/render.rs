@@ -317,7 +317,7 @@ fn shirt_is_the_only_red() {
     let parts = BodyParts::of(s.human.as_ref().unwrap());
     let (hx, hy) = world.human_position().unwrap();
     let mut cam = Camera::new(g, &s).unwrap();
-    let light = glam::Vec3::from(followbot::render::draw::LIGHT_DIR).normalize();
+    let light = glam::Vec3::from(followbot::render::light::LIGHT_DIR).normalize();
     let (mut lit, mut shade): (Vec<[u8; 3]>, Vec<[u8; 3]>) = (Vec::new(), Vec::new());
     // Eight views round the person, 1.6 m away, facing them.
     for i in 0..8 {

@@ -47,7 +47,7 @@ struct VOut {
     @location(1) depth: f32,
 };
 
-// Linear to sRGB (IEC 61966-2-1), each channel; `srgb` in src/render/draw.rs is the same.
+// Linear to sRGB (IEC 61966-2-1), each channel; `srgb` in src/render/light.rs is the same.
 fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
     let low = 12.92 * c;
     let high = 1.055 * pow(max(c, vec3<f32>(0.0031308)), vec3<f32>(1.0 / 2.4)) - 0.055;

@@ -12,13 +12,13 @@ pub mod draw;
 pub mod frame;
 pub mod gpu;
 pub mod gpu_env;
+pub mod light;
 pub mod mesh;
 pub mod overview;
 pub mod redcull;
 pub mod rounds;
 
 pub use camera::{Camera, ViewPose};
-pub use draw::{AMBIENT, DIFFUSE, SKY};
 pub use frame::{Frame, FrameView, Intrinsics};
 pub use gpu::{Backend, Gpu, GpuOptions};
 pub use overview::Overview;

@@ -27,8 +27,8 @@
 
 use glam::{Mat4, Vec3};
 
+use super::light::{AMBIENT, DIFFUSE, srgb};
 use super::rounds::BoxImage;
-use super::{AMBIENT, DIFFUSE};
 use crate::scene::VisionDef;
 
 /// Levels of 255 by which a colour's bounds must miss the rule.
@@ -85,20 +85,24 @@ impl RedCull {
     /// its red stays [`LEVEL_MARGIN`] levels below `r_min`, or its green or blue that far
     /// above `g_max` or `b_max`.
     pub fn never_red(&self, c: [f32; 3]) -> bool {
-        let level = |v: f32, k: f32| 255.0 * srgb((f64::from(v) * f64::from(k)).clamp(0.0, 1.0));
+        let at = |v: f32, k: f32| f64::from(v) * f64::from(k);
         let (lo, hi) = (AMBIENT, AMBIENT + DIFFUSE);
-        level(c[0], hi) < self.r_min - LEVEL_MARGIN
-            || level(c[1], lo) > self.g_max + LEVEL_MARGIN
-            || level(c[2], lo) > self.b_max + LEVEL_MARGIN
+        self.misses(at(c[0], hi), at(c[1], lo), at(c[2], lo))
     }
 
     /// True when an unlit colour (linear `c`, as the sky is cleared to) cannot pass the rule,
     /// by [`LEVEL_MARGIN`] levels.
     pub fn never_red_unlit(&self, c: [f64; 3]) -> bool {
+        self.misses(c[0], c[1], c[2])
+    }
+
+    /// True when a linear red of at most `r` or a green or blue of at least `g` or `b`,
+    /// encoded and stored in 8 bits, misses the rule by [`LEVEL_MARGIN`] levels.
+    fn misses(&self, r: f64, g: f64, b: f64) -> bool {
         let level = |v: f64| 255.0 * srgb(v.clamp(0.0, 1.0));
-        level(c[0]) < self.r_min - LEVEL_MARGIN
-            || level(c[1]) > self.g_max + LEVEL_MARGIN
-            || level(c[2]) > self.b_max + LEVEL_MARGIN
+        level(r) < self.r_min - LEVEL_MARGIN
+            || level(g) > self.g_max + LEVEL_MARGIN
+            || level(b) > self.b_max + LEVEL_MARGIN
     }
 
     /// [`RedCull::never_red`] of all three of person `i`'s colours (legs, shirt, head),
@@ -193,15 +197,6 @@ fn depths(view: &Mat4, min: Vec3, max: Vec3) -> (f32, f32) {
     (near, far)
 }
 
-/// IEC 61966-2-1's encoding of a linear value in 0..1, as the shader's `encode_srgb`.
-fn srgb(c: f64) -> f64 {
-    if c <= 0.0031308 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,7 +219,7 @@ mod tests {
         assert!(r.never_red([1.0, 1.0, 1.0]));
         assert!(r.never_red([0.02, 0.02, 0.02]));
         // The sky the frames are cleared to; a red one would pass.
-        assert!(r.never_red_unlit(crate::render::SKY));
+        assert!(r.never_red_unlit(crate::render::light::SKY));
         assert!(!r.never_red_unlit([0.8, 0.02, 0.02]));
     }
 

@@ -355,10 +355,6 @@ impl FarPeople {
         self.early.clear();
         self.items.clear();
         self.nearest.clear();
-        // With every far person left out there is nothing to arrange for.
-        if self.hidden.iter().all(|&h| h) {
-            return;
-        }
         let n = self.people();
         for p in 0..n {
             // Far parts lie wholly in front of the eye; one that does not is put off the view.
