@@ -125,9 +125,13 @@ pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
 /// ratios of the crowds run with the oracle (the simulation's own share, nothing rendered),
 /// and what one bystander adds to one physics step, camera on and off: the extra wall time
 /// of the crowd's run over the one-person run of the same round, divided by the bystanders
-/// and the run's physics steps.
+/// and the run's physics steps; and the 200-person crowd as sparse as the 50-person one
+/// (its ratio and its cost per bystander-step), which tells the crowd's size from its density.
 pub fn figures(rounds: &[Vec<VariantReport>]) -> Vec<Figure> {
-    use Variant::{Oracle, People50, People50Oracle, People200, People200Oracle, Standard};
+    use Variant::{
+        Oracle, People50, People50Oracle, People200, People200Oracle, People200Wide,
+        People200WideOracle, Standard,
+    };
     let mut out = Vec::new();
     let mut put = |what: String, value: Option<f64>, unit: &'static str| {
         if let Some(value) = value {
@@ -139,11 +143,22 @@ pub fn figures(rounds: &[Vec<VariantReport>]) -> Vec<Figure> {
         let value = ratio(rounds, crowd, Oracle, &wall);
         put(format!("wall time, {what} people / 1, oracle"), value, "x");
     }
+    let value = ratio(rounds, People200Wide, Standard, &wall);
+    put(
+        "wall time, 200 people at 50's density / 1".into(),
+        value,
+        "x",
+    );
     for (crowd, one, what) in [
         (People50, Standard, "50 people, camera"),
         (People200, Standard, "200 people, camera"),
         (People50Oracle, Oracle, "50 people, oracle"),
         (People200Oracle, Oracle, "200 people, oracle"),
+        (
+            People200WideOracle,
+            Oracle,
+            "200 people at 50's density, oracle",
+        ),
     ] {
         let per_step = |c: &VariantReport, o: &VariantReport| {
             per_bystander_step(crowd, c, c.wall_seconds - o.wall_seconds)
@@ -226,7 +241,7 @@ impl BenchReport {
         ];
         let _ = write!(
             s,
-            "{:<17} {:>5} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8}",
+            "{:<22} {:>5} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8}",
             "variant", "obst", "camera", "sim s", "wall s", "cpu s", "RTF", "peak MB"
         );
         for st in stages {
@@ -236,7 +251,7 @@ impl BenchReport {
         for r in &self.variants {
             let _ = write!(
                 s,
-                "{:<17} {:>5} {:>7} {:>7.1} {:>7.2} {:>6} {:>7.1} {:>8}",
+                "{:<22} {:>5} {:>7} {:>7.1} {:>7.2} {:>6} {:>7.1} {:>8}",
                 r.variant.name(),
                 r.obstacles,
                 format!("{}x{}", r.camera[0], r.camera[1]),
@@ -254,10 +269,14 @@ impl BenchReport {
         }
         let _ = writeln!(s, "(stage columns: median per call, µs)");
         let _ = writeln!(s);
+        // The labels' column: as wide as the longest label.
+        let w = (self.checks.iter().map(|c| c.what.chars().count()))
+            .chain(self.figures.iter().map(|f| f.what.chars().count()))
+            .fold(48, usize::max);
         for c in &self.checks {
             let _ = writeln!(
                 s,
-                "{:<48} {:>9.2}  target {:<7} {}",
+                "{:<w$} {:>9.2}  target {:<7} {}",
                 c.what,
                 c.value,
                 c.target,
@@ -271,7 +290,7 @@ impl BenchReport {
                 "not judged (what a crowd costs; see README, Performance):"
             );
             for f in &self.figures {
-                let _ = writeln!(s, "{:<48} {:>9.2}  {}", f.what, f.value, f.unit);
+                let _ = writeln!(s, "{:<w$} {:>9.2}  {}", f.what, f.value, f.unit);
             }
         }
         s

@@ -95,11 +95,17 @@ pub enum Variant {
     People50Oracle,
     /// `people_200` with the oracle.
     People200Oracle,
+    /// `people_200` on a floor wide enough (its crowd's sides twice the standard crowd's)
+    /// that the 199 bystanders stand about as densely as `people_50`'s 49: the crowd's size
+    /// apart from its density (reported beside the targets, not judged).
+    People200Wide,
+    /// `people_200_wide` with the oracle: what a bystander costs at a fixed density.
+    People200WideOracle,
 }
 
 impl Variant {
     /// Every variant, in the order the bench runs them.
-    pub const ALL: [Variant; 12] = [
+    pub const ALL: [Variant; 14] = [
         Variant::Standard,
         Variant::Frames,
         Variant::Oracle,
@@ -112,6 +118,8 @@ impl Variant {
         Variant::People200,
         Variant::People50Oracle,
         Variant::People200Oracle,
+        Variant::People200Wide,
+        Variant::People200WideOracle,
     ];
 
     /// The variant's name, as `--variant` takes it.
@@ -129,6 +137,8 @@ impl Variant {
             Variant::People200 => "people_200",
             Variant::People50Oracle => "people_50_oracle",
             Variant::People200Oracle => "people_200_oracle",
+            Variant::People200Wide => "people_200_wide",
+            Variant::People200WideOracle => "people_200_wide_oracle",
         }
     }
 
@@ -138,7 +148,10 @@ impl Variant {
         match self {
             Variant::People10 => Some(10),
             Variant::People50 | Variant::People50Oracle => Some(50),
-            Variant::People200 | Variant::People200Oracle => Some(200),
+            Variant::People200
+            | Variant::People200Oracle
+            | Variant::People200Wide
+            | Variant::People200WideOracle => Some(200),
             _ => None,
         }
     }
@@ -429,8 +442,15 @@ pub fn variant_setup(
         | Variant::People50
         | Variant::People200
         | Variant::People50Oracle
-        | Variant::People200Oracle => {
+        | Variant::People200Oracle
+        | Variant::People200Wide
+        | Variant::People200WideOracle => {
             let n = v.people().unwrap_or(1);
+            if matches!(v, Variant::People200Wide | Variant::People200WideOracle) {
+                // The crowd's area four times the standard one's (each side twice as long),
+                // for four times the bystanders of about the same density.
+                scene.world.floor.size = scene.world.floor.size.map(|s| 2.0 * (s - 2.0) + 2.0);
+            }
             // The target and n - 1 bystanders (none in red) over the floor, 1 m in from
             // its edges, walking cycles of random goals.
             let [sx, sy] = scene.world.floor.size;
@@ -441,7 +461,10 @@ pub fn variant_setup(
                 seed: Some(16),
                 ..Default::default()
             });
-            if matches!(v, Variant::People50Oracle | Variant::People200Oracle) {
+            if matches!(
+                v,
+                Variant::People50Oracle | Variant::People200Oracle | Variant::People200WideOracle
+            ) {
                 scene.vision.source = VisionSource::Oracle;
             }
         }

@@ -118,8 +118,9 @@ fn with_steps(mut r: VariantReport, steps: u64) -> VariantReport {
 #[test]
 fn issue16_crowd_figures_are_per_round_ratios_and_costs_per_bystander_step() {
     // Two rounds of 3600 steps. Round 1: the one-person runs 0.50 s (camera) and 0.10 s
-    // (oracle), 50 people 0.80 s and 0.25 s, 200 people 2.00 s and 1.00 s. Round 2 on a
-    // machine twice as slow: every run takes twice as long.
+    // (oracle), 50 people 0.80 s and 0.25 s, 200 people 2.00 s and 1.00 s, 200 people as
+    // sparse as 50 1.10 s and 0.55 s. Round 2 on a machine twice as slow: every run takes
+    // twice as long.
     let round = |k: f64| {
         [
             (Variant::Standard, 0.50),
@@ -128,6 +129,8 @@ fn issue16_crowd_figures_are_per_round_ratios_and_costs_per_bystander_step() {
             (Variant::People200, 2.00),
             (Variant::People50Oracle, 0.25),
             (Variant::People200Oracle, 1.00),
+            (Variant::People200Wide, 1.10),
+            (Variant::People200WideOracle, 0.55),
         ]
         .into_iter()
         .map(|(v, wall)| with_steps(mk(v, wall * k, 100.0, 100.0), 3600))
@@ -142,10 +145,11 @@ fn issue16_crowd_figures_are_per_round_ratios_and_costs_per_bystander_step() {
             .unwrap_or_else(|| panic!("no figure `{what}` in {figures:?}"))
             .value
     };
-    assert_eq!(figures.len(), 8, "{figures:?}");
+    assert_eq!(figures.len(), 10, "{figures:?}");
     // Ratios are the same in both rounds: 0.25 / 0.10 and 1.00 / 0.10.
     assert!((get("wall time, 50 people / 1, oracle") - 2.5).abs() < 1e-9);
     assert!((get("wall time, 200 people / 1, oracle") - 10.0).abs() < 1e-9);
+    assert!((get("wall time, 200 people at 50's density / 1") - 2.2).abs() < 1e-9);
     // Per bystander-step: (0.80 - 0.50) s over 49 x 3600 in round 1, twice that in round 2;
     // the median of two is the upper one.
     let us = |extra: f64, bystanders: f64| extra / (bystanders * 3600.0) * 1e6;
@@ -165,6 +169,10 @@ fn issue16_crowd_figures_are_per_round_ratios_and_costs_per_bystander_step() {
     assert!(close(
         get("wall per bystander-step, 200 people, oracle"),
         2.0 * us(0.90, 199.0)
+    ));
+    assert!(close(
+        get("wall per bystander-step, 200 people at 50's density, oracle"),
+        2.0 * us(0.45, 199.0)
     ));
     // The targets' budgets: 0.3 and 1.0 times the one-person run (the upper round's 1.0 s)
     // over the bystanders and the steps.
@@ -209,6 +217,7 @@ fn issue16_the_oracle_crowds_are_the_camera_crowds_without_the_camera() {
     for (camera, oracle) in [
         (Variant::People50, Variant::People50Oracle),
         (Variant::People200, Variant::People200Oracle),
+        (Variant::People200Wide, Variant::People200WideOracle),
     ] {
         let (c, _) = variant_setup(scene.clone(), camera, None, None);
         let (o, _) = variant_setup(scene.clone(), oracle, None, None);
@@ -220,4 +229,30 @@ fn issue16_the_oracle_crowds_are_the_camera_crowds_without_the_camera() {
         assert_eq!(cc.seed, oc.seed);
         assert_eq!(cc.area, oc.area);
     }
+    // The wide crowd: people_200_oracle's crowd over four times the area, as dense as
+    // people_50's within 2 %, on a floor that keeps it 1 m in from the edges.
+    let (w, _) = variant_setup(scene.clone(), Variant::People200WideOracle, None, None);
+    let (d, _) = variant_setup(scene.clone(), Variant::People200Oracle, None, None);
+    let (f, _) = variant_setup(scene.clone(), Variant::People50, None, None);
+    assert_eq!(w.vision.source, VisionSource::Oracle);
+    let (wc, dc, fc) = (
+        w.crowd.clone().expect("crowd"),
+        d.crowd.expect("crowd"),
+        f.crowd.expect("crowd"),
+    );
+    assert_eq!((wc.count, wc.seed), (dc.count, dc.seed));
+    let area = |a: ((f64, f64), (f64, f64))| (a.1.0 - a.0.0) * (a.1.1 - a.0.1);
+    assert!((area(wc.area) / area(dc.area) - 4.0).abs() < 1e-9);
+    let density = |c: &crate::scene::CrowdDef| c.count as f64 / area(c.area);
+    let r = density(&wc) / density(&fc);
+    assert!((r - 1.0).abs() < 0.02, "density ratio {r}");
+    let [sx, sy] = w.world.floor.size;
+    assert_eq!(
+        wc.area,
+        (
+            (1.0 - sx / 2.0, 1.0 - sy / 2.0),
+            (sx / 2.0 - 1.0, sy / 2.0 - 1.0)
+        )
+    );
+    crate::scene::validate::validate(&w).expect("the wide crowd's scene validates");
 }
