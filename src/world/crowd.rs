@@ -8,7 +8,8 @@
 //! routed round them), and pulled toward its group's centre (Moussaïd
 //! et al. 2010's coherence). The parameters are the scene's [`PedestrianDef`] (lightsfm's
 //! defaults). Neighbours are found through a uniform grid of `cutoff`-sized cells, so a step
-//! costs about n times the few people near each, not n².
+//! costs about n times the few people near each, not n²; each pair's push is worked out once
+//! (the other's is its negation, to the bit).
 //!
 //! The model only chooses velocities: the bodies then move by swept shape casts
 //! ([`Human::walk`]), which stop them at walls, the robot and one another whatever the forces
@@ -102,6 +103,8 @@ pub struct Crowd {
     cells: Vec<(i64, u32)>,
     /// The people in `cells`' order.
     members: Vec<Member>,
+    /// What the people's pushes found for each of `members`, in their order.
+    found: Vec<Pushed>,
     positions: Vec<(f64, f64)>,
     velocities: Vec<(f64, f64)>,
     radii: Vec<f64>,
@@ -113,9 +116,12 @@ pub struct Crowd {
     grid: Option<ObstacleGrid>,
 }
 
+/// A cell's key: keys rise with the column, then the row (the order in which the neighbour
+/// scan visits a walker's nine cells). Cells are `cutoff` wide (at least 1 mm) on floors at
+/// most 10 km a side, so a finite position's cell is within 2^30 of the origin either way.
 fn cell_key(cx: i64, cy: i64) -> i64 {
-    // Cells are `cutoff` wide and floors at most 10 km: 2^21 cells a side is plenty.
-    (cx << 22) ^ (cy & 0x3f_ffff)
+    const LIMIT: i64 = 1 << 30;
+    (cx.clamp(-LIMIT, LIMIT) << 32) + (cy.clamp(-LIMIT, LIMIT) + (1 << 31))
 }
 
 impl Crowd {
@@ -282,11 +288,17 @@ impl Crowd {
             .map(|(h, v)| (def.max_speed_factor * h.def.speed).max(v.0.hypot(v.1)))
             .fold(0.0f64, f64::max);
         let near_gap = 2.0 * top * span + NEAR_MARGIN;
-        // The people's pushes, cell by cell: each occupied cell finds its nine neighbour
-        // cells' runs once for all its members, and the members are read in cell order from
-        // one contiguous copy. Each walker still meets its neighbours in the order of the
-        // person-by-person scan (cells by column then row, then by index), so the sums and
-        // their bits are the same.
+        // The people's pushes, cell by cell, each pair once. The members are read in cell
+        // order from one contiguous copy, and the cells' keys rise with their columns, then
+        // rows, as the person-by-person scan visits a walker's nine cells: so each walker
+        // meets its neighbours in the order of their place in `members`, and the ones before
+        // it first. A pair's push on the one is the push on the other negated, to the bit
+        // (every operation of `lanes::pushes` is odd in the pair's offset and relative
+        // velocity, or even where both enter), so each walker works out the pushes of the
+        // neighbours after it (its own cell's later members, then the four cells after its
+        // own) and hands each its negation: a neighbour's sum then takes its pushes from the
+        // walkers before it as they come, in their order, then its own, in theirs, and every
+        // sum and its bits are those of the full scan.
         self.members.clear();
         self.members.extend(self.cells.iter().map(|&(_, j)| {
             let j = j as usize;
@@ -297,17 +309,23 @@ impl Crowd {
                 j: j as u32,
             }
         }));
-        self.pushed.clear();
-        self.pushed.resize(n, Pushed::default());
+        self.found.clear();
+        self.found.resize(self.members.len(), Pushed::default());
         let cutoff2 = def.cutoff * def.cutoff;
         let mut a = 0;
         while a < self.cells.len() {
             let key = self.cells[a].0;
             let b = a + self.cells[a..].partition_point(|e| e.0 == key);
             let (cx, cy) = cell_of(self.members[a].p);
-            let mut runs = [(0usize, 0usize); 9];
-            let around = (cx - 1..=cx + 1).flat_map(|gx| (cy - 1..=cy + 1).map(move |gy| (gx, gy)));
-            for (run, (gx, gy)) in runs.iter_mut().zip(around) {
+            // The four of the nine cells after this one, in the scan's order.
+            let mut runs = [(0usize, 0usize); 4];
+            let after = [
+                (cx, cy + 1),
+                (cx + 1, cy - 1),
+                (cx + 1, cy),
+                (cx + 1, cy + 1),
+            ];
+            for (run, (gx, gy)) in runs.iter_mut().zip(after) {
                 let key = cell_key(gx, gy);
                 let from = self.cells.partition_point(|e| e.0 < key);
                 *run = (
@@ -317,39 +335,40 @@ impl Crowd {
             }
             for m in a..b {
                 let Member { p, v, r, j: i } = self.members[m];
-                let mut f = (0.0, 0.0);
+                // What the walkers before this one handed it.
+                let mut f = self.found[m].force;
                 let mut batch = lanes::Batch::default();
-                let mut out = Pushed::default();
-                for &(from, to) in &runs {
-                    for other in &self.members[from..to] {
-                        if other.j == i {
-                            continue;
-                        }
+                let mut lane_of = [0usize; lanes::LANES];
+                // This cell's later members, then the four cells after it.
+                let later = [(m + 1, b), runs[0], runs[1], runs[2], runs[3]];
+                for &(from, to) in &later {
+                    for o in from..to {
+                        let other = self.members[o];
                         let q = other.p;
                         let (ex, ey) = (q.0 - p.0, q.1 - p.1);
                         let d2 = ex * ex + ey * ey;
                         if d2 > cutoff2 {
                             continue;
                         }
-                        let gap = d2.sqrt() - r - other.r;
-                        if gap < near_gap {
-                            if (out.n_near as usize) < NEAR_KEPT {
-                                out.near[out.n_near as usize] = other.j;
-                                out.n_near += 1;
-                            } else {
-                                out.crowded = true;
-                            }
-                        }
+                        let d = d2.sqrt();
+                        // Each side's gap as its own scan works it out (the radii in its order).
+                        near_one(&mut self.found[m], other.j, d - r - other.r < near_gap);
+                        near_one(&mut self.found[o], i, d - other.r - r < near_gap);
+                        lane_of[batch.len] = o;
                         if batch.push(q, other.v) {
-                            lanes::add_pushes(def, p, v, &mut batch, &mut f);
+                            hand_out(def, p, v, &mut batch, &lane_of, &mut f, &mut self.found);
                         }
                     }
                 }
-                lanes::add_pushes(def, p, v, &mut batch, &mut f);
-                out.force = f;
-                self.pushed[i as usize] = out;
+                hand_out(def, p, v, &mut batch, &lane_of, &mut f, &mut self.found);
+                self.found[m].force = f;
             }
             a = b;
+        }
+        self.pushed.clear();
+        self.pushed.resize(n, Pushed::default());
+        for (member, found) in self.members.iter().zip(&self.found) {
+            self.pushed[member.j as usize] = *found;
         }
         for (i, h) in people.iter().enumerate() {
             let p = self.positions[i];
@@ -454,6 +473,46 @@ impl Crowd {
             self.pushed[i] = out;
         }
     }
+}
+
+/// Keeps person `j` among `out`'s near neighbours if `near`, or marks `out` crowded when it
+/// keeps [`NEAR_KEPT`] already.
+fn near_one(out: &mut Pushed, j: u32, near: bool) {
+    if !near {
+        return;
+    }
+    if (out.n_near as usize) < NEAR_KEPT {
+        out.near[out.n_near as usize] = j;
+        out.n_near += 1;
+    } else {
+        out.crowded = true;
+    }
+}
+
+/// Adds the pushes of the batch's neighbours on the walker at `p` with velocity `v` to `f`,
+/// in the batch's order, and each one's negation (its push from the walker) to the running
+/// sum of the member it came from (`lane_of`, into `found`); empties the batch.
+fn hand_out(
+    def: &PedestrianDef,
+    p: (f64, f64),
+    v: (f64, f64),
+    batch: &mut lanes::Batch,
+    lane_of: &[usize; lanes::LANES],
+    f: &mut (f64, f64),
+    found: &mut [Pushed],
+) {
+    let (gx, gy, live) = lanes::pushes(def, p, v, batch, 1.0);
+    for k in 0..batch.len {
+        if live[k] {
+            f.0 += gx[k];
+            f.1 += gy[k];
+            // x - g is x + (-g) to the bit: the other's push, added in its turn.
+            let other = &mut found[lane_of[k]].force;
+            other.0 -= gx[k];
+            other.1 -= gy[k];
+        }
+    }
+    batch.len = 0;
 }
 
 /// What the robot does to a person's wish: a curious person walks up to it.

@@ -42,25 +42,6 @@ impl Batch {
 /// (0, 0)). Lanes past the batch's length are not to be read.
 pub type Pushes = ([f64; LANES], [f64; LANES], [bool; LANES]);
 
-/// Adds the pushes of the batch's neighbours on the walker at `p` with velocity `v` to `f`, in
-/// the batch's order, as `f += social(def, p, v, q, w, 1.0)` for each would; empties it.
-pub fn add_pushes(
-    def: &PedestrianDef,
-    p: (f64, f64),
-    v: (f64, f64),
-    b: &mut Batch,
-    f: &mut (f64, f64),
-) {
-    let (gx, gy, live) = pushes(def, p, v, b, 1.0);
-    for k in 0..b.len {
-        if live[k] {
-            f.0 += gx[k];
-            f.1 += gy[k];
-        }
-    }
-    b.len = 0;
-}
-
 /// The push of each of the batch's neighbours on the walker at `p` with velocity `v`, the
 /// range stretched by `reach` (Moussaïd et al. 2009; [`super::social`] is one lane of it).
 pub fn pushes(

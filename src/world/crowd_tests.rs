@@ -241,7 +241,7 @@ fn the_exponential_four_lanes_at_a_time_is_the_one_at_a_time_to_the_bit() {
 }
 
 #[test]
-fn the_pushes_four_at_a_time_are_the_one_at_a_time_pushes_to_the_bit() {
+fn the_pushes_four_at_a_time_are_the_one_at_a_time_pushes_to_the_bit_and_each_pairs_is_odd() {
     use rand::{Rng, SeedableRng};
     let def = PedestrianDef::default();
     let mut rng = rand::rngs::StdRng::seed_from_u64(5);
@@ -287,30 +287,45 @@ fn the_pushes_four_at_a_time_are_the_one_at_a_time_pushes_to_the_bit() {
                 );
             }
         }
+        // Four at a time, each lane's negation handed to the neighbour it came from.
         let mut four = (0.0, 0.0);
         let mut batch = lanes::Batch::default();
-        for &(q, w) in &others {
+        let mut lane_of = [0usize; lanes::LANES];
+        let mut found = vec![Pushed::default(); others.len()];
+        for (k, &(q, w)) in others.iter().enumerate() {
+            lane_of[batch.len] = k;
             if batch.push(q, w) {
-                lanes::add_pushes(&def, p, v, &mut batch, &mut four);
+                hand_out(&def, p, v, &mut batch, &lane_of, &mut four, &mut found);
             }
         }
-        lanes::add_pushes(&def, p, v, &mut batch, &mut four);
+        hand_out(&def, p, v, &mut batch, &lane_of, &mut four, &mut found);
         assert_eq!(
             (one.0.to_bits(), one.1.to_bits()),
             (four.0.to_bits(), four.1.to_bits()),
             "round {round}: {one:?} against {four:?}"
         );
+        // What each neighbour was handed is its own push from the walker, worked out the
+        // other way round (equal as numbers: a zero's sign aside, which no sum can see).
+        for (k, &(q, w)) in others.iter().enumerate() {
+            let back = reference_social(&def, q, w, p, v, 1.0);
+            assert!(
+                found[k].force == back,
+                "round {round}, neighbour {k}: handed {:?}, its own push {back:?}",
+                found[k].force
+            );
+        }
         checked += others.len();
     }
     assert!(checked > 15_000, "{checked} neighbours checked");
 }
 
-/// The neighbour scan (cell by cell, from the members' contiguous copy) finds every person
-/// within the cut-off and no one else: in a dense crowd of 150 on a 12 m floor (some 30
-/// within 3 m of each), after a second of walking, each walker's summed push from people
-/// equals the sum over everyone within the cut-off (to rounding: only the order differs),
-/// and its kept near neighbours are exactly those within a step's reach, or it is marked
-/// crowded when there are more than it keeps.
+/// The neighbour scan (cell by cell, from the members' contiguous copy, each pair worked out
+/// once) finds every person within the cut-off and no one else: in a dense crowd of 150 on a
+/// 12 m floor (some 30 within 3 m of each), after a second of walking, each walker's summed
+/// push from people equals the sum over everyone within the cut-off (to rounding), and to the
+/// bit the sum of each neighbour's own push in the person-by-person scan's order (cells by
+/// column then row, then by index); its kept near neighbours are exactly those within a
+/// step's reach, or it is marked crowded when there are more than it keeps.
 #[test]
 fn the_cell_by_cell_scan_finds_exactly_the_people_within_the_cutoff() {
     let text = r#"(name: "dense", sim: (duration: 5.0, seed: 3),
@@ -343,6 +358,14 @@ fn the_cell_by_cell_scan_finds_exactly_the_people_within_the_cutoff() {
         let v = crowd.velocities[i];
         let mut want = (0.0, 0.0);
         let mut near = Vec::new();
+        // (column, row, index) of each neighbour within the cut-off: the scan's order.
+        let cell = |q: (f64, f64)| {
+            (
+                (q.0 / def.cutoff).floor() as i64,
+                (q.1 / def.cutoff).floor() as i64,
+            )
+        };
+        let mut in_order = Vec::new();
         for (j, &q) in crowd.positions.iter().enumerate() {
             let (ex, ey) = (q.0 - p.0, q.1 - p.1);
             let d2 = ex * ex + ey * ey;
@@ -350,6 +373,7 @@ fn the_cell_by_cell_scan_finds_exactly_the_people_within_the_cutoff() {
                 continue;
             }
             within_total += 1;
+            in_order.push((cell(q), j));
             let g = social(&def, p, v, q, crowd.velocities[j], 1.0);
             want.0 += g.0;
             want.1 += g.1;
@@ -362,6 +386,19 @@ fn the_cell_by_cell_scan_finds_exactly_the_people_within_the_cutoff() {
         // people's.
         if p.0.abs() < 3.0 && p.1.abs() < 3.0 {
             compared += 1;
+            in_order.sort_unstable();
+            let mut exact = (0.0f64, 0.0f64);
+            for &(_, j) in &in_order {
+                let g = social(&def, p, v, crowd.positions[j], crowd.velocities[j], 1.0);
+                exact.0 += g.0;
+                exact.1 += g.1;
+            }
+            assert_eq!(
+                (got.force.0.to_bits(), got.force.1.to_bits()),
+                (exact.0.to_bits(), exact.1.to_bits()),
+                "person {i}: {:?} against the scan-order sum {exact:?}",
+                got.force
+            );
             let scale = 1e-12 * (1.0 + want.0.abs() + want.1.abs());
             assert!(
                 (got.force.0 - want.0).abs() <= scale && (got.force.1 - want.1).abs() <= scale,
