@@ -446,15 +446,18 @@ pub fn variant_setup(
         | Variant::People200Wide
         | Variant::People200WideOracle => {
             let n = v.people().unwrap_or(1);
+            // The crowd keeps this far in from the floor's edges, m.
+            const INSET: f64 = 1.0;
             if matches!(v, Variant::People200Wide | Variant::People200WideOracle) {
                 // The crowd's area four times the standard one's (each side twice as long),
                 // for four times the bystanders of about the same density.
-                scene.world.floor.size = scene.world.floor.size.map(|s| 2.0 * (s - 2.0) + 2.0);
+                let wide = |s: f64| 2.0 * (s - 2.0 * INSET) + 2.0 * INSET;
+                scene.world.floor.size = scene.world.floor.size.map(wide);
             }
-            // The target and n - 1 bystanders (none in red) over the floor, 1 m in from
+            // The target and n - 1 bystanders (none in red) over the floor, INSET in from
             // its edges, walking cycles of random goals.
             let [sx, sy] = scene.world.floor.size;
-            let (hx, hy) = (sx / 2.0 - 1.0, sy / 2.0 - 1.0);
+            let (hx, hy) = (sx / 2.0 - INSET, sy / 2.0 - INSET);
             scene.crowd = Some(crate::scene::CrowdDef {
                 count: n - 1,
                 area: ((-hx, -hy), (hx, hy)),
