@@ -195,6 +195,14 @@ impl<'g> Eyes<'g> {
         self.pending.front().is_some_and(|p| p.step < step)
     }
 
+    /// True when a frame captured before `step` and submitted to the GPU waits to be read
+    /// back.
+    pub fn renders_before(&self, step: u64) -> bool {
+        self.pending
+            .front()
+            .is_some_and(|p| p.step < step && p.rendered)
+    }
+
     /// Reads back and detects the oldest pending frame. The detector runs on the readback
     /// buffers where the GPU left them; a frame is copied out only to be written as a PNG.
     /// Returns the frame as seen and the instant its pixels were ready: what came before (the

@@ -179,6 +179,13 @@ pub struct Sim<'a> {
     overview_tracks: Option<(Track, Track)>,
     /// Issue 16: the social metrics' input kept between control ticks.
     social: social_feed::SocialFeed,
+    /// Whether the next step's people may be worked out while a camera frame is awaited
+    /// ([`World::plan_ahead`]): not when someone is `Driven`, whose velocity the caller sets
+    /// between ticks.
+    plan_ahead: bool,
+    /// The time the next step's people took when worked out ahead: the physics stage's of
+    /// that step.
+    ahead_time: std::time::Duration,
     started: Instant,
 }
 
@@ -225,6 +232,7 @@ impl<'a> Sim<'a> {
             adapter = metrics.m.adapter.as_deref().unwrap_or("none"),
             "run built"
         );
+        let world_people_driven = world.people.iter().any(|h| h.is_driven());
         Ok(Sim {
             schedule: Schedule::of(scene),
             scan: laser.empty_scan(),
@@ -247,6 +255,8 @@ impl<'a> Sim<'a> {
             events: Vec::new(),
             overview_tracks: overview_frames.then(|| (Track::new(), Track::new())),
             social: social_feed::SocialFeed::new(&scene.robot),
+            plan_ahead: !world_people_driven,
+            ahead_time: std::time::Duration::ZERO,
             started: Instant::now(),
         })
     }
@@ -296,7 +306,9 @@ impl<'a> Sim<'a> {
         // odometry.update(): from the wheel joints, not the body pose
         self.odometry
             .update(self.world.robot.wheel_angles(&self.world.physics));
-        self.stages.add(Stage::Physics, t0);
+        let ahead = std::mem::take(&mut self.ahead_time);
+        self.stages
+            .add_duration(Stage::Physics, t0.elapsed() + ahead);
         // contacts the robot began this step, to the sinks
         if !self.world.new_contacts.is_empty() {
             let p = self.world.robot_pose();
@@ -338,6 +350,14 @@ impl<'a> Sim<'a> {
             self.capture(step)?;
         }
         if due.control {
+            // While the GPU finishes the frame read next: the next step's people, which the
+            // command about to be worked out does not change (World::plan_ahead). Not on the
+            // last step, which has no next.
+            if self.plan_ahead && self.eyes.renders_before(step) && step < self.total_steps() {
+                let t0 = Instant::now();
+                self.world.plan_ahead(dt);
+                self.ahead_time = t0.elapsed();
+            }
             // vision.detect(&frame) on every frame taken before this step
             while self.eyes.has_before(step) {
                 self.see_next()?;

@@ -132,6 +132,7 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
         touching: Vec::new(),
         scratch: Vec::new(),
         moves: Vec::new(),
+        ahead: None,
         leaves,
         leaf_margin: Some(super::PERSON_LEAF_MARGIN),
         chassis_before: (Vector::ZERO, Vector::ZERO, Vector::ZERO),

@@ -294,6 +294,11 @@ impl Human {
         }
     }
 
+    /// True when the person is `Driven`: its velocity is set from outside between steps.
+    pub fn is_driven(&self) -> bool {
+        matches!(self.motion, Motion::Driven(..))
+    }
+
     /// Sets the velocity of a `Driven` person for the coming steps (world frame, m/s); false
     /// (and nothing changes) when the person's motion is not `Driven`.
     pub fn drive(&mut self, vx: f64, vy: f64) -> bool {

@@ -118,6 +118,9 @@ pub struct World {
     scratch: Vec<ColliderHandle>,
     /// This step's people's moves (index in `people`, new position), set once all have walked.
     moves: Vec<(usize, Vector)>,
+    /// The step count and the `dt` at which [`World::plan_ahead`] worked out the next step's
+    /// plan and walks (in `moves`), for [`World::step`] to take; `None` when it did not.
+    ahead: Option<(u64, f64)>,
     /// Where each person stood when this world last set the person's leaf box in rapier's
     /// broad phase (see [`PERSON_LEAF_MARGIN`]); `None` before the first step.
     leaves: Vec<Option<Vector>>,
@@ -197,24 +200,11 @@ impl World {
     /// Advances the world by one physics step of `dt` seconds: the person walks, the wheels'
     /// motors take their targets, rapier steps, and new robot contacts are counted.
     pub fn step(&mut self, dt: f64) {
-        // crowd.plan(dt): every person's velocity from the pedestrian model
-        if !self.people.is_empty() {
-            let robot = self.robot_disc();
-            self.crowd.plan(
-                &mut self.people,
-                &self.physics,
-                &self.obstacles,
-                &robot,
-                &self.pedestrians,
-                dt,
-            );
-        }
-        // human.walk(dt): the capsules' moves for the next step, then all at once
-        self.moves.clear();
-        for (i, h) in self.people.iter_mut().enumerate() {
-            if let Some(t) = h.walk(&self.physics, dt) {
-                self.moves.push((i, t));
-            }
+        // crowd.plan(dt) and human.walk(dt), unless worked out ahead for this step
+        match self.ahead.take() {
+            Some((steps, ahead_dt))
+                if steps == self.steps && ahead_dt.to_bits() == dt.to_bits() => {}
+            _ => self.plan_and_walk(dt),
         }
         for &(i, t) in &self.moves {
             if let Some(c) = self.physics.colliders.get_mut(self.people[i].collider) {
@@ -230,6 +220,45 @@ impl World {
         self.time += dt;
         self.steps += 1;
         self.count_contacts();
+    }
+
+    /// Works out the people's part of the next step of `dt` now, for [`World::step`] to take
+    /// (an exact copy of what it would work out then): the pedestrian model's plan and each
+    /// person's walk, the moves held back until the step. Their inputs are the world as it
+    /// stands between steps (the people, the obstacles, the robot's pose and velocity), which
+    /// the robot's next command does not change: it turns the wheels' motors and moves nothing
+    /// before rapier steps. So the caller may work them out while it waits (a run does, for
+    /// the camera's frame, `crate::sim`), provided it changes nothing in the world before the
+    /// step: the people's own state has moved on (their velocities, clocks and paths), their
+    /// bodies stand where they were. Once per step; a second call before the step does nothing.
+    pub fn plan_ahead(&mut self, dt: f64) {
+        if self.ahead.is_none() {
+            self.plan_and_walk(dt);
+            self.ahead = Some((self.steps, dt));
+        }
+    }
+
+    /// The people's plan for a step of `dt` and their walks, into `moves`.
+    fn plan_and_walk(&mut self, dt: f64) {
+        // crowd.plan(dt): every person's velocity from the pedestrian model
+        if !self.people.is_empty() {
+            let robot = self.robot_disc();
+            self.crowd.plan(
+                &mut self.people,
+                &self.physics,
+                &self.obstacles,
+                &robot,
+                &self.pedestrians,
+                dt,
+            );
+        }
+        // human.walk(dt): the capsules' moves for the next step, applied all at once
+        self.moves.clear();
+        for (i, h) in self.people.iter_mut().enumerate() {
+            if let Some(t) = h.walk(&self.physics, dt) {
+                self.moves.push((i, t));
+            }
+        }
     }
 
     /// Gives rapier's broad phase a box of [`PERSON_LEAF_MARGIN`] round each person who moved
@@ -566,6 +595,64 @@ mod tests {
         assert!(
             moved[0] * 4 < moved[1],
             "new leaf boxes, wide and tight: {moved:?}"
+        );
+    }
+
+    /// The people's part of a step worked out ahead, before the robot's command for that step
+    /// is set (as a run does while it waits for a camera frame), is the step's own: the same
+    /// bodies, velocities, robot and contacts to the bit as a world stepped the plain way,
+    /// with a command that changes every step; until the step, no one's body moves; a second
+    /// call before the step changes nothing.
+    #[test]
+    fn the_peoples_step_worked_out_ahead_is_the_steps_own_and_moves_no_one_before_it() {
+        let (mut ahead, dt) = crowd_world(Some(PERSON_LEAF_MARGIN));
+        let (mut plain, _) = crowd_world(Some(PERSON_LEAF_MARGIN));
+        let bodies = |w: &World| -> Vec<[u32; 3]> {
+            (w.people.iter())
+                .map(|h| w.physics.colliders[h.collider].translation().to_array())
+                .map(|t| t.map(f32::to_bits))
+                .collect()
+        };
+        let velocities = |w: &World| -> Vec<[u64; 2]> {
+            (w.people.iter())
+                .map(|h| [h.velocity.0.to_bits(), h.velocity.1.to_bits()])
+                .collect()
+        };
+        let mut moved_ahead = 0;
+        for step in 0..600u32 {
+            let cmd = WheelCommand {
+                v: 0.4 + 0.3 * f64::from(step % 7) / 7.0,
+                w: if step % 20 < 10 { 0.3 } else { -0.25 },
+            };
+            let before = bodies(&ahead);
+            let v_before = velocities(&ahead);
+            ahead.plan_ahead(dt);
+            assert_eq!(bodies(&ahead), before, "a body moved before step {step}");
+            if step % 3 == 0 {
+                // A second call before the step: nothing more is worked out.
+                let v = velocities(&ahead);
+                ahead.plan_ahead(dt);
+                assert_eq!(velocities(&ahead), v, "step {step}");
+            }
+            moved_ahead += usize::from(velocities(&ahead) != v_before);
+            ahead.robot.apply(&mut ahead.physics, cmd);
+            ahead.step(dt);
+            plain.robot.apply(&mut plain.physics, cmd);
+            plain.step(dt);
+            assert_eq!(bodies(&ahead), bodies(&plain), "step {step}");
+            assert_eq!(velocities(&ahead), velocities(&plain), "step {step}");
+            let (ra, rb) = (ahead.robot_pose(), plain.robot_pose());
+            assert_eq!(
+                [ra.x, ra.y, ra.yaw].map(f64::to_bits),
+                [rb.x, rb.y, rb.yaw].map(f64::to_bits),
+                "step {step}"
+            );
+            assert_eq!(ahead.contacts, plain.contacts, "step {step}");
+        }
+        // The plans ahead did the work: the people's velocities changed in them, not after.
+        assert!(
+            moved_ahead > 500,
+            "{moved_ahead} of 600 plans changed a velocity"
         );
     }
 }

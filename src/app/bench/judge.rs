@@ -126,7 +126,11 @@ pub fn judge(rounds: &[Vec<VariantReport>]) -> Vec<Check> {
 /// and what one bystander adds to one physics step, camera on and off: the extra wall time
 /// of the crowd's run over the one-person run of the same round, divided by the bystanders
 /// and the run's physics steps; and the 200-person crowd as sparse as the 50-person one
-/// (its ratio and its cost per bystander-step), which tells the crowd's size from its density.
+/// (its ratio and its cost per bystander-step), which tells the crowd's size from its density;
+/// and the floor under each judged crowd ratio: the oracle crowd's stepping-thread CPU over
+/// the one-person camera run's wall time. The camera run of a crowd does all its oracle run
+/// does on that one thread (and submits, reads back and detects besides), so where this floor
+/// is near or over the target, no cheaper camera path can bring the judged ratio under it.
 pub fn figures(rounds: &[Vec<VariantReport>]) -> Vec<Figure> {
     use Variant::{
         Oracle, People50, People50Oracle, People200, People200Oracle, People200Wide,
@@ -142,6 +146,16 @@ pub fn figures(rounds: &[Vec<VariantReport>]) -> Vec<Figure> {
     for (crowd, what) in [(People50Oracle, "50"), (People200Oracle, "200")] {
         let value = ratio(rounds, crowd, Oracle, &wall);
         put(format!("wall time, {what} people / 1, oracle"), value, "x");
+    }
+    for (crowd, what) in [(People50Oracle, "50"), (People200Oracle, "200")] {
+        let floor =
+            |c: &VariantReport, one: &VariantReport| Some(c.main_cpu_seconds? / one.wall_seconds);
+        let value = per_round(rounds, crowd, Standard, &floor);
+        put(
+            format!("floor of {what} people / 1: oracle's main-thread CPU / 1's wall"),
+            value,
+            "x",
+        );
     }
     let value = ratio(rounds, People200Wide, Standard, &wall);
     put(
@@ -241,8 +255,8 @@ impl BenchReport {
         ];
         let _ = write!(
             s,
-            "{:<22} {:>5} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8}",
-            "variant", "obst", "camera", "sim s", "wall s", "cpu s", "RTF", "peak MB"
+            "{:<22} {:>5} {:>7} {:>7} {:>7} {:>6} {:>6} {:>7} {:>8}",
+            "variant", "obst", "camera", "sim s", "wall s", "cpu s", "main s", "RTF", "peak MB"
         );
         for st in stages {
             let _ = write!(s, " {:>9}", st);
@@ -251,13 +265,14 @@ impl BenchReport {
         for r in &self.variants {
             let _ = write!(
                 s,
-                "{:<22} {:>5} {:>7} {:>7.1} {:>7.2} {:>6} {:>7.1} {:>8}",
+                "{:<22} {:>5} {:>7} {:>7.1} {:>7.2} {:>6} {:>6} {:>7.1} {:>8}",
                 r.variant.name(),
                 r.obstacles,
                 format!("{}x{}", r.camera[0], r.camera[1]),
                 r.sim_seconds,
                 r.wall_seconds,
                 r.cpu_seconds.map_or("-".into(), |c| format!("{c:.2}")),
+                r.main_cpu_seconds.map_or("-".into(), |c| format!("{c:.2}")),
                 r.real_time_factor,
                 r.peak_mb.map_or("-".into(), |m| format!("{m:.1}"))
             );
@@ -267,7 +282,11 @@ impl BenchReport {
             }
             let _ = writeln!(s);
         }
-        let _ = writeln!(s, "(stage columns: median per call, µs)");
+        let _ = writeln!(
+            s,
+            "(cpu s: every thread's CPU; main s: the stepping thread's alone; stage columns: \
+             median per call, µs)"
+        );
         let _ = writeln!(s);
         // The labels' column: as wide as the longest label.
         let w = (self.checks.iter().map(|c| c.what.chars().count()))

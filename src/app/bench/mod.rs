@@ -205,6 +205,13 @@ pub struct VariantReport {
     /// and the close, s, at the kernel's 10 ms tick; less sensitive than wall time to other
     /// work on the machine. `None` where `/proc/self/stat` cannot be read.
     pub cpu_seconds: Option<f64>,
+    /// CPU time of the one thread that steps the run (the simulation, the camera's submits
+    /// and read-backs, the detection, the sinks) over the stepping and the close, s: the
+    /// renderer's own threads are not in it. Near `wall_seconds`, that thread is the run's
+    /// critical path; well under it, the thread waits on the renderer. `None` where the
+    /// thread's clock cannot be read.
+    #[serde(default)]
+    pub main_cpu_seconds: Option<f64>,
     /// Simulated over wall time.
     pub real_time_factor: f64,
     /// Peak resident memory of the variant's process (`VmHWM`), MB (10^6 bytes); `None` where
@@ -551,9 +558,11 @@ fn run_variant_in(
     let setup_seconds = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
     let cpu0 = cpu_time();
+    let main0 = thread_cpu_time();
     let result = sim.run_steps(stop, |_, _| {});
     let metrics = sim.close(result)?;
     let wall_seconds = t0.elapsed().as_secs_f64();
+    let main_cpu_seconds = main0.zip(thread_cpu_time()).map(|(a, b)| b - a);
     let frames_written = dir.as_deref().map_or(0, count_camera_frames);
     let cpu_seconds = cpu0.zip(cpu_time()).map(|(a, b)| b - a);
     Ok(VariantReport {
@@ -562,6 +571,7 @@ fn run_variant_in(
         wall_seconds,
         setup_seconds,
         cpu_seconds,
+        main_cpu_seconds,
         real_time_factor: if wall_seconds > 0.0 {
             metrics.sim_seconds / wall_seconds
         } else {
@@ -599,6 +609,18 @@ pub fn peak_memory_mb() -> Option<f64> {
 pub fn cpu_time() -> Option<f64> {
     // utime and stime: fields 14 and 15
     proc_stat_seconds(14)
+}
+
+/// CPU time of the calling thread so far, s (`CLOCK_THREAD_CPUTIME_ID`, to the nanosecond);
+/// `None` where the clock cannot be read.
+pub fn thread_cpu_time() -> Option<f64> {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec for the call's whole duration.
+    let r = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    (r == 0).then_some(ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9)
 }
 
 /// CPU seconds of this process's waited-for children (Linux), s.

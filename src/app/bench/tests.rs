@@ -36,6 +36,7 @@ fn mk(variant: Variant, wall: f64, peak: f64, render: f64) -> VariantReport {
         wall_seconds: wall,
         setup_seconds: 0.1,
         cpu_seconds: None,
+        main_cpu_seconds: None,
         real_time_factor: 60.0 / wall,
         peak_mb: Some(peak),
         adapter: None,
@@ -120,7 +121,13 @@ fn issue16_crowd_figures_are_per_round_ratios_and_costs_per_bystander_step() {
     // Two rounds of 3600 steps. Round 1: the one-person runs 0.50 s (camera) and 0.10 s
     // (oracle), 50 people 0.80 s and 0.25 s, 200 people 2.00 s and 1.00 s, 200 people as
     // sparse as 50 1.10 s and 0.55 s. Round 2 on a machine twice as slow: every run takes
-    // twice as long.
+    // twice as long. The oracle crowds' stepping threads ran 0.24 s and 0.95 s of their walls
+    // (the rest: the kernel and the set-up's threads).
+    let main_cpu = |v: Variant| match v {
+        Variant::People50Oracle => Some(0.24),
+        Variant::People200Oracle => Some(0.95),
+        _ => None,
+    };
     let round = |k: f64| {
         [
             (Variant::Standard, 0.50),
@@ -133,7 +140,11 @@ fn issue16_crowd_figures_are_per_round_ratios_and_costs_per_bystander_step() {
             (Variant::People200WideOracle, 0.55),
         ]
         .into_iter()
-        .map(|(v, wall)| with_steps(mk(v, wall * k, 100.0, 100.0), 3600))
+        .map(|(v, wall)| {
+            let mut r = with_steps(mk(v, wall * k, 100.0, 100.0), 3600);
+            r.main_cpu_seconds = main_cpu(v).map(|c| c * k);
+            r
+        })
         .collect::<Vec<_>>()
     };
     let rounds = vec![round(1.0), round(2.0)];
@@ -145,11 +156,17 @@ fn issue16_crowd_figures_are_per_round_ratios_and_costs_per_bystander_step() {
             .unwrap_or_else(|| panic!("no figure `{what}` in {figures:?}"))
             .value
     };
-    assert_eq!(figures.len(), 10, "{figures:?}");
+    assert_eq!(figures.len(), 12, "{figures:?}");
     // Ratios are the same in both rounds: 0.25 / 0.10 and 1.00 / 0.10.
     assert!((get("wall time, 50 people / 1, oracle") - 2.5).abs() < 1e-9);
     assert!((get("wall time, 200 people / 1, oracle") - 10.0).abs() < 1e-9);
     assert!((get("wall time, 200 people at 50's density / 1") - 2.2).abs() < 1e-9);
+    // The floors: the oracle crowds' stepping-thread CPU over the one-person camera run's
+    // wall, 0.24 / 0.50 and 0.95 / 0.50 in both rounds.
+    let floor50 = get("floor of 50 people / 1: oracle's main-thread CPU / 1's wall");
+    assert!((floor50 - 0.48).abs() < 1e-9, "{floor50}");
+    let floor200 = get("floor of 200 people / 1: oracle's main-thread CPU / 1's wall");
+    assert!((floor200 - 1.9).abs() < 1e-9, "{floor200}");
     // Per bystander-step: (0.80 - 0.50) s over 49 x 3600 in round 1, twice that in round 2;
     // the median of two is the upper one.
     let us = |extra: f64, bystanders: f64| extra / (bystanders * 3600.0) * 1e6;
@@ -255,4 +272,34 @@ fn issue16_the_oracle_crowds_are_the_camera_crowds_without_the_camera() {
         )
     );
     crate::scene::validate::validate(&w).expect("the wide crowd's scene validates");
+}
+
+#[test]
+fn the_thread_clock_counts_this_threads_work_and_not_its_sleep() {
+    let t0 = thread_cpu_time().expect("the thread's clock reads on Linux");
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let t1 = thread_cpu_time().expect("clock");
+    // Asleep, the thread uses next to no CPU: far under the 200 ms slept.
+    assert!(t1 >= t0 && t1 - t0 < 0.1, "slept 0.2 s, CPU {} s", t1 - t0);
+    // Working, it uses CPU, and another thread's work is not counted on this one's clock.
+    let spin = |until: f64| {
+        let start = thread_cpu_time().expect("clock");
+        let mut x = 0u64;
+        while thread_cpu_time().expect("clock") - start < until {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+        }
+        std::hint::black_box(x);
+    };
+    let t2 = thread_cpu_time().expect("clock");
+    std::thread::spawn(move || spin(0.2))
+        .join()
+        .expect("the spinning thread ends");
+    let t3 = thread_cpu_time().expect("clock");
+    assert!(
+        t3 - t2 < 0.1,
+        "another thread's 0.2 s counted here: {} s",
+        t3 - t2
+    );
+    spin(0.05);
+    assert!(thread_cpu_time().expect("clock") - t3 >= 0.05);
 }
