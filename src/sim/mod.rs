@@ -145,7 +145,10 @@ impl RunOptions {
 pub struct Sim<'a> {
     /// The scene (with the caller's overrides applied).
     pub scene: &'a SceneDef,
-    /// The physics world.
+    /// The physics world. Between ticks the people's own state (velocities, clocks, paths)
+    /// may already be the next step's, worked out while a camera frame was awaited
+    /// ([`World::plan_ahead`]); their bodies stand where the last step left them. Change the
+    /// world between ticks only through a `Driven` person (no plan is made ahead then).
     pub world: World,
     /// Wheel odometry, the controller's pose source.
     pub odometry: Odometry,

@@ -540,6 +540,17 @@ mod tests {
         (world, scene.sim.dt)
     }
 
+    /// The robots of two worlds stand at the same pose to the bit and have touched the same.
+    fn assert_same_robot(a: &World, b: &World, step: u32) {
+        let (ra, rb) = (a.robot_pose(), b.robot_pose());
+        assert_eq!(
+            [ra.x, ra.y, ra.yaw].map(f64::to_bits),
+            [rb.x, rb.y, rb.yaw].map(f64::to_bits),
+            "step {step}"
+        );
+        assert_eq!(a.contacts, b.contacts, "step {step}");
+    }
+
     #[test]
     fn the_peoples_wide_leaves_change_nothing_that_happens_where_no_one_touches_the_robot() {
         let (mut wide, dt) = crowd_world(Some(PERSON_LEAF_MARGIN));
@@ -575,13 +586,7 @@ mod tests {
                     pb.to_array().map(f32::to_bits)
                 );
             }
-            let (ra, rb) = (wide.robot_pose(), tight.robot_pose());
-            assert_eq!(
-                [ra.x, ra.y, ra.yaw].map(f64::to_bits),
-                [rb.x, rb.y, rb.yaw].map(f64::to_bits),
-                "step {step}"
-            );
-            assert_eq!(wide.contacts, tight.contacts, "step {step}");
+            assert_same_robot(&wide, &tight, step);
             let robot = wide.robot_disc();
             for h in &wide.people {
                 let (x, y) = h.position(&wide.physics);
@@ -641,13 +646,7 @@ mod tests {
             plain.step(dt);
             assert_eq!(bodies(&ahead), bodies(&plain), "step {step}");
             assert_eq!(velocities(&ahead), velocities(&plain), "step {step}");
-            let (ra, rb) = (ahead.robot_pose(), plain.robot_pose());
-            assert_eq!(
-                [ra.x, ra.y, ra.yaw].map(f64::to_bits),
-                [rb.x, rb.y, rb.yaw].map(f64::to_bits),
-                "step {step}"
-            );
-            assert_eq!(ahead.contacts, plain.contacts, "step {step}");
+            assert_same_robot(&ahead, &plain, step);
         }
         // The plans ahead did the work: the people's velocities changed in them, not after.
         assert!(
