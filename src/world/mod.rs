@@ -118,9 +118,9 @@ pub struct World {
     scratch: Vec<ColliderHandle>,
     /// This step's people's moves (index in `people`, new position), set once all have walked.
     moves: Vec<(usize, Vector)>,
-    /// The step count and the `dt` at which [`World::plan_ahead`] worked out the next step's
-    /// plan and walks (in `moves`), for [`World::step`] to take; `None` when it did not.
-    ahead: Option<(u64, f64)>,
+    /// The `dt` for which [`World::plan_ahead`] worked out the next step's plan and walks (in
+    /// `moves`), for [`World::step`] to take; `None` when it did not.
+    ahead: Option<f64>,
     /// Where each person stood when this world last set the person's leaf box in rapier's
     /// broad phase (see [`PERSON_LEAF_MARGIN`]); `None` before the first step.
     leaves: Vec<Option<Vector>>,
@@ -202,9 +202,12 @@ impl World {
     pub fn step(&mut self, dt: f64) {
         // crowd.plan(dt) and human.walk(dt), unless worked out ahead for this step
         match self.ahead.take() {
-            Some((steps, ahead_dt))
-                if steps == self.steps && ahead_dt.to_bits() == dt.to_bits() => {}
-            _ => self.plan_and_walk(dt),
+            Some(ahead_dt) => debug_assert_eq!(
+                ahead_dt.to_bits(),
+                dt.to_bits(),
+                "a step of another dt than its plan ahead"
+            ),
+            None => self.plan_and_walk(dt),
         }
         for &(i, t) in &self.moves {
             if let Some(c) = self.physics.colliders.get_mut(self.people[i].collider) {
@@ -231,10 +234,11 @@ impl World {
     /// the camera's frame, `crate::sim`), provided it changes nothing in the world before the
     /// step: the people's own state has moved on (their velocities, clocks and paths), their
     /// bodies stand where they were. Once per step; a second call before the step does nothing.
+    /// The step that follows must be of the same `dt`.
     pub fn plan_ahead(&mut self, dt: f64) {
         if self.ahead.is_none() {
             self.plan_and_walk(dt);
-            self.ahead = Some((self.steps, dt));
+            self.ahead = Some(dt);
         }
     }
 
