@@ -21,7 +21,7 @@ fn walk(text: &str, mut each: impl FnMut(&[(u32, f64, f64)])) -> Sim<'static> {
         sim.tick().expect("tick");
         at.clear();
         at.extend(sim.world.people.iter().map(|h| {
-            let (x, y) = h.position(&sim.world.physics);
+            let (x, y) = h.position();
             (h.id, x, y)
         }));
         each(&at);
@@ -64,12 +64,7 @@ fn two_people_head_on_pass_each_other() {
         widest > 0.1,
         "nobody stepped aside ({widest} m off the line)"
     );
-    let ends: Vec<_> = sim
-        .world
-        .people
-        .iter()
-        .map(|h| h.position(&sim.world.physics))
-        .collect();
+    let ends: Vec<_> = sim.world.people.iter().map(|h| h.position()).collect();
     assert!(
         ends[0].0 > 3.7 && ends[1].0 < -3.7,
         "did not pass: {ends:?}"
@@ -174,12 +169,7 @@ fn people_step_round_a_standing_robot() {
         (0, 0),
         "people touched the standing robot"
     );
-    let ends: Vec<_> = sim
-        .world
-        .people
-        .iter()
-        .map(|h| h.position(&sim.world.physics))
-        .collect();
+    let ends: Vec<_> = sim.world.people.iter().map(|h| h.position()).collect();
     assert!(
         (ends[0].0 - 4.0).hypot(ends[0].1) < 0.3 && (ends[1].1 + 4.0).hypot(ends[1].0) < 0.3,
         "they did not get round: {ends:?}"

@@ -670,7 +670,7 @@ pub fn body_instances(
         for (i, h) in world.people.iter().enumerate() {
             let d = &h.def;
             if !red.person_never_red(i, [d.legs_color, d.shirt_color, d.head_color]) {
-                let (x, y) = h.position(&world.physics);
+                let (x, y) = h.position();
                 let (min, max) = person_box(x as f32, y as f32, d.radius as f32, d.height as f32);
                 red.push_box(&v.view_proj, &v.view, min, max);
             }
@@ -682,7 +682,7 @@ pub fn body_instances(
     // what lies wholly in front is left out ([`RedCull`]), arranged among the far people as
     // if drawn.
     for (i, h) in world.people.iter().enumerate() {
-        let (x, y) = h.position(&world.physics);
+        let (x, y) = h.position();
         let (def, body) = (&h.def, BodyParts::of(&h.def));
         let (xf, yf) = (x as f32, y as f32);
         let (radius, tall) = (def.radius as f32, def.height as f32);

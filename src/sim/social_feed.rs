@@ -54,7 +54,7 @@ impl SocialFeed {
         bystanders: &'a mut Vec<PersonSample>,
     ) -> SocialTick<'a> {
         let sample = |h: &crate::world::Human| {
-            let (x, y) = h.position(&world.physics);
+            let (x, y) = h.position();
             PersonSample {
                 id: h.id,
                 x,

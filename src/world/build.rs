@@ -116,6 +116,14 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
     );
 
     let leaves = vec![None; people.len()];
+    let person_colliders: Vec<ColliderHandle> = people.iter().map(|h| h.collider).collect();
+    let space = super::space::QuerySpace::build(
+        &physics.colliders,
+        &person_colliders,
+        &robot.colliders,
+        super::PERSON_LEAF_MARGIN,
+    )?;
+    let in_rapier = vec![Some(0); people.len()];
     let mut world = World {
         physics,
         robot,
@@ -136,6 +144,8 @@ pub fn build(scene: &SceneDef) -> crate::Result<World> {
         leaves,
         leaf_margin: Some(super::PERSON_LEAF_MARGIN),
         chassis_before: (Vector::ZERO, Vector::ZERO, Vector::ZERO),
+        space,
+        in_rapier,
     };
     // Rapier's query structures are empty until updated: without this, a scan taken before
     // the first step would see nothing.

@@ -139,8 +139,7 @@ impl Crowd {
     ) {
         let n = people.len();
         self.positions.clear();
-        self.positions
-            .extend(people.iter().map(|h| h.position(physics)));
+        self.positions.extend(people.iter().map(|h| h.position()));
         // Everyone's velocity before this step (each person's push uses the others' as they
         // were), and radii: reused buffers, nothing allocated per step.
         self.velocities.clear();

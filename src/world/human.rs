@@ -14,6 +14,7 @@ use rapier3d::parry::query::{
 use rapier3d::parry::shape::Capsule;
 use rapier3d::prelude::*;
 
+use super::space::QuerySpace;
 use super::{GROUP_HUMAN, GROUP_OBSTACLE, GROUP_ROBOT, build::UD_PERSON0};
 use crate::geom::wrap_angle;
 use crate::scene::{HumanDef, MotionDef, RandomWalkDef, WaypointDef};
@@ -152,6 +153,8 @@ pub struct Human {
     /// Room to obstacles and the robot found by the pedestrian model this step, m (0:
     /// unknown or none; other people are kept apart by the model itself).
     pub(crate) clear: f64,
+    /// Where the capsule stands (its centre), m: the world's to set, with the collider's copies.
+    pub(crate) at: Vector,
 }
 
 impl Human {
@@ -255,13 +258,18 @@ impl Human {
             detour: None,
             detours: 0,
             clear: 0.0,
+            at: Vector::new(def.start.x as Real, def.start.y as Real, z as Real),
         }
     }
 
     /// Position of the person's axis on the floor, m.
-    pub fn position(&self, physics: &PhysicsWorld) -> (f64, f64) {
-        let t = physics.colliders[self.collider].translation();
-        (t.x as f64, t.y as f64)
+    pub fn position(&self) -> (f64, f64) {
+        (self.at.x as f64, self.at.y as f64)
+    }
+
+    /// Where the person's capsule stands (its centre), m.
+    pub fn translation(&self) -> Vector {
+        self.at
     }
 
     /// True once a path's last waypoint has been reached and its pause served.
@@ -358,7 +366,7 @@ impl Human {
             }
         }
         self.clock += dt;
-        let (x, y) = self.position(physics);
+        let (x, y) = self.position();
         let speed = self.def.speed;
         match &mut self.motion {
             Motion::Stand => Intent::Stop,
@@ -431,7 +439,7 @@ impl Human {
     /// becomes the velocity walked. Returns where the capsule goes (`None`: it stands), for the
     /// world to set once every person has walked, so that each walker's sweeps see the others
     /// where the step began.
-    pub fn walk(&mut self, physics: &PhysicsWorld, dt: f64) -> Option<Vector> {
+    pub fn walk(&mut self, physics: &PhysicsWorld, space: &QuerySpace, dt: f64) -> Option<Vector> {
         let (vx, vy) = self.velocity;
         self.wanted = self.velocity;
         if vx == 0.0 && vy == 0.0 {
@@ -444,20 +452,18 @@ impl Human {
         // With room all round (nothing within the step and a margin), the body moves as
         // planned: the sweeps below find nothing and cost most of a crowd's step.
         let step = (vx * vx + vy * vy).sqrt() * dt;
-        if self.clear > step + FREE_MARGIN
-            && let Some(c) = physics.colliders.get(self.collider)
-        {
+        if self.clear > step + FREE_MARGIN {
             let t = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
             self.walked += step;
             self.moved = (vx, vy);
-            return Some(c.translation() + t);
+            return Some(self.at + t);
         }
-        let pos = *physics.colliders[self.collider].position();
+        let pos = *space.colliders.get(self.collider)?.position();
         let wish = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
         // Horizontal: the slide never moves the body up or down.
         let cull = UprightCull(physics.narrow_phase.query_dispatcher());
         let t = slide(
-            &body_queries(physics, self.collider, &cull),
+            &body_queries(physics, space, self.collider, &cull),
             &self.shape,
             &pos,
             wish,
@@ -526,13 +532,13 @@ fn slide(qp: &QueryPipeline<'_>, shape: &Capsule, start: &Pose, wish: Vector) ->
 /// person's own capsule), so the body slides along them rather than through or into them.
 fn body_queries<'a>(
     physics: &'a PhysicsWorld,
+    space: &'a QuerySpace,
     me: ColliderHandle,
     cull: &'a UprightCull<'a>,
 ) -> QueryPipeline<'a> {
-    physics.broad_phase.as_query_pipeline(
+    space.pipeline(
         cull,
         &physics.bodies,
-        &physics.colliders,
         QueryFilter::default()
             // A member of both groups: people accept robot parts, the robot accepts people.
             .groups(InteractionGroups::new(

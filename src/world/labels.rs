@@ -25,7 +25,7 @@ pub fn label_image(world: &World, cam: &Pose, k: &Intrinsics) -> Vec<u16> {
         .people
         .iter()
         .map(|p| {
-            let (x, y) = p.position(&world.physics);
+            let (x, y) = p.position();
             Drawn {
                 id: p.id.min(u16::MAX as u32) as u16,
                 x,

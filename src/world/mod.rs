@@ -10,6 +10,7 @@ pub mod human;
 pub mod labels;
 pub mod rays;
 pub mod robot;
+pub mod space;
 pub mod statics;
 pub mod tiles;
 pub mod touch;
@@ -41,6 +42,16 @@ pub const GROUP_HUMAN: Group = Group::GROUP_4;
 /// needs a new leaf every quarter of a second: a few leaves a step, each re-inserted where it
 /// belongs. Queries are exact whatever the leaves' size (a leaf only names a candidate).
 pub const PERSON_LEAF_MARGIN: Real = 0.25;
+
+/// How near the robot (surface to surface, m) a person joins rapier's pipeline, the only part
+/// of the world a person can touch there; farther off, the person is left to the
+/// [`space::QuerySpace`] (rapier holds the collider disabled, where it last stood). A robot and
+/// a person close by a few centimetres a step at most, so rapier has the pair long before a
+/// contact.
+pub const RAPIER_REACH: f64 = 1.0;
+/// A person in rapier's pipeline leaves it only this far from the robot (surface to surface,
+/// m), so that someone walking along the edge of [`RAPIER_REACH`] does not come and go.
+pub const RAPIER_LEAVE: f64 = 1.5;
 
 /// What a collider is, for sensors, logs and contact counting.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -130,6 +141,11 @@ pub struct World {
     /// The chassis' velocity (linear, angular) and centre of mass before the last rapier
     /// step: a touch's closing speed is the robot's before the contact slowed it.
     chassis_before: (Vector, Vector, Vector),
+    /// The world as the sensors, the ground truth and the walkers' sweeps see it.
+    pub space: space::QuerySpace,
+    /// For each person, the step at which the person last joined rapier's pipeline (see
+    /// [`RAPIER_REACH`]), or `None` while out of it.
+    in_rapier: Vec<Option<u64>>,
 }
 
 impl World {
@@ -210,16 +226,27 @@ impl World {
             None => self.plan_and_walk(dt),
         }
         for &(i, t) in &self.moves {
-            if let Some(c) = self.physics.colliders.get_mut(self.people[i].collider) {
+            let Some(h) = self.people.get_mut(i) else {
+                continue;
+            };
+            h.at = t;
+            self.space.move_person(h.collider, t, PERSON_LEAF_MARGIN);
+            if self.in_rapier.get(i).is_some_and(|r| r.is_some())
+                && let Some(c) = self.physics.colliders.get_mut(h.collider)
+            {
                 c.set_translation(t);
             }
         }
+        self.update_rapier_members();
         self.refresh_person_leaves();
         // world.step(dt): rapier
         let b = &self.physics.bodies[self.robot.chassis];
         self.chassis_before = (b.linvel(), b.angvel(), b.center_of_mass());
         self.physics.integration_parameters.dt = dt as Real;
         self.physics.step();
+        self.space
+            .follow(&self.physics.colliders, &self.robot.colliders);
+        self.space.end_step();
         self.time += dt;
         self.steps += 1;
         self.count_contacts();
@@ -259,7 +286,7 @@ impl World {
         // human.walk(dt): the capsules' moves for the next step, applied all at once
         self.moves.clear();
         for (i, h) in self.people.iter_mut().enumerate() {
-            if let Some(t) = h.walk(&self.physics, dt) {
+            if let Some(t) = h.walk(&self.physics, &self.space, dt) {
                 self.moves.push((i, t));
             }
         }
@@ -280,6 +307,15 @@ impl World {
             let (Some(h), Some(leaf)) = (self.people.get(i), self.leaves.get_mut(i)) else {
                 continue;
             };
+            // Only for people rapier held before this step: one who joins it now gets a
+            // leaf from rapier's own update (and one who is out of it must get none).
+            if self
+                .in_rapier
+                .get(i)
+                .is_none_or(|r| r.is_none_or(|at| at == self.steps))
+            {
+                continue;
+            }
             if leaf.is_some_and(|at| (t - at).abs().max_element() <= margin - 1e-3) {
                 continue;
             }
@@ -291,6 +327,37 @@ impl World {
                 .broad_phase
                 .set_aabb(params, h.collider, aabb.loosened(margin));
             *leaf = Some(t);
+        }
+    }
+
+    /// Lets the people near the robot into rapier's pipeline and the others out of it (see
+    /// [`RAPIER_REACH`]): one who joins is set where they stand and enabled, one who leaves is
+    /// disabled where they stand.
+    fn update_rapier_members(&mut self) {
+        let r = self.robot_disc();
+        for (h, member) in self.people.iter().zip(self.in_rapier.iter_mut()) {
+            let (x, y) = h.position();
+            let gap = (x - r.x).hypot(y - r.y) - r.radius - h.def.radius;
+            let near = match member {
+                Some(_) => gap < RAPIER_LEAVE,
+                None => gap < RAPIER_REACH,
+            };
+            if near == member.is_some() {
+                continue;
+            }
+            if let Some(c) = self.physics.colliders.get_mut(h.collider) {
+                if near {
+                    c.set_translation(h.at);
+                }
+                c.set_enabled(near);
+            }
+            *member = near.then_some(self.steps);
+        }
+        // A leaf set while the person was out of rapier's pipeline is gone.
+        for (leaf, member) in self.leaves.iter_mut().zip(&self.in_rapier) {
+            if member.is_some_and(|at| at == self.steps) {
+                *leaf = None;
+            }
         }
     }
 
@@ -313,11 +380,11 @@ impl World {
             Some((name, finite, p.translation, b.linvel()))
         });
         // People are colliders of no body: their position and the velocity they walked.
-        let people = self.people.iter().filter_map(|h| {
-            let t = self.physics.colliders.get(h.collider)?.translation();
+        let people = self.people.iter().map(|h| {
+            let t = h.at;
             let v = Vector::new(h.velocity.0 as Real, h.velocity.1 as Real, 0.0);
             let finite = t.is_finite() && h.velocity.0.is_finite() && h.velocity.1.is_finite();
-            Some((Ok(h.id), finite, t, v))
+            (Ok(h.id), finite, t, v)
         });
         for (name, finite, at, v) in bodies.chain(people) {
             if !finite {
@@ -338,7 +405,11 @@ impl World {
     /// Refreshes rapier's broad phase and contacts without advancing time: needed after bodies
     /// are placed by hand, before ray casts can see them.
     pub fn refresh_queries(&mut self) {
+        self.update_rapier_members();
         self.physics.detect_collisions(&(), &());
+        self.space
+            .follow(&self.physics.colliders, &self.robot.colliders);
+        self.space.rebuild();
         // The collision-only pass leaves the robot's bodies out of the active set: without a
         // wake-up they stay frozen where they stand on the first physics steps.
         for h in [
@@ -354,10 +425,9 @@ impl World {
 
     /// A query pipeline over the whole world with `filter`.
     pub fn query_pipeline<'a>(&'a self, filter: QueryFilter<'a>) -> QueryPipeline<'a> {
-        self.physics.broad_phase.as_query_pipeline(
+        self.space.pipeline(
             self.physics.narrow_phase.query_dispatcher(),
             &self.physics.bodies,
-            &self.physics.colliders,
             filter,
         )
     }
@@ -374,7 +444,7 @@ impl World {
 
     /// Ground-truth position of the person's axis on the floor, m.
     pub fn human_position(&self) -> Option<(f64, f64)> {
-        self.human().map(|h| h.position(&self.physics))
+        self.human().map(|h| h.position())
     }
 
     /// Ground-truth world pose of a sensor mounted on the robot (x forward, y left, z up in the
@@ -459,7 +529,7 @@ impl World {
             // chassis' speed before the step.
             _ => {
                 let r = self.robot_disc();
-                let (px, py) = h.position(&self.physics);
+                let (px, py) = h.position();
                 let (dx, dy) = (px - r.x, py - r.y);
                 let d = dx.hypot(dy).max(1e-9);
                 let lin = self.chassis_before.0;
@@ -569,22 +639,38 @@ mod tests {
             for (k, w) in [&mut wide, &mut tight].into_iter().enumerate() {
                 w.robot.apply(&mut w.physics, drive);
                 w.step(dt);
-                let qp = w.query_pipeline(QueryFilter::default());
-                for (h, seen) in w.people.iter().zip(last[k].iter_mut()) {
-                    let leaf = qp.bvh.leaf_node(h.collider.into_raw_parts().0);
+                let rapier = w.physics.broad_phase.as_query_pipeline(
+                    w.physics.narrow_phase.query_dispatcher(),
+                    &w.physics.bodies,
+                    &w.physics.colliders,
+                    QueryFilter::default(),
+                );
+                for ((h, seen), member) in w.people.iter().zip(last[k].iter_mut()).zip(&w.in_rapier)
+                {
+                    let index = h.collider.into_raw_parts().0;
+                    // The query space's leaf holds every person, so that queries find them.
+                    let leaf = w.space.tree.leaf_node(index);
                     let leaf = leaf.map(|n| n.aabb()).expect("every person has a leaf");
-                    // The leaf holds the person, so that queries find them.
-                    let own = w.physics.colliders[h.collider].compute_aabb();
+                    let own = w.space.colliders[h.collider].compute_aabb();
                     assert!(leaf.contains(&own), "person {} at step {step}", h.id);
-                    moved[k] += usize::from(seen.is_some_and(|b| b != leaf));
-                    *seen = Some(leaf);
+                    assert_eq!(w.space.colliders[h.collider].translation(), h.translation());
+                    // Rapier has a leaf for the people it holds, holding them, and for no one
+                    // else.
+                    match (member, rapier.bvh.leaf_node(index)) {
+                        (Some(_), Some(n)) => {
+                            let c = &w.physics.colliders[h.collider];
+                            assert!(c.is_enabled() && c.translation() == h.translation());
+                            assert!(n.aabb().contains(&c.compute_aabb()), "person {}", h.id);
+                            moved[k] += usize::from(seen.is_some_and(|b| b != n.aabb()));
+                            *seen = Some(n.aabb());
+                        }
+                        (None, None) => *seen = None,
+                        (m, n) => panic!("person {} at step {step}: {m:?} {:?}", h.id, n.is_some()),
+                    }
                 }
             }
             for (a, b) in wide.people.iter().zip(&tight.people) {
-                let (pa, pb) = (
-                    wide.physics.colliders[a.collider].translation(),
-                    tight.physics.colliders[b.collider].translation(),
-                );
+                let (pa, pb) = (a.translation(), b.translation());
                 assert_eq!(
                     pa.to_array().map(f32::to_bits),
                     pb.to_array().map(f32::to_bits)
@@ -593,7 +679,7 @@ mod tests {
             assert_same_robot(&wide, &tight, step);
             let robot = wide.robot_disc();
             for h in &wide.people {
-                let (x, y) = h.position(&wide.physics);
+                let (x, y) = h.position();
                 nearest = nearest.min((x - robot.x).hypot(y - robot.y) - robot.radius);
             }
         }
@@ -618,7 +704,7 @@ mod tests {
         let (mut plain, _) = crowd_world(Some(PERSON_LEAF_MARGIN));
         let bodies = |w: &World| -> Vec<[u32; 3]> {
             (w.people.iter())
-                .map(|h| w.physics.colliders[h.collider].translation().to_array())
+                .map(|h| h.translation().to_array())
                 .map(|t| t.map(f32::to_bits))
                 .collect()
         };

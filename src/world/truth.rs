@@ -93,7 +93,7 @@ fn occluders(world: &World, except: Option<ColliderHandle>) -> QueryPipeline<'_>
 /// As [`shirt_truth`], for any person: obstacles and the other people hide it.
 pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) -> ShirtTruth {
     let parts = BodyParts::of(&human.def);
-    let (hx, hy) = human.position(&world.physics);
+    let (hx, hy) = human.position();
     let r = parts.shirt_radius;
     let (z0, z1) = parts.shirt;
     let eye = cam.translation;

@@ -87,7 +87,7 @@ pub fn overview_map((eye, target, up): (Vec3, Vec3, Vec3)) -> impl Fn(Vec3) -> V
 pub fn body_regions(world: &World, k: &Intrinsics, to_cam: ToCamera) -> Vec<Region> {
     let mut boxes: Vec<(&'static str, Vec3, Vec3)> = Vec::new();
     if let Some(h) = world.human() {
-        let (x, y) = h.position(&world.physics);
+        let (x, y) = h.position();
         let r = h.def.radius as f32;
         let c = Vec3::new(x as f32, y as f32, 0.0);
         boxes.push((

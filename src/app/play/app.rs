@@ -324,7 +324,7 @@ impl<'a> App<'a> {
         let world = &sim.world;
         let rp = world.robot_pose();
         let person = world.human().map(|h| {
-            let (x, y) = h.position(&world.physics);
+            let (x, y) = h.position();
             (x, y, h.heading())
         });
         overview.def.mode = self.view.mode((rp.x, rp.y, rp.yaw), person, dt_wall);
