@@ -337,11 +337,16 @@ impl World {
         let r = self.robot_disc();
         for (h, member) in self.people.iter().zip(self.in_rapier.iter_mut()) {
             let (x, y) = h.position();
-            let gap = (x - r.x).hypot(y - r.y) - r.radius - h.def.radius;
-            let near = match member {
-                Some(_) => gap < RAPIER_LEAVE,
-                None => gap < RAPIER_REACH,
-            };
+            let (dx, dy) = (x - r.x, y - r.y);
+            // Centre to centre, squared, against the reach between centres, squared.
+            let reach = r.radius
+                + h.def.radius
+                + if member.is_some() {
+                    RAPIER_LEAVE
+                } else {
+                    RAPIER_REACH
+                };
+            let near = dx * dx + dy * dy < reach * reach;
             if near == member.is_some() {
                 continue;
             }
