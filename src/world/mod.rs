@@ -698,6 +698,82 @@ mod tests {
         );
     }
 
+    /// The query space holds everyone where they stand and the robot's parts where rapier has
+    /// them, and finds what a cast against every collider one by one finds; rapier holds the
+    /// people near the robot, enabled where they stand, and no one far from it.
+    #[test]
+    fn the_query_space_sees_everyone_and_rapier_holds_only_the_people_near_the_robot() {
+        let (mut w, dt) = crowd_world(Some(PERSON_LEAF_MARGIN));
+        let drive = WheelCommand { v: 0.6, w: 0.15 };
+        let (mut held, mut left_out, mut far_hits, mut rays) = (0, 0, 0, 0);
+        for step in 0..900 {
+            w.robot.apply(&mut w.physics, drive);
+            w.step(dt);
+            for &h in &w.robot.colliders {
+                assert_eq!(
+                    w.space.colliders[h].position(),
+                    w.physics.colliders[h].position(),
+                    "step {step}"
+                );
+            }
+            let r = w.robot_disc();
+            for (h, member) in w.people.iter().zip(&w.in_rapier) {
+                let (x, y) = h.position();
+                let gap = (x - r.x).hypot(y - r.y) - r.radius - h.def.radius;
+                // Members are chosen before rapier's step: the robot and the person have
+                // moved a few centimetres at most since.
+                if gap < RAPIER_REACH - 0.1 {
+                    assert!(member.is_some(), "person {} at step {step}: {gap}", h.id);
+                }
+                if gap > RAPIER_LEAVE + 0.1 {
+                    assert!(member.is_none(), "person {} at step {step}: {gap}", h.id);
+                }
+                let c = &w.physics.colliders[h.collider];
+                assert_eq!(c.is_enabled(), member.is_some(), "person {}", h.id);
+                if member.is_some() {
+                    assert_eq!(c.translation(), h.translation(), "person {}", h.id);
+                }
+                held += usize::from(member.is_some());
+                left_out += usize::from(member.is_none());
+            }
+            if step % 30 != 0 {
+                continue;
+            }
+            // Rays every way from the laser's height: the nearest hit through the space's tree
+            // is the nearest of every collider's own cast.
+            let robot = w.robot.colliders.clone();
+            let not_robot = |h: ColliderHandle, _: &Collider| !robot.contains(&h);
+            let qp = w.query_pipeline(QueryFilter::default().predicate(&not_robot));
+            for k in 0..360 {
+                let a = k as Real * std::f32::consts::TAU / 360.0;
+                let ray = Ray::new(
+                    Vector::new(r.x as Real, r.y as Real, 0.3),
+                    Vector::new(a.cos(), a.sin(), 0.0),
+                );
+                let got = rays::cast_nearest(&qp, &ray, 30.0);
+                let want = (w.space.colliders.iter())
+                    .filter(|&(h, co)| not_robot(h, co))
+                    .filter_map(|(h, co)| rays::cast_collider(co, &ray, 30.0).map(|t| (h, t)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                assert_eq!(got.map(|g| g.1), want.map(|w| w.1), "step {step}, ray {k}");
+                rays += 1;
+                if let Some((h, _)) = got
+                    && let Some(i) = w.people.iter().position(|p| p.collider == h)
+                {
+                    far_hits += usize::from(w.in_rapier[i].is_none());
+                }
+            }
+        }
+        assert!(
+            held > 100 && left_out > 10_000,
+            "{held} held, {left_out} left out"
+        );
+        assert!(
+            rays > 5000 && far_hits > 500,
+            "{rays} rays, {far_hits} on people out of rapier"
+        );
+    }
+
     /// The people's part of a step worked out ahead, before the robot's command for that step
     /// is set (as a run does while it waits for a camera frame), is the step's own: the same
     /// bodies, velocities, robot and contacts to the bit as a world stepped the plain way,
