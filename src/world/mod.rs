@@ -335,7 +335,8 @@ impl World {
     /// disabled where they stand.
     fn update_rapier_members(&mut self) {
         let r = self.robot_disc();
-        for (h, member) in self.people.iter().zip(self.in_rapier.iter_mut()) {
+        let members = self.in_rapier.iter_mut().zip(self.leaves.iter_mut());
+        for (h, (member, leaf)) in self.people.iter().zip(members) {
             let (x, y) = h.position();
             let (dx, dy) = (x - r.x, y - r.y);
             // Centre to centre, squared, against the reach between centres, squared.
@@ -357,12 +358,8 @@ impl World {
                 c.set_enabled(near);
             }
             *member = near.then_some(self.steps);
-        }
-        // A leaf set while the person was out of rapier's pipeline is gone.
-        for (leaf, member) in self.leaves.iter_mut().zip(&self.in_rapier) {
-            if member.is_some_and(|at| at == self.steps) {
-                *leaf = None;
-            }
+            // The leaf rapier had for the person went with them: one who joins gets a new one.
+            *leaf = None;
         }
     }
 

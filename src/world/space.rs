@@ -61,17 +61,13 @@ impl QuerySpace {
         person_margin: Real,
     ) -> crate::Result<QuerySpace> {
         let mut copy = ColliderSet::new();
+        // A copy keeps its world pose: inserting drops the parent, not the pose.
         for (h, co) in colliders.iter() {
-            let pose = *co.position();
             let got = copy.insert(co.clone());
             if got != h {
                 return Err(crate::Error::Internal(format!(
                     "the query space's copy of collider {h:?} took handle {got:?}"
                 )));
-            }
-            // The copy's own pose, whatever the parent left in it.
-            if let Some(c) = copy.get_mut(got) {
-                c.set_position(pose);
             }
         }
         let margin_of = |h: ColliderHandle| {
