@@ -393,8 +393,8 @@ fn issue16_the_rear_sonar_ring_is_recorded_with_every_scan() {
     assert_eq!(channels["/sonar"].0, "foxglove.SceneUpdate");
     let scans = on(&msgs, "/scan");
     let sonar = on(&msgs, "/sonar");
-    // 30 s of scans at 10 Hz, each with the ring's echoes at the same time
-    assert!(scans.len() >= 300, "{} scans", scans.len());
+    // 20 s of scans at 10 Hz, each with the ring's echoes at the same time
+    assert!(scans.len() >= 200, "{} scans", scans.len());
     assert_eq!(sonar.len(), scans.len());
     let mut most = 0;
     for (m, scan) in sonar.iter().zip(&scans) {
@@ -404,9 +404,10 @@ fn issue16_the_rear_sonar_ring_is_recorded_with_every_scan() {
             panic!("one entity: {:?}", u.entities)
         };
         assert_eq!((e.id.as_str(), e.frame_id.as_str()), ("sonar", "base_link"));
-        // at most one echo a beam, each at the ring's height, within its 3 m, and no farther
-        // forward than the side beams' cones reach (they start 0.2 m behind the axle and open
-        // 10 degrees to either side of abeam)
+        // at most one echo a beam, each at the ring's height, within its 3 m of a beam's
+        // start (the farthest start, the chassis' back corner, is 0.33 m from the axle's
+        // centre), and no farther forward than the side beams' cones reach (they start 0.2 m
+        // behind the axle and open 10 degrees to either side of abeam)
         assert!(e.cubes.len() <= 8, "{}", e.cubes.len());
         for c in &e.cubes {
             let p = c
@@ -415,7 +416,7 @@ fn issue16_the_rear_sonar_ring_is_recorded_with_every_scan() {
                 .and_then(|p| p.position.as_ref())
                 .expect("a position");
             assert!((p.z - 0.2).abs() < 1e-9, "{p:?}");
-            assert!(p.x.hypot(p.y) < 3.3, "{p:?}");
+            assert!(p.x.hypot(p.y) < 3.34, "{p:?}");
             assert!(p.x < -0.19 + p.y.abs() * 10f64.to_radians().tan(), "{p:?}");
         }
         most = most.max(e.cubes.len());

@@ -35,7 +35,12 @@
 //! the laser's blind sector); the ring is off by default, so no other scene changed. Then the
 //! camera's ground truth casts rays on cylinders exactly (`world::rays`, as the laser did;
 //! parry's GJK cast lands millimetres past a post's rim): `slalom_posts`' `vision.csv` changed
-//! in the ground-truth columns of 33 rows (its path, detections and metrics did not).
+//! in the ground-truth columns of 33 rows (its path, detections and metrics did not). Then, for
+//! issue 16's speed, the walkers' casts against upright capsules and boxes solved on the floor
+//! plan (`world::upright`) and tried on the colliders near the move only: every scene's outputs
+//! stayed the same but the old `crowd_behind`'s, whose moment hung on how its drawn crowd
+//! moved (a 20 µm difference at 7 s, then metres); it was written again as a scripted scene
+//! (`closing_walker` with a bystander standing behind the robot) and its baseline with it.
 //!
 //! A change that means to alter behaviour regenerates the baseline with
 //! `for s in scenes/*.ron; do n=$(basename $s .ron); target/release/followbot run $s --quiet

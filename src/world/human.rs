@@ -7,14 +7,12 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rapier3d::parry::query::{
-    ClosestPoints, Contact, NonlinearRigidMotion, QueryDispatcher, ShapeCastOptions, ShapeDistance,
-    ShapeIntersection, Unsupported,
-};
+use rapier3d::parry::query::ShapeCastOptions;
 use rapier3d::parry::shape::Capsule;
 use rapier3d::prelude::*;
 
 use super::space::QuerySpace;
+use super::upright::{SKIN, UprightCasts};
 use super::{GROUP_HUMAN, GROUP_OBSTACLE, GROUP_ROBOT, build::UD_PERSON0};
 use crate::geom::wrap_angle;
 use crate::scene::{HumanDef, MotionDef, RandomWalkDef, WaypointDef};
@@ -461,13 +459,13 @@ impl Human {
         let pos = *space.colliders.get(self.collider)?.position();
         let wish = Vector::new((vx * dt) as Real, (vy * dt) as Real, 0.0);
         // Horizontal: the slide never moves the body up or down.
-        let cull = UprightCull(physics.narrow_phase.query_dispatcher());
-        let t = slide(
-            &body_queries(physics, space, self.collider, &cull),
-            &self.shape,
-            &pos,
-            wish,
-        );
+        let casts = UprightCasts(physics.narrow_phase.query_dispatcher());
+        let qp = body_queries(physics, space, self.collider, &casts);
+        let t = match Nearby::gather(&qp, &self.shape, &pos, wish.length()) {
+            Some(nearby) => slide(&nearby, &self.shape, &pos, wish),
+            // More within reach than the list holds: the tree's own cast.
+            None => slide(&qp, &self.shape, &pos, wish),
+        };
         let step = (t.x as f64).hypot(t.y as f64);
         self.walked += step;
         self.moved = (t.x as f64 / dt, t.y as f64 / dt);
@@ -479,8 +477,103 @@ impl Human {
 
 /// Casts a move makes at most: along the wish, then along what each surface met leaves of it.
 const SLIDE_CASTS: usize = 4;
-/// The gap a moving body keeps to what it meets, m.
-const SKIN: Real = 0.01;
+/// Most colliders [`Nearby`] holds; a walker with more within its move's reach is swept
+/// through the tree instead.
+const NEARBY_MAX: usize = 24;
+
+/// Where a move's casts go: the first collider a shape cast meets, and the hit (`normal1` and
+/// `witness1` in the world frame, as rapier's query pipeline gives them).
+trait Caster {
+    /// The first hit of `shape` at `at` moving along `dir`, with its collider.
+    fn cast(
+        &self,
+        at: &Pose,
+        dir: Vector,
+        shape: &dyn Shape,
+        options: ShapeCastOptions,
+    ) -> Option<(ColliderHandle, ShapeCastHit)>;
+}
+
+impl Caster for QueryPipeline<'_> {
+    fn cast(
+        &self,
+        at: &Pose,
+        dir: Vector,
+        shape: &dyn Shape,
+        options: ShapeCastOptions,
+    ) -> Option<(ColliderHandle, ShapeCastHit)> {
+        self.cast_shape(at, dir, shape, options)
+    }
+}
+
+/// The colliders a walker's move can meet, found once for all its casts: those of the query
+/// pipeline (its filter passed) whose leaves overlap the walker's box grown by the move's
+/// length and the skin. A slide never takes the body farther than the move's length from
+/// where it starts, and a collider lies inside its leaf, so no other can be met; each cast
+/// then tries these few instead of walking the tree again with a swept box.
+struct Nearby<'a> {
+    qp: &'a QueryPipeline<'a>,
+    found: [ColliderHandle; NEARBY_MAX],
+    len: usize,
+}
+
+impl<'a> Nearby<'a> {
+    /// The colliders within `reach` (m) of `shape` at `at`, or `None` when there are more
+    /// than [`NEARBY_MAX`].
+    fn gather(qp: &'a QueryPipeline<'a>, shape: &Capsule, at: &Pose, reach: Real) -> Option<Self> {
+        let bounds = shape.compute_aabb(at).loosened(reach + SKIN + NEARBY_SLACK);
+        let mut out = Nearby {
+            qp,
+            found: [ColliderHandle::invalid(); NEARBY_MAX],
+            len: 0,
+        };
+        for leaf in qp.bvh.intersect_aabb(&bounds) {
+            let Some((co, h)) = qp.colliders.get_unknown_gen(leaf) else {
+                continue;
+            };
+            if !qp.filter.test(qp.bodies, h, co) {
+                continue;
+            }
+            *out.found.get_mut(out.len)? = h;
+            out.len += 1;
+        }
+        Some(out)
+    }
+}
+
+/// Slack on [`Nearby`]'s reach, m: rounding of the boxes never leaves a collider out.
+const NEARBY_SLACK: Real = 1e-3;
+
+impl Caster for Nearby<'_> {
+    fn cast(
+        &self,
+        at: &Pose,
+        dir: Vector,
+        shape: &dyn Shape,
+        options: ShapeCastOptions,
+    ) -> Option<(ColliderHandle, ShapeCastHit)> {
+        let mut best: Option<(ColliderHandle, ShapeCastHit)> = None;
+        for &h in &self.found[..self.len] {
+            let Some(co) = self.qp.colliders.get(h) else {
+                continue;
+            };
+            let pose = co.position();
+            let hit = self.qp.dispatcher.cast_shapes(
+                &pose.inv_mul(at),
+                pose.rotation.inverse() * dir,
+                co.shape(),
+                shape,
+                options,
+            );
+            if let Ok(Some(hit)) = hit
+                && best.is_none_or(|(_, b)| hit.time_of_impact < b.time_of_impact)
+            {
+                best = Some((h, hit.transform1_by(pose)));
+            }
+        }
+        best
+    }
+}
 /// Moves shorter than this are not cast, m.
 const SLIDE_MIN: Real = 1e-5;
 
@@ -489,7 +582,7 @@ const SLIDE_MIN: Real = 1e-5;
 /// move into it taken away), up to [`SLIDE_CASTS`] casts. Planar: people walk on a flat floor
 /// and the obstacles stand upright, so the floor and slopes (rapier's character controller
 /// handles both, at several times the cost) never come into it.
-fn slide(qp: &QueryPipeline<'_>, shape: &Capsule, start: &Pose, wish: Vector) -> Vector {
+fn slide(qp: &impl Caster, shape: &Capsule, start: &Pose, wish: Vector) -> Vector {
     let mut moved = Vector::ZERO;
     let mut left = Vector::new(wish.x, wish.y, 0.0);
     for _ in 0..SLIDE_CASTS {
@@ -505,7 +598,7 @@ fn slide(qp: &QueryPipeline<'_>, shape: &Capsule, start: &Pose, wish: Vector) ->
             max_time_of_impact: len,
             compute_impact_geometry_on_penetration: true,
         };
-        let Some((_, hit)) = qp.cast_shape(&at, dir, shape, options) else {
+        let Some((_, hit)) = qp.cast(&at, dir, shape, options) else {
             moved += left;
             break;
         };
@@ -534,7 +627,7 @@ fn body_queries<'a>(
     physics: &'a PhysicsWorld,
     space: &'a QuerySpace,
     me: ColliderHandle,
-    cull: &'a UprightCull<'a>,
+    cull: &'a UprightCasts<'a>,
 ) -> QueryPipeline<'a> {
     space.pipeline(
         cull,
@@ -548,141 +641,6 @@ fn body_queries<'a>(
             ))
             .exclude_collider(me),
     )
-}
-
-/// Rapier's own queries, less the shape casts that cannot hit: a walker's upright capsule
-/// against another upright capsule or an upright box whose footprint it cannot reach in the
-/// cast (its distance on the floor plan, a lower bound of the true one, is over the move and
-/// the cast's target distance with a millimetre to spare) is answered "no hit" at once, the
-/// answer the full cast gives; every other pair and query goes to rapier's dispatcher. A
-/// crowd's sweeps spent most of their time in such pairs, which the bounding-box tree passes on
-/// (a box round a circle reaches past it at the corners).
-pub(crate) struct UprightCull<'a>(pub &'a dyn QueryDispatcher);
-
-/// The margin of [`UprightCull`], m: far above the casts' own tolerances.
-const CULL_MARGIN: Real = 1e-3;
-
-impl UprightCull<'_> {
-    /// True when a cast of `g2` (at `pos12` in `g1`'s frame, moving by `vel12` for up to
-    /// `max_toi`) can be seen on the floor plan to come nowhere near `target` of `g1`.
-    fn misses(
-        &self,
-        pos12: &Pose,
-        vel12: Vector,
-        g1: &dyn Shape,
-        g2: &dyn Shape,
-        target: Real,
-        max_toi: Real,
-    ) -> bool {
-        let Some(c2) = g2.as_capsule() else {
-            return false;
-        };
-        let a = pos12.transform_point(c2.segment.a);
-        let b = pos12.transform_point(c2.segment.b);
-        // Upright in g1's frame: its axis is one point on the plan.
-        if a.x != b.x || a.y != b.y {
-            return false;
-        }
-        let plan_gap = if let Some(c1) = g1.as_capsule() {
-            let (p, q) = (c1.segment.a, c1.segment.b);
-            if p.x != q.x || p.y != q.y {
-                return false;
-            }
-            (a.x - p.x).hypot(a.y - p.y) - c1.radius
-        } else if let Some(cube) = g1.as_cuboid() {
-            let h = cube.half_extents;
-            let dx = (a.x.abs() - h.x).max(0.0);
-            let dy = (a.y.abs() - h.y).max(0.0);
-            dx.hypot(dy)
-        } else {
-            return false;
-        };
-        let reach = vel12.length() * max_toi;
-        let gap = plan_gap - c2.radius;
-        gap.is_finite() && reach.is_finite() && gap > reach + target + CULL_MARGIN
-    }
-}
-
-impl QueryDispatcher for UprightCull<'_> {
-    fn intersection_test(
-        &self,
-        pos12: &Pose,
-        g1: &dyn Shape,
-        g2: &dyn Shape,
-    ) -> Result<ShapeIntersection, Unsupported> {
-        self.0.intersection_test(pos12, g1, g2)
-    }
-
-    fn distance(
-        &self,
-        pos12: &Pose,
-        g1: &dyn Shape,
-        g2: &dyn Shape,
-    ) -> Result<ShapeDistance, Unsupported> {
-        self.0.distance(pos12, g1, g2)
-    }
-
-    fn contact(
-        &self,
-        pos12: &Pose,
-        g1: &dyn Shape,
-        g2: &dyn Shape,
-        prediction: Real,
-    ) -> Result<Option<Contact>, Unsupported> {
-        self.0.contact(pos12, g1, g2, prediction)
-    }
-
-    fn closest_points(
-        &self,
-        pos12: &Pose,
-        g1: &dyn Shape,
-        g2: &dyn Shape,
-        max_dist: Real,
-    ) -> Result<ClosestPoints, Unsupported> {
-        self.0.closest_points(pos12, g1, g2, max_dist)
-    }
-
-    fn cast_shapes(
-        &self,
-        pos12: &Pose,
-        local_vel12: Vector,
-        g1: &dyn Shape,
-        g2: &dyn Shape,
-        options: ShapeCastOptions,
-    ) -> Result<Option<ShapeCastHit>, Unsupported> {
-        if self.misses(
-            pos12,
-            local_vel12,
-            g1,
-            g2,
-            options.target_distance,
-            options.max_time_of_impact,
-        ) {
-            return Ok(None);
-        }
-        self.0.cast_shapes(pos12, local_vel12, g1, g2, options)
-    }
-
-    fn cast_shapes_nonlinear(
-        &self,
-        motion1: &NonlinearRigidMotion,
-        g1: &dyn Shape,
-        motion2: &NonlinearRigidMotion,
-        g2: &dyn Shape,
-        start_time: Real,
-        end_time: Real,
-        stop_at_penetration: bool,
-    ) -> Result<Option<ShapeCastHit>, Unsupported> {
-        self.0.cast_shapes_nonlinear(
-            motion1,
-            g1,
-            motion2,
-            g2,
-            start_time,
-            end_time,
-            stop_at_penetration,
-        )
-    }
 }
 
 /// Ray and shape queries against the obstacles only, as the person meets them.
@@ -780,75 +738,6 @@ mod tests {
         let shape = Capsule::new_z(0.6, 0.25);
         let start = Pose::from_translation(Vector::new(x, 0.0, 0.87));
         slide(&qp, &shape, &start, wish)
-    }
-
-    /// The culled casts are the full casts' answers: random walkers' capsules cast past upright
-    /// capsules and yawed boxes, every answer (no hit, or the hit with its points and normals)
-    /// the same as rapier's dispatcher gives, while a good share is answered by the cull.
-    #[test]
-    fn the_upright_cull_answers_as_the_full_cast_does() {
-        use rapier3d::parry::query::DefaultQueryDispatcher;
-        let full = DefaultQueryDispatcher;
-        let cull = UprightCull(&full);
-        let mut rng = ChaCha8Rng::seed_from_u64(16);
-        let walker = Capsule::new_z(0.6, 0.25);
-        let (mut culled, mut hits) = (0, 0);
-        let trials = 4000;
-        for k in 0..trials {
-            let other: SharedShape = if k % 2 == 0 {
-                SharedShape::capsule_z(rng.random_range(0.3..0.8), rng.random_range(0.15..0.35))
-            } else {
-                SharedShape::cuboid(
-                    rng.random_range(0.05..1.0),
-                    rng.random_range(0.05..1.0),
-                    rng.random_range(0.1..1.0),
-                )
-            };
-            let yaw: Real = rng.random_range(-3.2..3.2);
-            let pose1 = Pose::from_parts(
-                Vector::new(
-                    rng.random_range(-5.0..5.0),
-                    rng.random_range(-5.0..5.0),
-                    0.8,
-                ),
-                Rotation::from_rotation_z(yaw),
-            );
-            let offset = Vector::new(
-                rng.random_range(-2.0..2.0),
-                rng.random_range(-2.0..2.0),
-                0.0,
-            );
-            let pose2 = Pose::from_translation(pose1.translation + offset + Vector::Z * 0.07);
-            let pos12 = pose1.inv_mul(&pose2);
-            let heading: Real = rng.random_range(-3.2..3.2);
-            let dir = Vector::new(heading.cos(), heading.sin(), 0.0);
-            let vel12 = pose1.rotation.inverse() * dir;
-            let options = ShapeCastOptions {
-                target_distance: SKIN,
-                stop_at_penetration: false,
-                max_time_of_impact: rng.random_range(0.0..0.4),
-                compute_impact_geometry_on_penetration: true,
-            };
-            let g1 = other.as_ref();
-            let target = options.target_distance;
-            let max_toi = options.max_time_of_impact;
-            if cull.misses(&pos12, vel12, g1, &walker, target, max_toi) {
-                culled += 1;
-            }
-            let want = full.cast_shapes(&pos12, vel12, g1, &walker, options);
-            let got = cull.cast_shapes(&pos12, vel12, g1, &walker, options);
-            let (Ok(want), Ok(got)) = (want, got) else {
-                panic!("a cast was unsupported (trial {k})");
-            };
-            hits += usize::from(want.is_some());
-            assert_eq!(format!("{got:?}"), format!("{want:?}"), "trial {k}");
-        }
-        assert!(culled * 3 > trials, "only {culled} of {trials} culled");
-        assert!(hits * 20 > trials, "only {hits} of {trials} hit");
-        // A walker not upright in the other's frame is never culled.
-        let tilted = Pose::from_parts(Vector::new(3.0, 0.0, 0.0), Rotation::from_rotation_x(0.1));
-        let far = SharedShape::capsule_z(0.5, 0.2);
-        assert!(!cull.misses(&tilted, Vector::X, far.as_ref(), &walker, SKIN, 0.1));
     }
 
     #[test]

@@ -15,6 +15,7 @@ pub mod statics;
 pub mod tiles;
 pub mod touch;
 pub mod truth;
+mod upright;
 
 use rapier3d::prelude::*;
 
