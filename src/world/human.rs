@@ -732,6 +732,50 @@ mod tests {
         physics
     }
 
+    /// A move's casts tried on the colliders near it give what the tree's own cast gives, to
+    /// the bit: every person of a dense crowd round boxes and a driving robot, moved by 1 to
+    /// 4 cm in a random direction at every step, slid both ways.
+    #[test]
+    fn a_slide_among_the_colliders_near_the_move_is_the_slide_through_the_tree() {
+        let text = r#"(name: "near", sim: (duration: 10.0, seed: 5),
+            vision: (source: Oracle), controller: Script([]),
+            world: (floor: (size: (12.0, 12.0))),
+            obstacles: [Box(center: (1.0, 1.0), size: (1.0, 3.0, 1.0)),
+                        Box(center: (-2.0, -1.5), size: (2.0, 0.6, 1.2), yaw_deg: 30.0)],
+            robot: (start: (x: -4.0, y: 0.0, yaw_deg: 0.0)),
+            crowd: (count: 120, area: ((-5.0, -5.0), (5.0, 5.0)), seed: 9))"#;
+        let scene = crate::scene::load_str(text, std::path::Path::new("near.ron")).expect("scene");
+        let mut w = crate::world::World::build(&scene).expect("world");
+        let dt = scene.sim.dt;
+        let drive = crate::types::WheelCommand { v: 0.5, w: 0.2 };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (mut slid, mut met, mut crowded) = (0, 0, 0);
+        for step in 0..300 {
+            w.robot.apply(&mut w.physics, drive);
+            w.step(dt);
+            let casts = UprightCasts(w.physics.narrow_phase.query_dispatcher());
+            for h in &w.people {
+                let qp = body_queries(&w.physics, &w.space, h.collider, &casts);
+                let pos = *w.space.colliders[h.collider].position();
+                let a: Real = rng.random_range(-3.2..3.2);
+                let len: Real = rng.random_range(0.01..0.04);
+                let wish = Vector::new(a.cos() * len, a.sin() * len, 0.0);
+                let want = slide(&qp, &h.shape, &pos, wish);
+                let Some(near) = Nearby::gather(&qp, &h.shape, &pos, len) else {
+                    crowded += 1;
+                    continue;
+                };
+                let got = slide(&near, &h.shape, &pos, wish);
+                assert_eq!(got, want, "person {} at step {step}", h.id);
+                slid += 1;
+                met += usize::from((got - wish).length() > 1e-6);
+            }
+        }
+        // Most moves were slid both ways, and a fair share of them met someone or something.
+        assert!(slid > 30_000 && crowded * 100 < slid, "{slid} slid, {crowded} crowded");
+        assert!(met * 20 > slid, "only {met} of {slid} moves met anything");
+    }
+
     fn slide_from(x: Real, wish: Vector) -> Vector {
         let physics = wall();
         let qp = queries_of(&physics, GROUP_OBSTACLE);
