@@ -772,7 +772,10 @@ mod tests {
             }
         }
         // Most moves were slid both ways, and a fair share of them met someone or something.
-        assert!(slid > 30_000 && crowded * 100 < slid, "{slid} slid, {crowded} crowded");
+        assert!(
+            slid > 30_000 && crowded * 100 < slid,
+            "{slid} slid, {crowded} crowded"
+        );
         assert!(met * 20 > slid, "only {met} of {slid} moves met anything");
     }
 

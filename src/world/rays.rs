@@ -5,6 +5,46 @@
 
 use rapier3d::prelude::*;
 
+/// A ray made ready for many box tests ([`SlabRay::may_hit`]): its origin and the inverse of
+/// its direction.
+#[derive(Debug, Clone, Copy)]
+pub struct SlabRay {
+    origin: Vector,
+    inv: Vector,
+    /// Every component of the direction is non-zero (else each test goes to parry's).
+    plain: bool,
+    ray: Ray,
+}
+
+impl SlabRay {
+    /// `ray` ready for box tests.
+    pub fn new(ray: &Ray) -> Self {
+        let d = ray.dir;
+        SlabRay {
+            origin: ray.origin,
+            inv: Vector::ONE / d,
+            plain: d.x != 0.0 && d.y != 0.0 && d.z != 0.0,
+            ray: *ray,
+        }
+    }
+
+    /// Whether the ray may meet `aabb` within `max`: the slab test with the inverse direction
+    /// worked out once, a few vector operations against parry's general cast. It answers as
+    /// parry's `cast_local_ray` does but at the boxes' very edges, where rounding may tip
+    /// either way, so it serves as a filter in front of an exact cast on boxes a little wider
+    /// than their shapes. A direction with a zero component goes to parry's test.
+    pub fn may_hit(&self, aabb: &Aabb, max: Real) -> bool {
+        if !self.plain {
+            return aabb.cast_local_ray(&self.ray, max, true).is_some();
+        }
+        let t1 = (aabb.mins - self.origin) * self.inv;
+        let t2 = (aabb.maxs - self.origin) * self.inv;
+        let near = t1.min(t2).max_element().max(0.0);
+        let far = t1.max(t2).min_element().min(max);
+        near <= far
+    }
+}
+
 /// The first time a ray (in the cylinder's local frame, where its axis is y) meets the solid
 /// cylinder, within `max`: 0 when the ray starts inside, else the nearer of the side and the
 /// cap it enters through. Exact, in place of parry's iterative (GJK) cast.
@@ -84,6 +124,70 @@ mod tests {
     use crate::scene::load_str;
     use crate::world::World;
     use std::path::Path;
+
+    /// The slab test answers as parry's box cast does, on 20,000 random rays (a tenth with a
+    /// zero component, which go to parry's) and boxes, but where the ray passes within 1e-4 m
+    /// of the box's edge or ends within 1e-4 m of reaching it (rounding may tip either way
+    /// there: the truth's boxes are 1 mm wider than their shapes).
+    #[test]
+    fn the_slab_test_answers_as_parrys_box_cast() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let (mut hits, mut misses, mut edges) = (0, 0, 0);
+        for k in 0..20_000 {
+            let c = Vector::new(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+                rng.random_range(0.0..2.0),
+            );
+            let h = Vector::new(
+                rng.random_range(0.05..1.0),
+                rng.random_range(0.05..1.0),
+                rng.random_range(0.05..1.0),
+            );
+            let aabb = Aabb::new(c - h, c + h);
+            let o = Vector::new(
+                rng.random_range(-4.0..4.0),
+                rng.random_range(-4.0..4.0),
+                0.5,
+            );
+            // Aimed at a point round the box: about half the rays meet it.
+            let aim = c + h * Vector::new(
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+            );
+            let mut d = aim - o;
+            if k % 10 == 0 {
+                d.z = 0.0;
+            }
+            let ray = Ray::new(o, d.normalize());
+            let max: Real = rng.random_range(0.5..8.0);
+            let want = aabb.cast_local_ray(&ray, max, true).is_some();
+            let got = SlabRay::new(&ray).may_hit(&aabb, max);
+            if got == want {
+                hits += usize::from(want);
+                misses += usize::from(!want);
+                continue;
+            }
+            // A disagreement: only at the edges, where a box 1e-4 m wider hits and one 1e-4 m
+            // narrower misses, or within 1e-4 m of the end.
+            let wide = aabb
+                .loosened(1e-4)
+                .cast_local_ray(&ray, max + 1e-4, true)
+                .is_some();
+            let narrow = Aabb::new(
+                aabb.mins + Vector::splat(1e-4),
+                aabb.maxs - Vector::splat(1e-4),
+            )
+            .cast_local_ray(&ray, max - 1e-4, true)
+            .is_some();
+            assert!(wide && !narrow, "ray {k}: parry {want}, slab {got}");
+            edges += 1;
+        }
+        assert!(hits > 3000 && misses > 3000, "{hits} hits, {misses} misses");
+        assert!(edges * 1000 < 20_000, "{edges} disagreements");
+    }
 
     #[test]
     fn the_exact_casts_find_what_the_pipeline_finds_bar_parrys_cylinder_error() {

@@ -5,7 +5,7 @@
 use rapier3d::prelude::*;
 use serde::Serialize;
 
-use super::rays::{cast_collider, cast_nearest};
+use super::rays::{SlabRay, cast_collider, cast_nearest};
 use super::{BodyParts, GROUP_HUMAN, GROUP_OBSTACLE, Human, World};
 use crate::types::Intrinsics;
 
@@ -123,6 +123,7 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
         .map(|(_, c)| (c.compute_aabb().loosened(BOX_SLACK), c))
         .collect();
 
+    let mut last_blocker = usize::MAX;
     let da = std::f64::consts::TAU / AROUND as f64;
     let dz = (z1 - z0) / UP as f64;
     let mut facing_area = 0.0;
@@ -165,10 +166,20 @@ pub fn shirt_truth_of(world: &World, human: &Human, cam: &Pose, k: &Intrinsics) 
             facing_area += w;
             let ray = Ray::new(eye, (p - eye) / dist as Real);
             let max = (dist - 1e-3) as Real;
-            let blocked = candidates.iter().any(|(b, c)| {
-                b.cast_local_ray(&ray, max + BOX_SLACK, true).is_some()
-                    && cast_collider(c, &ray, max).is_some()
-            });
+            let slab = SlabRay::new(&ray);
+            let blocks = |&(b, c): &(Aabb, &Collider)| {
+                slab.may_hit(&b, max + BOX_SLACK) && cast_collider(c, &ray, max).is_some()
+            };
+            // Neighbouring samples are mostly hidden by the same occluder: it is tried first
+            // (whether any blocks does not hang on the order).
+            let blocked = candidates.get(last_blocker).is_some_and(blocks)
+                || match candidates.iter().position(blocks) {
+                    Some(i) => {
+                        last_blocker = i;
+                        true
+                    }
+                    None => false,
+                };
             if blocked {
                 continue;
             }
