@@ -561,6 +561,46 @@ mod tests {
         );
     }
 
+    /// Hand cases of the plan's sweep: head-on at a point, past it, into a box's face, round
+    /// its corner, and moving away.
+    #[test]
+    fn the_plan_sweep_meets_circles_and_rounded_rectangles_where_geometry_says() {
+        use super::{Core, sweep};
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        // A disc 1 m out on x, moving straight in: it touches at reach 0.5, after 0.5.
+        let (t, n) = sweep(Core::Point, (1.0, 0.0), (-1.0, 0.0), 0.5, 2.0).expect("hit");
+        assert!(
+            close(t, 0.5) && close(n.0, 1.0) && close(n.1, 0.0),
+            "{t} {n:?}"
+        );
+        // Passing 0.6 m to the side of the point, with reach 0.5: no hit; too short a move: none.
+        assert!(sweep(Core::Point, (1.0, 0.6), (-1.0, 0.0), 0.5, 2.0).is_none());
+        assert!(sweep(Core::Point, (1.0, 0.0), (-1.0, 0.0), 0.5, 0.4).is_none());
+        // Moving away: none.
+        assert!(sweep(Core::Point, (1.0, 0.0), (1.0, 0.0), 0.5, 2.0).is_none());
+        let rect = Core::Rect { hx: 1.0, hy: 0.5 };
+        // Into the +x face from 2 m: the face pushed out by 0.25 is met after 0.75.
+        let (t, n) = sweep(rect, (2.0, 0.2), (-1.0, 0.0), 0.25, 5.0).expect("face");
+        assert!(close(t, 0.75) && n == (1.0, 0.0), "{t} {n:?}");
+        // Down onto the top face: after 1.5 - 0.5 - 0.25.
+        let (t, n) = sweep(rect, (-0.3, 1.5), (0.0, -1.0), 0.25, 5.0).expect("top");
+        assert!(close(t, 0.75) && n == (0.0, 1.0), "{t} {n:?}");
+        // Along the diagonal at the corner (1, 0.5): met where its circle is, normal along it.
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let (t, n) = sweep(rect, (2.0, 1.5), (-s, -s), 0.25, 5.0).expect("corner");
+        assert!(
+            close(t, 2f64.sqrt() - 0.25) && close(n.0, s) && close(n.1, s),
+            "{t} {n:?}"
+        );
+        // Across the corner's square but 0.297 m from the corner at the closest: no hit,
+        // though the rectangle grown by 0.25 as a box is crossed.
+        assert!(sweep(rect, (0.7, 1.22), (s, -s), 0.25, 5.0).is_none());
+        // The same line 0.06 m nearer the corner meets its circle.
+        let (_, n) =
+            sweep(rect, (0.7 - 0.06 * s, 1.22 - 0.06 * s), (s, -s), 0.25, 5.0).expect("rim");
+        assert!(n.0 > 0.0 && n.1 > 0.0, "{n:?}");
+    }
+
     /// The cull's "no hit" is the full cast's, and the planar sweep's answers are the full
     /// cast's to its tolerance: the same hit or miss but for grazing moves (where the closest
     /// approach is within a millimetre of the target distance), times of impact within 5 mm
