@@ -574,6 +574,7 @@ impl Caster for Nearby<'_> {
         best
     }
 }
+
 /// Moves shorter than this are not cast, m.
 const SLIDE_MIN: Real = 1e-5;
 
