@@ -5,11 +5,10 @@
 
 use rapier3d::prelude::*;
 
-/// A ray made ready for many box tests ([`SlabRay::may_hit`]): its origin and the inverse of
-/// its direction.
+/// A ray made ready for many box tests ([`SlabRay::may_hit`]): the ray and the inverse of its
+/// direction.
 #[derive(Debug, Clone, Copy)]
 pub struct SlabRay {
-    origin: Vector,
     inv: Vector,
     /// Every component of the direction is non-zero (else each test goes to parry's).
     plain: bool,
@@ -21,7 +20,6 @@ impl SlabRay {
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir;
         SlabRay {
-            origin: ray.origin,
             inv: Vector::ONE / d,
             plain: d.x != 0.0 && d.y != 0.0 && d.z != 0.0,
             ray: *ray,
@@ -37,8 +35,8 @@ impl SlabRay {
         if !self.plain {
             return aabb.cast_local_ray(&self.ray, max, true).is_some();
         }
-        let t1 = (aabb.mins - self.origin) * self.inv;
-        let t2 = (aabb.maxs - self.origin) * self.inv;
+        let t1 = (aabb.mins - self.ray.origin) * self.inv;
+        let t2 = (aabb.maxs - self.ray.origin) * self.inv;
         let near = t1.min(t2).max_element().max(0.0);
         let far = t1.max(t2).min_element().min(max);
         near <= far

@@ -313,6 +313,10 @@ impl QueryDispatcher for UprightCasts<'_> {
         g2: &dyn Shape,
         options: ShapeCastOptions,
     ) -> Result<Option<ShapeCastHit>, Unsupported> {
+        // The cull first, though the plan would answer its pairs too: in f32, with no set-up,
+        // it is the cheaper of the two on the far pairs that are most of them (the plan first,
+        // with a far-pair exit of its own, cost 56 million more instructions in a 60 s run of
+        // 200 people).
         if self.misses(
             pos12,
             local_vel12,
